@@ -19,6 +19,9 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 
+import numpy as np
+
+from overplot.aircraft import f16_kernel
 from overplot.errors import AircraftError
 from overplot.units import UNITS
 
@@ -40,6 +43,19 @@ def _read_adc_rho0_slugpft3() -> float:
 
 
 _ADC_RHO0_SLUGPFT3 = _read_adc_rho0_slugpft3()  # 0.002377, read once at import
+
+_ADC_BY_NAME = {
+    "tfac_per_ft": _ADC_TFAC_PER_FT,
+    "t0_degr": _ADC_T0_DEGR,
+    "t_cap_degr": _ADC_T_CAP_DEGR,
+    "cap_alt_ft": _ADC_CAP_ALT_FT,
+    "density_exponent": _ADC_DENSITY_EXPONENT,
+    "gamma_r": _ADC_GAMMA_R,
+    "rho0_slugpft3": _ADC_RHO0_SLUGPFT3,
+}
+ADC_CONSTANTS = np.array([_ADC_BY_NAME[name] for name in f16_kernel.ADC_NAMES])
+"""The ADC's constants in the compiled model's order (``f16_kernel.ADC_NAMES``)."""
+ADC_CONSTANTS.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -86,12 +102,10 @@ def adc(vt_fps: float, alt_ft: float) -> AirData:
 def adc_mach_qbar(vt_fps: float, alt_ft: float) -> tuple[float, float]:
     """Mach number and dynamic pressure (lbf/ft²) of ``adc``, without building a record.
 
-    The model's derivative calls this in the real-time loop; see ``adc`` for the formulas.
+    It is the compiled function that the model's derivative calls in its real-time loop
+    (``f16_kernel.adc_mach_qbar``); see ``adc`` for the formulas.
     """
-    tfac = 1.0 - _ADC_TFAC_PER_FT * alt_ft
-    temperature = _ADC_T_CAP_DEGR if alt_ft >= _ADC_CAP_ALT_FT else _ADC_T0_DEGR * tfac
-    rho = _ADC_RHO0_SLUGPFT3 * tfac**_ADC_DENSITY_EXPONENT
-    return vt_fps / math.sqrt(_ADC_GAMMA_R * temperature), 0.5 * rho * vt_fps * vt_fps
+    return f16_kernel.adc_mach_qbar(vt_fps, alt_ft, ADC_CONSTANTS)
 
 
 def adc_speed_of_sound_fps(alt_ft: float) -> float:

@@ -5,6 +5,10 @@ and Appendix A; aerodynamic data from NASA TP-1538 (Nguyen et al., 1979). The st
 are the textbook's flat-Earth body-axis equations in (vt, alpha, beta) form; the tables,
 the air-data computer and the engine model are those of the packaged reference data
 (``data/f16_aero_tables.json``, ``data/f16_model_constants.json``).
+
+The equations are evaluated by compiled code, ``f16_kernel`` (numba; why, and when it
+compiles, is said there); this module holds the model's interface, data and configuration,
+and checks what goes in.
 """
 
 from __future__ import annotations
@@ -19,12 +23,15 @@ from typing import Any, Literal
 
 import numpy as np
 
+from overplot.aircraft import f16_kernel as kernel
 from overplot.aircraft.atmosphere import (
+    ADC_CONSTANTS,
     ADC_TEMPERATURE_CAP_ALT_FT,
     adc_alt_ft_at_mach,
-    adc_mach_qbar,
     adc_speed_of_sound_fps,
 )
+from overplot.aircraft.f16_kernel import power_rate as power_rate
+from overplot.aircraft.f16_kernel import tgear as tgear
 from overplot.aircraft.model import FloatArray
 from overplot.aircraft.tables import f16_tables
 from overplot.errors import AircraftError
@@ -78,48 +85,33 @@ _INERTIA = (  # the inertias, then the textbook's XPQ, GAM, XQR, ZPQ, YPR (sixdo
 )  # fmt: skip
 
 
-# -- the engine (the textbook's TGEAR, PDOT, RTAU, THRUST) ---------------------------------
+def _aircraft_scalars() -> FloatArray:
+    # The kernel's scalars without a configuration (NaN there until F16 fills it).
+    k = kernel
+    scalars = np.full(k.SCALARS, np.nan)
+    scalars[[k.S_FT2, k.B_FT, k.CBAR_FT, k.XCGR]] = _S, _B, _CBAR, _XCGR
+    scalars[[k.G_FPS2, k.RTOD, k.DEG_PER_RAD]] = _G, _RTOD, DEG_PER_RAD
+    scalars[[k.CY_BETA_PER_DEG, k.CY_AILERON, k.CY_RUDDER]] = (
+        _T.cy_beta_per_deg, _T.cy_aileron, _T.cy_rudder
+    )  # fmt: skip
+    scalars[[k.AILERON_NORM_DEG, k.RUDDER_NORM_DEG]] = _T.aileron_norm_deg, _T.rudder_norm_deg
+    scalars[k.C1_TO_HE : k.INERTIA] = _C19
+    scalars[k.INERTIA : k.ADC] = _INERTIA
+    scalars[k.ADC :] = ADC_CONSTANTS
+    return scalars
 
 
-def tgear(throttle: float) -> float:
-    """Commanded power level (percent) of a throttle setting (0-1): TGEAR, with its kink
-    at 0.77 (military power, 50 %)."""
-    return 64.94 * throttle if throttle <= 0.77 else 217.38 * throttle - 117.38
+_AIRCRAFT_SCALARS = _aircraft_scalars()
+_TABLES = kernel.pack_tables(_T)
 
 
-def _rtau(dp: float) -> float:
-    # Reciprocal time constant (1/s) of the power response to a power error dp (percent).
-    if dp <= 25.0:
-        return 1.0
-    if dp >= 50.0:
-        return 0.1
-    return 1.9 - 0.036 * dp
-
-
-def power_rate(power_pct: float, commanded_pct: float) -> float:
-    """Rate of the power state (percent/s): PDOT. Above 50 % (afterburner) the lag is 5/s;
-    crossing 50 % the target is 60 % (from below) or 40 % (from above)."""
-    if commanded_pct >= 50.0:
-        if power_pct >= 50.0:
-            return 5.0 * (commanded_pct - power_pct)
-        target = 60.0
-        return _rtau(target - power_pct) * (target - power_pct)
-    if power_pct >= 50.0:
-        return 5.0 * (40.0 - power_pct)
-    return _rtau(commanded_pct - power_pct) * (commanded_pct - power_pct)
+# -- the engine (the textbook's TGEAR, PDOT, RTAU, THRUST; tgear and power_rate above) -----
 
 
 def thrust_lbf(power_pct: float, alt_ft: float, mach: float) -> float:
     """Installed thrust (lbf): THRUST, idle-military below 50 % power, military-maximum
     above, each bilinear in altitude and Mach (linearly extrapolated outside)."""
-    ca = _T.altitude.cell(alt_ft)
-    cm = _T.mach.cell(mach)
-    t_mil = _T.thrust_mil.at(ca, cm)
-    if power_pct < 50.0:
-        t_idle = _T.thrust_idle.at(ca, cm)
-        return t_idle + (t_mil - t_idle) * power_pct * 0.02
-    t_max = _T.thrust_max.at(ca, cm)
-    return t_mil + (t_max - t_mil) * (power_pct - 50.0) * 0.02
+    return kernel.thrust_lbf(power_pct, alt_ft, mach, _TABLES.axes, _TABLES.thrust)
 
 
 @dataclass(frozen=True)
@@ -173,6 +165,7 @@ class F16:
     sensor_station_ft: float = 15.0
     mass_model: MassModel = "textbook_rounded"
     _inv_mass: float = field(init=False, repr=False)
+    _scalars: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.mass_model not in ("textbook_rounded", "textbook_exact"):
@@ -192,6 +185,13 @@ class F16:
             weight = float(_EXACT["WEIGHT_lb"]) if self.weight_lb is None else self.weight_lb
             inv_mass = float(_EXACT["GD_ft_s2"]) / weight
         object.__setattr__(self, "_inv_mass", inv_mass)
+        scalars = _AIRCRAFT_SCALARS.copy()
+        scalars[kernel.XCG] = self.xcg
+        scalars[kernel.INV_MASS_PER_SLUG] = inv_mass
+        scalars[kernel.EXACT_MASS] = float(self.mass_model == "textbook_exact")
+        scalars[kernel.SENSOR_STATION_FT] = self.sensor_station_ft
+        scalars.setflags(write=False)
+        object.__setattr__(self, "_scalars", scalars)
 
     # -- the AircraftModel interface ---------------------------------------------------
     @property
@@ -250,17 +250,11 @@ class F16:
         Appendix A): tables and build-up, flat-Earth body-axis force equations recast in
         (vt, alpha, beta), Euler-angle kinematics, moment equations and navigation.
         """
-        return np.array(self._evaluate(x, u)[0], dtype=np.float64)
+        return kernel.derivatives(*_checked(x, u), self._scalars, *_TABLES)
 
     def outputs(self, x: FloatArray, u: FloatArray) -> FloatArray:
         """The output channels, in ``output_names`` order (see the class notes)."""
-        xd, ay, az, mach, qbar = self._evaluate(x, u)
-        vals = np.asarray(x, dtype=np.float64).tolist()
-        g, xa = _G, self.sensor_station_ft
-        # alpha, beta, p, q, r, theta, phi in degrees, then the accelerations and air data
-        angles = [vals[i] * DEG_PER_RAD for i in (1, 2, 6, 7, 8, 4, 3)]
-        accelerations = [-az / g, ay / g, -(az - xa * xd[7]) / g, (ay + xa * xd[8]) / g]
-        return np.array([*angles, *accelerations, vals[0], mach, vals[11], qbar])
+        return kernel.outputs(*_checked(x, u), self._scalars, *_TABLES)
 
     def breakpoints(self, x: FloatArray, u: FloatArray) -> dict[str, tuple[float, ...]]:
         """Values of each state and control where the model is not smooth near ``(x, u)``.
@@ -295,113 +289,17 @@ class F16:
         (then ``power_rate`` is zero on either branch). Trim uses this."""
         return {"pow_pct": tgear(controls["throttle"])}
 
-    # -- the equations -----------------------------------------------------------------
-    def _evaluate(
-        self, x: FloatArray, u: FloatArray
-    ) -> tuple[list[float], float, float, float, float]:
-        """xdot, the body-axis aerodynamic accelerations ay, az (ft/s²), Mach and qbar."""
-        xs = np.asarray(x, dtype=np.float64).tolist()
-        us = np.asarray(u, dtype=np.float64).tolist()
-        if len(xs) != 13 or len(us) != 4:
-            raise ValueError(
-                f"the F-16 takes 13 states {STATE_NAMES} and 4 controls {CONTROL_NAMES}; "
-                f"got {len(xs)} and {len(us)}"
-            )
-        vt, alpha_r, beta_r, phi, theta, psi, p, q, r, _pn, _pe, alt, power = xs
-        throttle, el, ail, rdr = us
-        rtod = _RTOD
-        alpha = alpha_r * rtod  # the tables take degrees
-        beta = beta_r * rtod
 
-        mach, qbar = adc_mach_qbar(vt, alt)
-        pow_dot = power_rate(power, tgear(throttle))
-        thrust = thrust_lbf(power, alt, mach)
-
-        # Locate alpha, beta and elevator once; every table shares the cells.
-        ca = _T.alpha.cell(alpha)
-        ce = _T.elevator.cell(el)
-        cb = _T.beta.cell(beta)
-        cab = _T.abs_beta.cell(abs(beta))
-        sign_beta = 1.0 if beta >= 0.0 else -1.0
-        dail = ail / _T.aileron_norm_deg
-        drdr = rdr / _T.rudder_norm_deg
-        cxt = _T.cx.at(ca, ce)
-        cyt = _T.cy_beta_per_deg * beta + _T.cy_aileron * dail + _T.cy_rudder * drdr
-        czt = _T.cz.at(ca) * (1.0 - (beta / 57.3) ** 2) - 0.19 * (el / 25.0)
-        clt = _T.cl.at(ca, cab) * sign_beta + _T.dlda.at(ca, cb) * dail + _T.dldr.at(ca, cb) * drdr
-        cmt = _T.cm.at(ca, ce)
-        cnt = _T.cn.at(ca, cab) * sign_beta + _T.dnda.at(ca, cb) * dail + _T.dndr.at(ca, cb) * drdr
-        cxq, cyr, cyp, czq, clr, clp, cmq, cnr, cnp = [d.at(ca) for d in _T.damp]
-
-        # Damping, and the moment transfer from the reference CG 0.35 to xcg.
-        tvt = 0.5 / vt
-        b2v = _B * tvt
-        cq = _CBAR * q * tvt
-        cxt += cq * cxq
-        cyt += b2v * (cyr * r + cyp * p)
-        czt += cq * czq
-        clt += b2v * (clr * r + clp * p)
-        cmt += cq * cmq + czt * (_XCGR - self.xcg)
-        cnt += b2v * (cnr * r + cnp * p) - cyt * (_XCGR - self.xcg) * _CBAR / _B
-
-        # Force equations in body axes, then (vt, alpha, beta).
-        cbta = math.cos(beta_r)
-        ub = vt * math.cos(alpha_r) * cbta
-        vb = vt * math.sin(beta_r)
-        wb = vt * math.sin(alpha_r) * cbta
-        sth, cth = math.sin(theta), math.cos(theta)
-        sph, cph = math.sin(phi), math.cos(phi)
-        spsi, cpsi = math.sin(psi), math.cos(psi)
-        qs = qbar * _S
-        qsb = qs * _B
-        rm = self._inv_mass
-        g = _G
-        ay = rm * qs * cyt
-        az = rm * qs * czt
-        udot = r * vb - q * wb - g * sth + rm * (qs * cxt + thrust)
-        vdot = p * wb - r * ub + g * cth * sph + ay
-        wdot = q * ub - p * vb + g * cth * cph + az
-        dum = ub * ub + wb * wb
-        vt_dot = (ub * udot + vb * vdot + wb * wdot) / vt
-        alpha_dot = (ub * wdot - wb * udot) / dum
-        beta_dot = (vt * vdot - vb * vt_dot) * cbta / dum
-
-        # Kinematics (Euler angles).
-        qsph = q * sph
-        phi_dot = p + (sth / cth) * (qsph + r * cph)
-        theta_dot = q * cph - r * sph
-        psi_dot = (qsph + r * cph) / cth
-
-        # Moments.
-        if self.mass_model == "textbook_rounded":
-            c1, c2, c3, c4, c5, c6, c7, c8, c9, he = _C19
-            p_dot = (c2 * p + c1 * r + c4 * he) * q + qsb * (c3 * clt + c4 * cnt)
-            q_dot = (c5 * p - c7 * he) * r + c6 * (r * r - p * p) + qs * _CBAR * c7 * cmt
-            r_dot = (c8 * p - c2 * r + c9 * he) * q + qsb * (c4 * clt + c9 * cnt)
-        else:
-            axx, ayy, azz, axz, hx, xpq, gam, xqr, zpq, ypr = _INERTIA
-            roll, pitch, yaw = qsb * clt, qs * _CBAR * cmt, qsb * cnt
-            p_dot = (xpq * p * q - xqr * q * r + azz * roll + axz * (yaw + q * hx)) / gam
-            q_dot = (ypr * p * r - axz * (p * p - r * r) + pitch - r * hx) / ayy
-            r_dot = (zpq * p * q - xpq * q * r + axz * roll + axx * (yaw + q * hx)) / gam
-
-        # Navigation: north, east and altitude rates.
-        t1 = sph * cpsi
-        t2 = cph * sth
-        t3 = sph * spsi
-        s3 = t1 * sth - cph * spsi
-        s4 = t3 * sth + cph * cpsi
-        s6 = t2 * cpsi + t3
-        s7 = t2 * spsi - t1
-        pn_dot = ub * cth * cpsi + vb * s3 + wb * s6
-        pe_dot = ub * cth * spsi + vb * s4 + wb * s7
-        alt_dot = ub * sth - vb * sph * cth - wb * cph * cth
-
-        xd = [
-            vt_dot, alpha_dot, beta_dot, phi_dot, theta_dot, psi_dot,
-            p_dot, q_dot, r_dot, pn_dot, pe_dot, alt_dot, pow_dot,
-        ]  # fmt: skip
-        return xd, ay, az, mach, qbar
+def _checked(x: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+    # The kernel reads 13 and 4 contiguous floats and checks nothing.
+    xs = np.ascontiguousarray(x, dtype=np.float64)
+    us = np.ascontiguousarray(u, dtype=np.float64)
+    if xs.shape != (13,) or us.shape != (4,):
+        raise ValueError(
+            f"the F-16 takes 13 states {STATE_NAMES} and 4 controls {CONTROL_NAMES}; "
+            f"got {xs.size} and {us.size}"
+        )
+    return xs, us
 
 
 def _limits() -> Mapping[str, SurfaceLimits]:

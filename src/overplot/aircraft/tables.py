@@ -22,8 +22,9 @@ the first cell is extrapolated too, where the Fortran would read outside its arr
 
 The data are the JSON file packaged beside this module (``data/f16_aero_tables.json``), a
 transcription of the textbook's DATA statements whose provenance block it carries. Everything
-is read once, at first use, into tuples of floats: the model evaluates these lookups in a
-real-time loop, where scalar Python on tuples is several times faster than numpy indexing.
+is read once, at first use, into tuples of floats. These classes are the rule's reference
+implementation (breakpoints, plots, tests); the model itself looks the same tables up in
+compiled code (``f16_kernel``), on arrays packed from them, by the same rule.
 """
 
 from __future__ import annotations
@@ -100,6 +101,13 @@ class Axis:
             if per_step >= 1.0 and math.isclose(per_step, round(per_step), rel_tol=1e-12)
             else 0.0,
         )
+
+    @property
+    def lookup_numbers(self) -> tuple[float, float, int, int]:
+        """What ``cell`` computes with: whole steps per unit (0.0 when it divides by ``step``
+        instead), ``step``, and the breakpoint numbers of the first and last breakpoints.
+        The compiled model (``f16_kernel``) repeats ``cell`` with these."""
+        return self._per_step, self.step, self._offset, self._top
 
     @property
     def interior(self) -> tuple[float, ...]:
