@@ -2,12 +2,21 @@
 integration step, beside JSBSim's f16 measured in the same run; and the time to build one
 test point (trim, linearize, discretize, model cards).
 
+The F-16's equations are compiled by numba (``overplot.aircraft.f16_kernel``); the trim
+before the timings compiles them or loads them from numba's cache, so no timing includes that.
+Two fresh processes, given an empty cache directory of their own, measure it: importing the
+model and evaluating it once, compiling, then again from that cache.
+
 Targets (issue 3): within 3x of JSBSim's per-step speed; one test point built in < 1 s.
 Run: ``.venv/bin/python bench/bench_aircraft.py``.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import tempfile
 import time
 import timeit
 
@@ -59,6 +68,31 @@ def jsbsim_seconds_per_wall_second(fdm: jsbsim.FGFDMExec) -> float:
     return SIM_SECONDS / (time.perf_counter() - start)
 
 
+FIRST_EVALUATION = """
+import time
+start = time.perf_counter()
+import numpy as np
+from overplot.aircraft.f16 import F16
+x, u = np.zeros(13), np.array([0.5, 0.0, 0.0, 0.0])
+x[0] = 500.0
+F16().derivatives(x, u)
+F16().outputs(x, u)
+print(time.perf_counter() - start)
+"""
+
+
+def first_evaluation_s(cache_dir: str) -> float:
+    """Import and first evaluation in a fresh process whose numba cache is ``cache_dir``."""
+    done = subprocess.run(
+        [sys.executable, "-c", FIRST_EVALUATION],
+        env={**os.environ, "NUMBA_CACHE_DIR": cache_dir},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return float(done.stdout)
+
+
 def main() -> None:
     model = F16(xcg=0.35)
     point = trim(model, FlightCondition(alt_ft=10000.0, vt_fps=600.0, xcg=0.35))
@@ -74,6 +108,10 @@ def main() -> None:
     ours_step_us = 1e6 * STEP_S / ours_rate
     theirs_step_us = 1e6 * STEP_S / theirs_rate
 
+    with tempfile.TemporaryDirectory(prefix="overplot-numba-") as cache_dir:
+        compiling_s = first_evaluation_s(cache_dir)
+        cached_s = first_evaluation_s(cache_dir)
+
     card = '[[testpoint]]\nname = "TP"\naircraft = "f16"\nvt_fps = 502\nalt_ft = 0\n'
     (testpoint,) = parse_cards(card)
     build_testpoint(testpoint)  # warm the table caches, as a model bank build would
@@ -85,6 +123,8 @@ def main() -> None:
     row("one model evaluation (us) vs one JSBSim f16 run()", per_call_us, theirs_step_us, digits=1)
     row("simulated s per wall s at 100 Hz", ours_rate, theirs_rate, digits=0, higher_is_better=True)
     row("build one test point, 2 axes (s)", build_s, digits=4)
+    row("fresh process: import, first evaluation, compiling (s)", compiling_s, digits=2)
+    row("fresh process: the same from numba's cache (s)", cached_s, digits=2)
     print("\ntargets: per-step cost within 3x of JSBSim's; one test point in < 1 s")
 
 
