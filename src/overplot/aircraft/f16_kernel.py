@@ -105,8 +105,8 @@ def _axis_row(axis: Axis) -> list[float]:
 def pack_tables(tables: F16Tables) -> KernelTables:
     """The arrays of ``tables`` in the kernel's layouts (read-only)."""
     t = tables
-    axes = [t.alpha, t.elevator, t.abs_beta, t.beta, t.altitude, t.mach]
-    two_way = [t.cx, t.cm, t.cl, t.cn, t.dlda, t.dldr, t.dnda, t.dndr]
+    axes = [t.alpha, t.elevator, t.abs_beta, t.beta, t.altitude, t.mach]  # ALPHA..MACH
+    two_way = [t.cx, t.cm, t.cl, t.cn, t.dlda, t.dldr, t.dnda, t.dndr]  # CX..DNDR
     width = max(len(table.second.breakpoints) for table in two_way)
     aero2d = np.full((len(two_way), len(t.alpha.breakpoints), width), np.nan)
     for plane, table in zip(aero2d, two_way, strict=True):
