@@ -7,6 +7,7 @@ at. The tests run in this order against one server: the later ones rely on the i
 from __future__ import annotations
 
 import json
+import math
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -119,7 +120,7 @@ def recent(page: Page, channel: str, n: int = 20) -> list[float]:
 
 def test_eight_panels_draw_their_traces(viewers: Viewers) -> None:
     page = viewers.open()
-    assert page.locator(".panel canvas").count() == 8
+    assert page.locator(".panel canvas:not(.ink)").count() == 8
     assert (
         page.eval_on_selector_all(".panel select.channel", "els => els.map(e => e.value)")
         == DEFAULT_CHANNELS
@@ -129,7 +130,7 @@ def test_eight_panels_draw_their_traces(viewers: Viewers) -> None:
     )
     # every canvas has drawn: axes, grid and at least one trace (pixels that are not white)
     inked = page.evaluate(
-        """() => [...document.querySelectorAll('.panel canvas')].map((c) => {
+        """() => [...document.querySelectorAll('.panel canvas:not(.ink)')].map((c) => {
             const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
             let n = 0;
             for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && d[i] < 100) n++;
@@ -278,3 +279,78 @@ def test_screenshots_of_the_overplot_after_the_maneuvers(viewers: Viewers, runni
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "display-overplot.png"))
     page.locator(".panel[data-index='4']").screenshot(path=str(ARTIFACTS / "panel-elevator.png"))
+
+
+# The pen (js/ink.js) against the chart's own drawing: a panel of the page's modules, fed a
+# made-up flight, charted whole, then given more samples that only the pen draws; the same
+# samples charted whole by uPlot afterwards must darken the same pixels, each within two
+# pixels of one the other darkened: uPlot rounds every vertex to the pixel grid (half a pixel
+# either way, in x and in y; on this line, as steep as three pixels a pixel, that is up to two
+# pixels) and the lines are antialiased; the pen's vertices are not rounded.
+PEN_VERSUS_CHART = """async () => {
+  const { Panel } = await import('/static/js/panel.js');
+  const { Store } = await import('/static/js/store.js');
+  const box = document.createElement('div');
+  box.style.cssText = 'position: fixed; left: 0; top: 0; width: 700px; height: 300px; display: grid; background: #fff; z-index: 9';
+  document.body.appendChild(box);
+  const store = new Store();
+  store.setSession({
+    epoch: 'pen-test', initialized: true, sources: [], trim: {},
+    channels: [{ name: 'q_dps', title: 'q', unit: 'deg/s', predicted: [], tolerance: null }],
+  });
+  const panel = new Panel(99, box, { onChannel: () => {}, onFixed: () => {} });
+  panel.configure(store, 'q_dps');
+  const layout = { window_s: 20, scale: 'fixed', fixed: { q_dps: 10 } };
+  const q = (t) => 8 * Math.sin(2 * t);  // a made-up pitch rate, deg/s
+  const add = (k) => store.add({ t: k * 0.025, src: 0, m: 0, flight: [q(k * 0.025)], w: [null], pred: {} });
+  const painted = () => new Promise((done) => requestAnimationFrame(() => setTimeout(done, 0)));
+  for (let k = 0; k < 200; k++) add(k);   // 5 s: the window has room ahead (20 s)
+  panel.update(layout);
+  await painted();
+  for (let k = 200; k < 240; k++) add(k);  // 1 s more, drawn by the pen alone
+  panel.ink();
+  const u = panel.plot;
+  const r = u.pxRatio ?? window.devicePixelRatio ?? 1;
+  // inside the pen's strip, clear of its ends (the first and last samples, 4.975 and 5.975 s)
+  const [x0, x1] = [u.valToPos(5.1, 'x'), u.valToPos(5.9, 'x')];
+  const height = u.bbox.height / r;
+  // the dark pixels of a canvas whose top left corner is at (left, top) (CSS px of the plot
+  // area) inside the plot area between x0 and x1, as [x, y] in CSS px of the plot area
+  const dark = (canvas, left, top) => {
+    const d = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height);
+    const points = [];
+    for (let py = 0; py < d.height; py++) {
+      for (let px = 0; px < d.width; px++) {
+        const i = 4 * (py * d.width + px);
+        const x = (px + 0.5) / r + left;
+        const y = (py + 0.5) / r + top;
+        if (x >= x0 && x <= x1 && y >= 0 && y <= height && d.data[i + 3] > 100 && d.data[i] < 120) points.push([x, y]);
+      }
+    }
+    return points;
+  };
+  const ink = panel.root.querySelector('canvas.ink');
+  const byPen = dark(ink, parseFloat(ink.style.left), 0);
+  panel.update(layout);  // now uPlot charts the same samples
+  await painted();
+  const chart = u.root.querySelector('.u-wrap > canvas');
+  const byChart = dark(chart, -u.bbox.left / r, -u.bbox.top / r);
+  const penCleared = !ink.getContext('2d').getImageData(0, 0, ink.width, ink.height).data.some((v, i) => i % 4 === 3 && v > 0);
+  box.remove();
+  return { byPen, byChart, penCleared, spanPx: x1 - x0 };
+}"""
+
+
+def farthest_px(points: list[list[float]], others: list[list[float]]) -> float:
+    """The largest distance from a point of ``points`` to the nearest of ``others``, px."""
+    return max(min(math.dist(p, o) for o in others) for p in points)
+
+
+def test_the_pen_draws_new_samples_where_the_chart_puts_them(viewers: Viewers) -> None:
+    page = viewers.open()
+    result = page.evaluate(PEN_VERSUS_CHART)
+    by_pen, by_chart = result["byPen"], result["byChart"]
+    assert len(by_pen) > result["spanPx"] and len(by_chart) > result["spanPx"]
+    assert farthest_px(by_pen, by_chart) <= 2.0
+    assert farthest_px(by_chart, by_pen) <= 2.0
+    assert result["penCleared"], "a whole redraw leaves the pen's strip blank"

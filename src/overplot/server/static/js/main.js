@@ -3,7 +3,9 @@
 // Messages (server/messages.py): "session" sets what is compared and starts the traces
 // again; "history" fills them for a page that just joined; "frame" adds one sample;
 // "events" and "status" replace what is shown. Drawing runs once per animation frame
-// however many frames came, so a busy page skips straight to the newest data.
+// however many frames came, so a busy page skips straight to the newest data. In each
+// drawing, the panels whose chart has waited longest are redrawn whole (at most
+// WHOLE_PER_DRAW, each about every REDRAW_PERIOD_MS); the others ink the new samples.
 
 import { Store } from "./store.js";
 import { Panel } from "./panel.js";
@@ -14,11 +16,15 @@ import { connect } from "./connection.js";
 import { FIXED_DEFAULTS } from "./scales.js";
 
 const MAX_SAMPLES = 5000;
+const REDRAW_PERIOD_MS = 100;
+const WHOLE_PER_DRAW = 2;  // eight panels in turn at 40 frames/s: each redrawn at 10 Hz
 const $ = (id) => document.getElementById(id);
 const wallMs = () => performance.timeOrigin + performance.now();
 
 // What the tests and the benchmark read: counts, and latencies from the source time stamp
 // (meaningful when the source stamps frames with the wall clock, as the benchmark does).
+// Every frame's draw latency is counted, up to the first draw that shows it: a draw that
+// coalesces several frames must not hide how long the older ones waited.
 const stats = {
   messages: 0, frames: 0, draws: 0, lastFrame: null,
   receiveLatencyMs: [], drawLatencyMs: [], pingMs: [],
@@ -41,6 +47,7 @@ for (let i = 0; i < layouts.PANELS; i++) {
 // -- layout --------------------------------------------------------------------------------
 function applyLayout(next) {
   layout = next;
+  for (const panel of panels) panel.mustRedraw = true;
   layouts.store(layout);
   $("window").value = String(layout.window_s);
   $("scale").value = layout.scale;
@@ -96,6 +103,13 @@ $("layout-load").addEventListener("change", async (event) => {
 // -- drawing -------------------------------------------------------------------------------
 let drawPending = false;
 let fallback = null;
+let undrawnSrc = [];  // source stamps (s) of the frames received since the last draw
+const afterCommit = new MessageChannel();  // a task queued in a draw runs after its paint
+
+afterCommit.port1.onmessage = (event) => {
+  const now = wallMs();
+  for (const src of event.data) keep(stats.drawLatencyMs, now - src * 1000);
+};
 
 function scheduleDraw() {
   if (drawPending) return;
@@ -108,13 +122,21 @@ function draw() {
   if (!drawPending) return;
   drawPending = false;
   clearTimeout(fallback);
-  for (const panel of panels) panel.update(layout);
+  const now = performance.now();
+  const waiting = panels
+    .filter((p) => p.mustRedraw || now - p.redrawnAtMs >= REDRAW_PERIOD_MS)
+    .sort((a, b) => b.mustRedraw - a.mustRedraw || a.redrawnAtMs - b.redrawnAtMs);
+  const whole = new Set(waiting.filter((p, i) => p.mustRedraw || i < WHOLE_PER_DRAW));
+  for (const panel of panels) {
+    if (whole.has(panel)) panel.update(layout);
+    else panel.ink();
+  }
   stats.draws++;
-  // uPlot draws in a microtask queued by setData; this one runs after all of those
-  const src = store.newestSrc;
-  queueMicrotask(() => {
-    if (src !== null) keep(stats.drawLatencyMs, wallMs() - src * 1000);
-  });
+  // Drawn means painted: uPlot draws in microtasks at the end of this animation frame, the
+  // canvases are rasterized as the frame is committed, and a message posted now is handled
+  // in a task after that.
+  afterCommit.port2.postMessage(undrawnSrc);
+  undrawnSrc = [];
 }
 
 // -- messages ------------------------------------------------------------------------------
@@ -141,6 +163,7 @@ function onMessage(message) {
       statusBar.frameArrived();
       if (addFrame(message)) {
         keep(stats.receiveLatencyMs, wallMs() - message.src * 1000);
+        undrawnSrc.push(message.src);
         scheduleDraw();
       }
       break;

@@ -1,8 +1,15 @@
 // One overplot panel: a channel picker, and a uPlot chart of the measured trace with each
 // source's prediction, the tolerance band around each prediction, and the detector events
 // (shaded spans, labelled). All panels share one time cursor (uPlot's cursor sync).
+//
+// The chart is drawn whole by ``update`` a few times a second (main.js lets the panels take
+// turns); ``ink`` draws the samples that came since, in every animation frame, with the pen
+// of ink.js. A rolling window therefore ends ``HEAD_S`` past the newest sample at each whole
+// redraw: the room where the pen writes until the next one.
 
 import { aroundZero, fixed, spanning, FIXED_DEFAULTS } from "./scales.js";
+import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
+import { Ink } from "./ink.js";
 
 const FONT = '"DejaVu Sans", Arial, sans-serif';
 export const COLOURS = { flight: "#000000", linear: "#0072b2", nonlinear: "#e69f00" };
@@ -15,6 +22,9 @@ const EVENTS = {
 };
 const SURFACE_EVENTS = new Set(["rate_saturation", "position_limit"]);
 const SYNC_KEY = "overplot-time";
+const TRACE_WIDTH_PX = 1;
+const HEAD_S = 0.3;  // more than the time between two whole redraws of a panel (main.js)
+const TIME_LABEL = { seconds: "t, s (source time)", clock: "source time of day, UTC" };
 
 // Canvas pixels per CSS pixel (uPlot draws at the device's resolution).
 const px = (u) => u.pxRatio ?? window.devicePixelRatio ?? 1;
@@ -77,6 +87,10 @@ export class Panel {
     this.xRange = [0, 20];
     this.widths = [];
     this.store = null;
+    this.pen = null;
+    this.inkedUntil = null;  // source time of the newest sample drawn, by the chart or the pen
+    this.redrawnAtMs = -Infinity;  // performance.now() of the last whole redraw
+    this.mustRedraw = true;  // the chart shows something else than the store: redraw it now
     new ResizeObserver(() => this.resize()).observe(this.plotBox);
   }
 
@@ -92,6 +106,7 @@ export class Panel {
     if (this.builtFor === key) return;
     this.builtFor = key;
     this.yRange = null;
+    this.mustRedraw = true;
     this.build(store.channel(channelName), session.sources);
   }
 
@@ -99,18 +114,22 @@ export class Panel {
     if (this.plot) this.plot.destroy();
     this.sources = sources;
     const series = [{}];
+    // One-pixel lines: the canvas rasterizes them on a fast path, where a wider line is
+    // stroked as a polygon at more than twice the cost of the whole redraw (measured in
+    // headless Chromium without a GPU; docs/benchmarks.md). Colour and dash tell them apart.
     for (const source of sources) {
       series.push({
         label: source,
         stroke: COLOURS[source] ?? "#56b4e9",
-        width: 2.5,
-        dash: source === "nonlinear" ? [7, 4] : undefined,
+        width: TRACE_WIDTH_PX,
+        dash: source === "nonlinear" ? [6, 3] : undefined,
         points: { show: false },
       });
     }
-    // Measured on top and narrower: where a prediction agrees it shows as a coloured edge
-    // either side of the black trace; where they part, both are plain to see.
-    series.push({ label: "flight", stroke: COLOURS.flight, width: 1.5, points: { show: false } });
+    // Measured on top: where a prediction agrees it hides under the black trace; where they
+    // part, both are plain to see.
+    series.push({ label: "flight", stroke: COLOURS.flight, width: TRACE_WIDTH_PX, points: { show: false } });
+    this.penStyles = series.slice(1).map(({ stroke, dash }) => ({ stroke, dash }));
     const { width, height } = this.size();
     this.plot = new uPlot(
       {
@@ -126,17 +145,22 @@ export class Panel {
           x: { time: false, range: () => this.xRange },
           y: { range: () => this.yRange ?? [-1, 1] },
         },
-        axes: [axis("t, s (source time)", 30), axis(channel ? channel.unit || channel.title : "", 58)],
+        axes: [
+          { ...axis(TIME_LABEL.seconds, 30), values: timeLabels, space: timeSpacingPx },
+          axis(channel ? channel.unit || channel.title : "", 58),
+        ],
         series,
         hooks: {
           drawClear: [(u) => this.drawUnder(u)],
-          draw: [(u) => this.drawLabels(u)],
+          draw: [(u) => { this.drawLabels(u); this.resetInk(u); }],
           setCursor: [(u) => this.showReadout(u)],
         },
       },
       [[], ...series.slice(1).map(() => [])],
       this.plotBox,
     );
+    this.pen = new Ink(this.plot.over);
+    this.inkedUntil = null;
   }
 
   size() {
@@ -144,25 +168,32 @@ export class Panel {
   }
 
   resize() {
-    if (this.plot) this.plot.setSize(this.size());
+    const size = this.size();
+    if (!this.plot || (size.width === this.plot.width && size.height === this.plot.height)) return;
+    this.plot.setSize(size);
+    this.mustRedraw = true;
   }
 
   setFixed(value) {
     this.fixedInput.value = String(value);
   }
 
-  // Redraw from the store: the window ends at the newest sample.
+  // Redraw the chart whole from the store.
   update(layout) {
     const store = this.store;
     if (!this.plot || !store || !store.session) return;
     const k = store.channelIndex(this.channel);
     if (k < 0) return;
     const channel = store.session.channels[k];
+    this.mustRedraw = false;
+    this.redrawnAtMs = performance.now();
+    this.inkedUntil = store.newestTime();
     // A strip chart: the traces grow from the left edge until they fill the window, then
-    // the window rolls with the newest sample at the right edge.
+    // the window rolls, the newest sample HEAD_S before the right edge.
     const first = store.t.length ? store.t[0] : 0;
-    const start = Math.max(first, (store.newestTime() ?? 0) - layout.window_s);
+    const start = Math.max(first, (this.inkedUntil ?? 0) + HEAD_S - layout.window_s);
     this.xRange = [start, start + layout.window_s];
+    this.plot.axes[0].label = isClockTime(start) ? TIME_LABEL.clock : TIME_LABEL.seconds;
     const { data, widths } = store.slice(k, store.indexAt(start));
     // store order is [t, flight, sources...]; draw the predictions first, flight on top
     const columns = [data[0], ...data.slice(2), data[1]];
@@ -186,6 +217,28 @@ export class Panel {
     if (this.plot.cursor.idx === null || this.plot.cursor.left < 0) this.showReadout(this.plot);
   }
 
+  // The pen: the samples that came after the chart's newest, from it on.
+  ink() {
+    const store = this.store;
+    const u = this.plot;
+    if (!u || !store || !store.session || this.inkedUntil === null || this.mustRedraw) return;
+    const newest = store.newestTime();
+    if (newest === null || newest <= this.inkedUntil) return;
+    const k = store.channelIndex(this.channel);
+    if (k < 0) return;
+    const { data } = store.slice(k, store.indexAt(this.inkedUntil));
+    const columns = [data[0], ...data.slice(2), data[1]];
+    this.pen.draw(columns, 0, data[0].length - 1, this.penStyles, (t) => u.valToPos(t, "x"), (v) => u.valToPos(v, "y"));
+    this.inkedUntil = newest;
+  }
+
+  // After a whole redraw the pen starts again from the chart's newest sample.
+  resetInk(u) {
+    const t = u.data[0];
+    const from = t.length ? u.valToPos(t[t.length - 1], "x") : 0;
+    this.pen.reset(from, u.bbox.width / px(u), u.bbox.height / px(u), px(u));
+  }
+
   showReadout(u) {
     const store = this.store;
     if (!store || !store.session) return;
@@ -200,7 +253,9 @@ export class Panel {
       this.readout.textContent = "";
       return;
     }
-    const parts = [`${atCursor ? "t" : "now"} ${data[0][i].toFixed(2)} s`];
+    const t = data[0][i];
+    const when = isClockTime(t) ? timeOfDay(t, 0.01) : `${t.toFixed(2)} s`;
+    const parts = [`${atCursor ? "t" : "now"} ${when}`];
     parts.push(`<span class="flight">flight ${formatValue(data[data.length - 1][i], channel.unit)}</span>`);
     this.sources.forEach((source, s) => {
       if (store.session.initialized && channel.predicted.includes(source)) {
@@ -307,6 +362,9 @@ export class Panel {
     ctx.textBaseline = "top";
     for (const e of this.relevantEvents()) {
       if (e.channel !== this.channel && e.channel !== "*") continue;
+      // a bridged dropout (a few frames late) is shaded only: on a busy link the labels
+      // would bury the ones that matter
+      if (e.kind === "dropout" && e.detail === "bridged") continue;
       const span = this.eventSpan(u, e, newest);
       if (!span) continue;
       const style = EVENTS[e.kind] ?? EVENTS.dropout;

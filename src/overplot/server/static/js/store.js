@@ -19,7 +19,6 @@ export class Store {
     this.pred = {};
     this.w = [];
     this.maneuver = [];
-    this.newestSrc = null;
     const n = this.session ? this.session.channels.length : 0;
     for (let k = 0; k < n; k++) {
       this.flight.push([]);
@@ -65,7 +64,6 @@ export class Store {
       const columns = this.pred[source];
       for (let k = 0; k < n; k++) columns[k].push(values ? values[k] : null);
     }
-    this.newestSrc = frame.src;
     this.trim();
     return true;
   }
