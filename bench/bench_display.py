@@ -2,14 +2,17 @@
 the page, with 1 and 5 viewers, and the server's CPU.
 
 The server runs in a process of its own (this file with ``--serve``): the demo test point's
-linear and nonlinear models, initialized, the UDP receiver, the websocket fan-out. The
-sender stamps each frame's source time with the wall clock (``time.time()``), so the page,
-on the same machine, measures the latency against its own wall clock
-(``performance.timeOrigin + performance.now()``): when a frame message arrives, and when the
-panels have been redrawn with it (after uPlot's drawing, before the browser composits).
+linear and nonlinear models, initialized, the UDP receiver, the websocket fan-out; so does
+the telemetry source (``--send``), as a ground station would be. The sender stamps each
+frame's source time with the wall clock (``time.time()``), so the page, on the same machine,
+measures the latency against its own wall clock (``performance.timeOrigin +
+performance.now()``): when a frame message arrives, and when the first drawing that shows it
+has been painted (every frame counted, also those a busy page drew together). The pages are
+measured with their windows full and rolling (more than the 20 s window since initialize).
 Baselines measured in the same run: the websocket echo (page -> server -> page, no drawing)
 for latency, and the server with no viewer (telemetry and engine only) for CPU. The CPU is
-the server process's user + system time from /proc/PID/stat over the measured seconds.
+the server process's user + system time from /proc/PID/stat over the measured seconds; the
+browser's is that of all its processes (renderers, GPU process, browser), per viewer.
 Targets (issue 7): p95 <= 50 ms with 5 viewers; server CPU under 10 % of one core.
 Run: ``make bench`` (needs /usr/bin/chromium and ``make uplot``).
 """
@@ -77,7 +80,34 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def browser_cpu_seconds() -> dict[int, float]:
+    """CPU seconds of each Chromium process on the machine (the benchmark's browser)."""
+    seconds = {}
+    for pid in map(int, filter(str.isdigit, os.listdir("/proc"))):
+        try:
+            if b"chromium" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                seconds[pid] = cpu_seconds(pid)
+        except OSError:  # the process ended meanwhile
+            continue
+    return seconds
+
+
+def spent(before: dict[int, float], after: dict[int, float]) -> float:
+    """CPU seconds the processes spent between two ``browser_cpu_seconds`` (a process that
+    started meanwhile counts from zero; one that ended is lost: none should, while measured)."""
+    return sum(cpu - before.get(pid, 0.0) for pid, cpu in after.items())
+
+
 # -- the telemetry source ----------------------------------------------------------------
+def send(port: int) -> None:
+    """The telemetry source (child process): sends until stdin closes."""
+    sender = Sender(port)
+    sender.start()
+    sys.stdin.read()
+    sender.stop.set()
+    sender.join(1.0)
+
+
 class Sender(threading.Thread):
     """The flown x29-fig6 script at 40 Hz, looped, each frame stamped with the wall clock."""
 
@@ -107,7 +137,23 @@ class Sender(threading.Thread):
             time.sleep(max(0.0, next_at - time.monotonic()))
 
 
+def wait_for_frames(url: str, frames: int, timeout_s: float = 60.0) -> None:
+    """Wait until the server has accepted ``frames`` telemetry frames (the source is up)."""
+    import urllib.request
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        with urllib.request.urlopen(url + "api/status", timeout=5) as answer:
+            if json.load(answer)["telemetry"]["frames_accepted"] >= frames:
+                return
+        time.sleep(0.1)
+    raise RuntimeError(f"the server received fewer than {frames} frames in {timeout_s:g} s")
+
+
 # -- the viewers -------------------------------------------------------------------------
+ROLLING = (
+    "() => { const t = overplot.store.t; return t.length > 0 && t[t.length - 1] - t[0] > 21; }"
+)
 RESET = "() => { const s = overplot.stats; s.receiveLatencyMs.length = 0; s.drawLatencyMs.length = 0; s.pingMs.length = 0; s.frames = 0; }"  # noqa: E501
 PINGS = "() => { window.__pinger = setInterval(() => overplot.ping(), 100); }"
 COLLECT = "() => { clearInterval(window.__pinger); const s = overplot.stats; return {receive: s.receiveLatencyMs, draw: s.drawLatencyMs, ping: s.pingMs, frames: s.frames}; }"  # noqa: E501
@@ -121,13 +167,16 @@ def measure(browser: Any, url: str, pid: int, viewers: int) -> dict[str, Any]:
         page.goto(url)
     for page in pages:
         page.wait_for_function("() => window.overplot && overplot.stats.draws > 20")
+        page.wait_for_function(ROLLING, timeout=40_000)
     time.sleep(2.0)  # warm up
     for page in pages:
         page.evaluate(RESET)
         page.evaluate(PINGS)
-    cpu0, wall0 = cpu_seconds(pid), time.monotonic()
+    cpu0, browser0, wall0 = cpu_seconds(pid), browser_cpu_seconds(), time.monotonic()
     time.sleep(MEASURE_S)
-    cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
+    wall = time.monotonic() - wall0
+    cpu = (cpu_seconds(pid) - cpu0) / wall
+    browser = spent(browser0, browser_cpu_seconds()) / wall
     results = [page.evaluate(COLLECT) for page in pages]
     for context in contexts:
         context.close()
@@ -137,6 +186,7 @@ def measure(browser: Any, url: str, pid: int, viewers: int) -> dict[str, Any]:
         "ping": np.concatenate([r["ping"] for r in results]),
         "rate": min(r["frames"] for r in results) / MEASURE_S,
         "cpu_pct": 100.0 * cpu,
+        "browser_pct": 100.0 * browser / viewers,
     }
 
 
@@ -156,10 +206,12 @@ def main() -> None:
         assert child.stdout is not None and child.stdin is not None
         where = json.loads(child.stdout.readline())
         url = where["url"]
-        sender = Sender(where["udp"])
-        sender.start()
-        # the operator initializes on the quiet start of the script, then the maneuvers come
-        time.sleep(1.5)
+        source = subprocess.Popen(
+            [sys.executable, __file__, "--send", str(where["udp"])], stdin=subprocess.PIPE
+        )
+        # the operator initializes on the quiet start of the script (its first 1.5 s on the
+        # server), then the maneuvers come
+        wait_for_frames(url, 60)
         import urllib.request
 
         request = urllib.request.Request(
@@ -175,7 +227,9 @@ def main() -> None:
             one = measure(browser, url, child.pid, 1)
             five = measure(browser, url, child.pid, 5)
             browser.close()
-        sender.stop.set()
+        assert source.stdin is not None
+        source.stdin.close()
+        source.wait(10)
     finally:
         if child.stdin is not None:
             child.stdin.close()
@@ -203,6 +257,12 @@ def main() -> None:
             higher_is_better=True,
         )
         row(f"server CPU, % of one core, {n} viewer(s), vs none", m["cpu_pct"], idle_cpu, digits=1)
+        row(
+            f"browser CPU per viewer, % of one core, {n} viewer(s), vs the server's",
+            m["browser_pct"],
+            m["cpu_pct"],
+            digits=1,
+        )
     print(f"\ntargets: p95 drawn <= 50 ms with 5 viewers ({p(five['draw'], 95):.1f} ms: "
           f"{'met' if p(five['draw'], 95) <= 50 else 'NOT met'}); server CPU < 10 % "
           f"({five['cpu_pct']:.1f} %: {'met' if five['cpu_pct'] < 10 else 'NOT met'})")  # fmt: skip
@@ -211,5 +271,7 @@ def main() -> None:
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--serve":
         serve(Path(sys.argv[2]))
+    elif len(sys.argv) == 3 and sys.argv[1] == "--send":
+        send(int(sys.argv[2]))
     else:
         main()

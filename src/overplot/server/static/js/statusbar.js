@@ -3,6 +3,7 @@
 // from the last frame this page received, so the badge also tells of a stalled link.
 
 const STALE_PERIODS = 3;
+const AGE_PERIOD_MS = 250;
 const AXIS = { longitudinal: "long.", lateral: "lat.-dir." };
 
 const $ = (id) => document.getElementById(id);
@@ -14,6 +15,7 @@ export class StatusBar {
     this.lastFrameAt = null;   // performance.now() of the last frame message
     this.connected = false;
     this.stale = false;
+    this.ageWrittenAt = -Infinity;
     setInterval(() => this.tick(), 50);
   }
 
@@ -57,11 +59,16 @@ export class StatusBar {
     document.body.classList.toggle("lost", m.state === "lost");
   }
 
+  // Staleness is checked every 50 ms, so the badge comes within a few frame periods; the age
+  // is written four times a second, as often as it can be read (each write repaints the bar).
   tick() {
     const now = performance.now();
     const ageS = this.lastFrameAt === null ? null : (now - this.lastFrameAt) / 1000;
     const stale = !this.connected || ageS === null || ageS > STALE_PERIODS * this.framePeriodS();
-    $("st-age").textContent = ageS === null ? "no data" : ageS < 1 ? `${Math.round(ageS * 1000)} ms` : `${ageS.toFixed(1)} s`;
+    if (stale !== this.stale || now - this.ageWrittenAt >= AGE_PERIOD_MS) {
+      this.ageWrittenAt = now;
+      $("st-age").textContent = ageS === null ? "no data" : ageS < 1 ? `${Math.round(ageS * 1000)} ms` : `${ageS.toFixed(1)} s`;
+    }
     if (stale !== this.stale) {
       this.stale = stale;
       $("st-stale").hidden = !stale;
