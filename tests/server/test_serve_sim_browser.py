@@ -1,0 +1,422 @@
+"""``overplot serve`` with ``overplot sim`` streaming into it, as a user runs them: both commands
+in subprocesses of their own, talking over loopback UDP, and the page in Debian's chromium
+(headless, driven by Playwright). Issue 7's "done when", over both telemetry paths:
+
+- Chapter 10 over UDP, the whole x29-fig6 flight: 40 frames a second reach the page, eight
+  panels draw, the status bar names the test point and the rate; the operator initializes
+  through the page's token form during the quiet start, predictions follow, the elevator rap
+  raises a rate-saturation event on the page; what the page holds equals the same flight
+  flown in this process, to the wire's resolution; ``/api/status`` counts every frame
+  accepted and none refused. The screenshot is kept in tests/server/artifacts/.
+- The overplot datagram, a few seconds of it: 40 frames a second and eight panels drawn.
+
+Every process started here binds 127.0.0.1 (the ports: 0, the system's choice, which
+``serve`` prints), is stopped on the way out, and every wait is bounded in time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import queue
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from playwright.sync_api import (
+    Browser,
+    ConsoleMessage,
+    Page,
+    ViewportSize,
+    sync_playwright,
+)
+from playwright.sync_api import Error as PlaywrightError
+
+from overplot.bank.bank import ModelBank
+from overplot.server.messages import DECIMALS
+
+TESTPOINT = "DEMO-TP1-600FPS-H10K"
+TOKEN = "serve-sim-operator-token"
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
+ARTIFACTS = Path(__file__).parent / "artifacts"
+MIN_FRAME_RATE_HZ = 38.0  # issue 7: the page keeps up with 40 Hz telemetry
+SCRIPT_FRAMES = 880  # x29-fig6: 22 s at 40 Hz
+INIT_WINDOW_S = 0.5  # the trim is the mean over this much flight before initialize (the default)
+WIRE = 0.5 * 10.0**-DECIMALS  # the largest rounding of a value on the wire (messages.DECIMALS)
+
+
+@dataclass(frozen=True)
+class Transport:
+    """A telemetry path: the receiver's name in the status, and the flag of both commands."""
+
+    receiver: str
+    flag: str
+
+
+CH10 = Transport("ch10-udp", "--ch10-udp")
+DATAGRAM = Transport("udp", "--udp")
+
+
+class Command:
+    """One ``overplot`` command in a subprocess: its stdout lines arrive in a queue (read by a
+    thread, so that waiting for a line is bounded), its stderr goes to a file."""
+
+    def __init__(self, args: list[str], log_dir: Path, name: str) -> None:
+        self.name = name
+        self.stderr_path = log_dir / f"{name}.stderr"
+        self.lines: list[str] = []
+        self._queue: queue.Queue[str | None] = queue.Queue()
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        env.pop("OVERPLOT_OPERATOR_TOKEN", None)
+        with self.stderr_path.open("wb") as stderr:
+            self.process = subprocess.Popen(
+                [sys.executable, "-m", "overplot.cli", *args],
+                stdout=subprocess.PIPE,
+                stderr=stderr,
+                stdin=subprocess.DEVNULL,
+                text=True,
+                env=env,
+            )
+        self._reader = threading.Thread(target=self._read, name=f"{name}-stdout", daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            self._queue.put(line.rstrip("\n"))
+        self._queue.put(None)
+
+    def stderr(self) -> str:
+        return self.stderr_path.read_text(errors="replace")
+
+    def wait_line(self, pattern: str, *, timeout_s: float) -> re.Match[str]:
+        """The first stdout line (from where the last wait stopped) that ``pattern`` matches."""
+        deadline = time.monotonic() + timeout_s
+        while (left := deadline - time.monotonic()) > 0:
+            try:
+                line = self._queue.get(timeout=left)
+            except queue.Empty:
+                break
+            if line is None:
+                raise AssertionError(
+                    f"{self.name} exited ({self.process.wait()}) before printing {pattern!r}; "
+                    f"stdout {self.lines}, stderr:\n{self.stderr()}"
+                )
+            self.lines.append(line)
+            if found := re.search(pattern, line):
+                return found
+        raise AssertionError(
+            f"{self.name} printed no line matching {pattern!r} in {timeout_s} s: {self.lines}"
+        )
+
+    def stop(self, timeout_s: float = 10.0) -> None:
+        """Ctrl-C, as a user stops it; killed if it does not stop in ``timeout_s``."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait(timeout_s)
+        self._reader.join(timeout_s)
+        if self.process.stdout is not None and not self._reader.is_alive():
+            self.process.stdout.close()
+
+
+@dataclass
+class Live:
+    """A running ``serve`` and ``sim`` and the page watching them."""
+
+    url: str
+    serve: Command
+    sim: Command
+    page: Page
+    errors: list[str] = field(default_factory=list)
+
+    def status(self) -> dict[str, Any]:
+        with urllib.request.urlopen(self.url + "api/status", timeout=5) as answer:
+            return dict(json.loads(answer.read()))
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    if not CHROMIUM.exists():
+        pytest.fail(
+            f"the browser tests drive Debian's chromium at {CHROMIUM}: apt-get install chromium"
+        )
+    with sync_playwright() as pw:
+        launched = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        yield launched
+        launched.close()
+
+
+@contextlib.contextmanager
+def live(
+    transport: Transport, *, bank: ModelBank, browser: Browser, tmp_path: Path
+) -> Iterator[Live]:
+    """``overplot serve`` receiving on ``transport``, a page open on it (before any data), then
+    ``overplot sim`` streaming x29-fig6 into it, paced in real time. Yields once the page has
+    its first frames; stops the simulator, the page and the server on the way out."""
+    with contextlib.ExitStack() as stack:
+        serve = Command(
+            ["serve", "--models", str(bank.folder), transport.flag, "0", "--port", "0",
+             "--token", TOKEN, "--testpoint", TESTPOINT, "--reports", str(tmp_path / "reports")],
+            tmp_path, "serve",
+        )  # fmt: skip
+        stack.callback(serve.stop)
+        url = serve.wait_line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", timeout_s=30)[1]
+        port = serve.wait_line(
+            rf"^telemetry {transport.receiver}: listening on 127\.0\.0\.1:(\d+)$", timeout_s=5
+        )[1]
+        serve.wait_line(r"^operator token: from flag$", timeout_s=5)
+
+        context = browser.new_context(viewport=VIEWPORT)
+        stack.callback(context.close)
+        page = context.new_page()
+        errors: list[str] = []
+        page.on("pageerror", lambda err: errors.append(f"page error: {err}"))
+
+        def console(message: ConsoleMessage) -> None:
+            if message.type == "error":
+                errors.append(f"console: {message.text}")
+
+        page.on("console", console)
+        page.goto(url)
+        page.wait_for_function("() => window.overplot !== undefined", timeout=10_000)
+
+        sim = Command(  # seed 0: fly()'s default, as conftest's ``flown`` flies it
+            ["sim", "--script", "x29-fig6", "--seed", "0", transport.flag, f"127.0.0.1:{port}"],
+            tmp_path, "sim",
+        )  # fmt: skip
+        stack.callback(sim.stop)
+        try:
+            page.wait_for_function("() => overplot.stats.frames > 5", timeout=30_000)
+        except Exception as exc:
+            raise AssertionError(
+                f"no frames reached the page; sim stderr:\n{sim.stderr()}\n"
+                f"serve stderr:\n{serve.stderr()}"
+            ) from exc
+        yield Live(url, serve, sim, page, errors)
+        assert errors == [], errors
+
+
+def frame_rate(page: Page, seconds: float = 3.0) -> float:
+    """Frame messages a second that reached the page's script, measured by the page's clock."""
+    return float(
+        page.evaluate(
+            """(ms) => new Promise((done) => {
+                const n0 = overplot.stats.frames, t0 = performance.now();
+                setTimeout(() => done((overplot.stats.frames - n0) / ((performance.now() - t0) / 1000)), ms);
+            })""",
+            seconds * 1000,
+        )
+    )
+
+
+def assert_live_display(page: Page) -> float:
+    """40 frames a second reach the page and its eight panels draw; returns the rate, Hz."""
+    rate = frame_rate(page)
+    assert rate >= MIN_FRAME_RATE_HZ, f"{rate:.1f} frames/s reached the page"
+    # every panel has drawn: axes, grid and at least one trace (dark pixels in its canvases,
+    # however many a panel draws on)
+    inked = page.evaluate(
+        """() => [...document.querySelectorAll('.panel')].map((panel) => {
+            let n = 0;
+            for (const c of panel.querySelectorAll('canvas')) {
+                const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+                for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && d[i] < 100) n++;
+            }
+            return n;
+        })"""
+    )
+    assert len(inked) == 8 and min(inked) > 500, inked
+    assert page.inner_text("#st-testpoint") == TESTPOINT
+    # the server's measure of the telemetry's rate (over its last 2 s, pushed to the page
+    # every so often): near 40 Hz once a stall of the loaded machine has left its window
+    try:
+        page.wait_for_function(
+            """() => {
+                const shown = document.getElementById('st-rate').textContent;
+                return /^\\d+\\.\\d Hz$/.test(shown) && Math.abs(parseFloat(shown) - 40) <= 2;
+            }""",
+            timeout=5000,
+        )
+    except PlaywrightError as exc:
+        raise AssertionError(f"the status bar shows {page.inner_text('#st-rate')!r}") from exc
+    return rate
+
+
+def stored(page: Page) -> dict[str, Any]:
+    """What the page's store holds: the time and maneuver columns, the measured columns by
+    channel, the linear prediction's, and the session (its trim and time of initialize)."""
+    return dict(
+        page.evaluate(
+            """() => {
+                const s = overplot.store, names = s.session.channels.map((c) => c.name);
+                const by = (cols) => Object.fromEntries(names.map((n, k) => [n, cols[k]]));
+                return {t: s.t, maneuver: s.maneuver, flight: by(s.flight), linear: s.pred.linear ? by(s.pred.linear) : {},
+                        trim: s.session.trim, t_init: s.session.t_init,
+                        predicted: names.filter((n, k) => s.session.channels[k].predicted.length)};
+            }"""
+        )
+    )
+
+
+def newest_t(page: Page) -> float:
+    return float(page.evaluate("overplot.store.newestTime() ?? -1"))
+
+
+def as_carried(value: float) -> float:
+    """A simulator value as Chapter 10's PCM carries it (IEEE 754 float32, docs/chapter10.md)."""
+    return float(np.float32(value))
+
+
+def test_ch10_from_sim_overplots_live_in_the_browser(
+    bank: ModelBank, browser: Browser, tmp_path: Path, flown: list[tuple[float, dict[str, float]]]
+) -> None:
+    started = time.monotonic()
+    flight = {round(t, 6): values for t, values in flown}  # the same flight, flown here
+    with live(CH10, bank=bank, browser=browser, tmp_path=tmp_path) as run:
+        page = run.page
+        assert "NOT INITIALIZED" in page.inner_text("#init-banner")
+        # the pilot holds trim until the first doublet at 5 s: the operator signs in through
+        # the token form, and initializes on a full trim window
+        page.fill("#token", TOKEN)
+        page.click("#token-form button")
+        page.wait_for_function(
+            "() => document.getElementById('role').textContent === 'Operator'", timeout=5000
+        )
+        page.wait_for_function("() => overplot.store.newestTime() >= 1.5", timeout=10_000)
+        before = stored(page)
+        page.click("#initialize")
+        page.wait_for_function(
+            "() => !document.body.classList.contains('not-initialized')", timeout=3000
+        )
+        assert newest_t(page) < 4.0, "initialized after the quiet start"
+        rate = assert_live_display(page)
+        page.wait_for_function(
+            "() => overplot.store.pred.linear[overplot.store.channelIndex('q_dps')]"
+            ".slice(-5).every((v) => v !== null)",
+            timeout=3000,
+        )
+        # the elevator rap (18.3 s) drives the actuator into its rate limit
+        page.wait_for_function("() => overplot.store.newestTime() >= 19.5", timeout=30_000)
+        page.wait_for_function(
+            "() => overplot.store.events.some((e) => e.kind === 'rate_saturation')", timeout=3000
+        )
+        saturation = page.evaluate(
+            "overplot.store.events.filter((e) => e.kind === 'rate_saturation')"
+        )
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "serve-sim-ch10.png"))
+        after = stored(page)
+
+        done = run.sim.wait_line(
+            rf"^x29-fig6: {SCRIPT_FRAMES} frames, 22 s; limits reached: (.*)$", timeout_s=15
+        )
+        assert run.sim.process.wait(5) == 0, run.sim.stderr()
+        # the first maneuver's hard copy reaches the page's list (it polls every 5 s)
+        page.wait_for_function(
+            "() => [...document.querySelectorAll('#reports a')]"
+            ".some((a) => a.textContent.endsWith('maneuver-001.pdf'))",
+            timeout=12_000,
+        )
+        status = run.status()  # seconds after the last frame: every one has been taken
+        telemetry = status["telemetry"]
+        counters = {s["name"]: s["counters"] for s in telemetry["sources"]}["ch10-udp"]
+        assert telemetry["frames_accepted"] == SCRIPT_FRAMES, telemetry
+        assert counters["frames"] == SCRIPT_FRAMES, counters
+        assert telemetry["rejected"] == {} and telemetry["rejected_total"] == 0, telemetry
+        assert status["testpoint"] == TESTPOINT
+        skipped = sum(v["dropped"] for v in status["viewer_queues"])  # this page's, by fan-out
+
+    # The detector's event overlaps a rate limit the simulator's actuator reached.
+    limited = [
+        (float(a), float(b))
+        for a, b in re.findall(r"elevator_deg rate ([\d.]+)-([\d.]+) s", done[1])
+    ]
+    assert limited, done[0]
+    assert any(
+        e["channel"] == "elevator_deg" and e["t_start"] <= b + 0.1 and (e["t_end"] or 99) >= a
+        for e in saturation
+        for a, b in limited
+    ), (saturation, limited)
+    # The maneuvers start with the pilot's inputs: the doublets at 5 s, the rap at 18 s.
+    starts = {m: after["t"][after["maneuver"].index(m)] for m in (1, 2)}
+    assert 5.0 <= starts[1] <= 5.3 and 18.0 <= starts[2] <= 18.15, starts
+    # Before initialize the page holds the absolute values: the flight's, as float32, on the
+    # wire's decimals.
+    assert len(before["t"]) >= 60 and before["t"][0] == 0.0, before["t"][:3]
+    for k, t_s in enumerate(before["t"]):
+        for channel, column in before["flight"].items():
+            expected = round(as_carried(flight[round(t_s, 6)][channel]), DECIMALS)
+            assert column[k] == expected, (t_s, channel, column[k], expected)
+    # The trim is the mean of the flight over the window before initialize.
+    t_init = after["t_init"]
+    window = [v for t, v in flight.items() if t_init - INIT_WINDOW_S - 1e-9 <= t <= t_init + 1e-9]
+    assert len(window) == round(INIT_WINDOW_S / 0.025) + 1
+    for channel in after["predicted"]:
+        mean = float(np.mean([as_carried(v[channel]) for v in window]))
+        assert abs(after["trim"][channel] - mean) <= WIRE + 1e-9, (channel, after["trim"], mean)
+    # After it: measured minus trim, from initialize through the rap.
+    times = after["t"]
+    assert times[0] <= t_init + 0.05 and times[-1] >= 19.5, (times[0], times[-1])
+    # A page that falls behind (its script busy for more than the fan-out's window, as when
+    # the panels start again at initialize on a loaded machine) is sent the newest frames and
+    # loses the older ones, by design: most of them, all on the model's ticks, must be there.
+    ticks = (np.array(times) - t_init) / 0.025
+    assert np.allclose(ticks, np.round(ticks), atol=1e-4), "a sample off the model's ticks"
+    missing = round(ticks[-1]) + 1 - len(times)
+    gaps = [(times[k], times[k + 1]) for k in np.flatnonzero(np.diff(ticks) > 1.5)]
+    assert missing <= 0.05 * len(times), f"{missing} of {round(ticks[-1]) + 1} frames missing"
+    assert missing <= skipped, f"{missing} frames missing, {skipped} skipped by the server"
+    for k, t_s in enumerate(times):
+        for channel, column in after["flight"].items():
+            expected = as_carried(flight[round(t_s, 6)][channel]) - after["trim"][channel]
+            assert abs(column[k] - expected) <= 2 * WIRE + 1e-9, (t_s, channel, column[k])
+    # the linear prediction follows the doublets: it moves, and stays near the flight
+    q_linear = np.array(after["linear"]["q_dps"], dtype=float)
+    q_flight = np.array(after["flight"]["q_dps"], dtype=float)
+    doublets = (np.array(times) >= 5.0) & (np.array(times) <= 12.0)
+    assert np.nanmax(np.abs(q_linear[doublets])) > 2.0
+    assert np.nanmax(np.abs(q_linear[doublets] - q_flight[doublets])) < 0.5 * np.nanmax(
+        np.abs(q_flight[doublets])
+    )
+    print(
+        f"ch10: {rate:.1f} frames/s on the page, {missing} frames missing after initialize "
+        f"(gaps {gaps}; the server skipped {skipped} for the page), "
+        f"{time.monotonic() - started:.1f} s"
+    )
+
+
+def test_datagrams_from_sim_draw_live_in_the_browser(
+    bank: ModelBank, browser: Browser, tmp_path: Path
+) -> None:
+    started = time.monotonic()
+    with live(DATAGRAM, bank=bank, browser=browser, tmp_path=tmp_path) as run:
+        rate = assert_live_display(run.page)
+        telemetry = run.status()["telemetry"]
+        assert telemetry["rejected_total"] == 0, telemetry
+        assert [s["name"] for s in telemetry["sources"]] == ["udp"]
+    print(f"datagram: {rate:.1f} frames/s on the page, {time.monotonic() - started:.1f} s")
