@@ -16,8 +16,9 @@ import { connect } from "./connection.js";
 import { FIXED_DEFAULTS } from "./scales.js";
 
 const MAX_SAMPLES = 5000;
-const REDRAW_PERIOD_MS = 100;
-const WHOLE_PER_DRAW = 2;  // eight panels in turn at 40 frames/s: each redrawn at 10 Hz
+const REDRAW_PERIOD_MS = 200;
+const WHOLE_PER_DRAW = 1;  // eight panels in turn at 40 frames/s: each redrawn at 5 Hz
+const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
 const $ = (id) => document.getElementById(id);
 const wallMs = () => performance.timeOrigin + performance.now();
 
@@ -103,6 +104,7 @@ $("layout-load").addEventListener("change", async (event) => {
 // -- drawing -------------------------------------------------------------------------------
 let drawPending = false;
 let fallback = null;
+let readoutAtMs = -Infinity;
 let undrawnSrc = [];  // source stamps (s) of the frames received since the last draw
 const afterCommit = new MessageChannel();  // a task queued in a draw runs after its paint
 
@@ -130,6 +132,10 @@ function draw() {
   for (const panel of panels) {
     if (whole.has(panel)) panel.update(layout);
     else panel.ink();
+  }
+  if (now - readoutAtMs >= READOUT_PERIOD_MS) {
+    readoutAtMs = now;
+    for (const panel of panels) panel.refreshReadout();
   }
   stats.draws++;
   // Drawn means painted: uPlot draws in microtasks at the end of this animation frame, the

@@ -23,7 +23,7 @@ const EVENTS = {
 const SURFACE_EVENTS = new Set(["rate_saturation", "position_limit"]);
 const SYNC_KEY = "overplot-time";
 const TRACE_WIDTH_PX = 1;
-const HEAD_S = 0.3;  // more than the time between two whole redraws of a panel (main.js)
+const HEAD_S = 0.5;  // more than the time between two whole redraws of a panel (main.js)
 const TIME_LABEL = { seconds: "t, s (source time)", clock: "source time of day, UTC" };
 
 // Canvas pixels per CSS pixel (uPlot draws at the device's resolution).
@@ -33,7 +33,8 @@ export function formatValue(v, unit) {
   if (v === null || v === undefined) return "—";
   const a = Math.abs(v);
   const digits = unit === "g" ? 3 : a < 10 ? 2 : a < 100 ? 1 : 0;
-  return v.toFixed(digits);
+  const text = v.toFixed(digits);
+  return Number(text) === 0 ? text.replace("-", "") : text;  // no "-0.00"
 }
 
 export function channelLabel(channel) {
@@ -214,7 +215,6 @@ export class Panel {
       ? trim === undefined ? "from trim" : `from trim ${formatValue(trim, channel.unit)} ${channel.unit}`
       : "absolute";
     this.plot.setData(columns, true);
-    if (this.plot.cursor.idx === null || this.plot.cursor.left < 0) this.showReadout(this.plot);
   }
 
   // The pen: the samples that came after the chart's newest, from it on.
@@ -239,27 +239,44 @@ export class Panel {
     this.pen.reset(from, u.bbox.width / px(u), u.bbox.height / px(u), px(u));
   }
 
+  // The readout: the values under the cursor or, with the cursor away, the newest sample
+  // (main.js has every panel show it at the same moment, a few times a second).
   showReadout(u) {
+    const i = u.cursor.idx;
+    if (i === null || i === undefined || u.cursor.left < 0) this.showNewest();
+    else this.writeReadout("t", u.data, i);
+  }
+
+  refreshReadout() {
+    if (this.plot) this.showReadout(this.plot);
+  }
+
+  showNewest() {
     const store = this.store;
-    if (!store || !store.session) return;
-    const channel = store.channel(this.channel);
-    if (!channel) return;
-    const data = u.data;
-    const n = data[0].length;
-    let i = u.cursor.idx;
-    const atCursor = i !== null && i !== undefined && u.cursor.left >= 0;
-    if (!atCursor) i = n - 1;
-    if (i < 0 || i >= n) {
+    const k = store ? store.channelIndex(this.channel) : -1;
+    if (k < 0 || !store.t.length) {
       this.readout.textContent = "";
       return;
     }
-    const t = data[0][i];
+    const { data } = store.slice(k, store.t.length - 1);
+    this.writeReadout("now", [data[0], ...data.slice(2), data[1]], 0);
+  }
+
+  // ``columns`` as the chart's: [t, each source, flight].
+  writeReadout(label, columns, i) {
+    const store = this.store;
+    const channel = store && store.session ? store.channel(this.channel) : null;
+    if (!channel || i < 0 || i >= columns[0].length) {
+      this.readout.textContent = "";
+      return;
+    }
+    const t = columns[0][i];
     const when = isClockTime(t) ? timeOfDay(t, 0.01) : `${t.toFixed(2)} s`;
-    const parts = [`${atCursor ? "t" : "now"} ${when}`];
-    parts.push(`<span class="flight">flight ${formatValue(data[data.length - 1][i], channel.unit)}</span>`);
+    const parts = [`${label} ${when}`];
+    parts.push(`<span class="flight">flight ${formatValue(columns[columns.length - 1][i], channel.unit)}</span>`);
     this.sources.forEach((source, s) => {
       if (store.session.initialized && channel.predicted.includes(source)) {
-        parts.push(`<span class="${source}">${source} ${formatValue(data[1 + s][i], channel.unit)}</span>`);
+        parts.push(`<span class="${source}">${source} ${formatValue(columns[1 + s][i], channel.unit)}</span>`);
       }
     });
     this.readout.innerHTML = parts.join("  ");
