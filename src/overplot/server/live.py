@@ -20,6 +20,7 @@ An exception from one frame is logged and counted; the loop goes on with the nex
 from __future__ import annotations
 
 import logging
+import os
 import time
 from collections import deque
 from collections.abc import Callable, Mapping
@@ -114,8 +115,12 @@ class LiveSession:
         self._looks: list[Future[tuple[Path | None, bytes]]] = []
         # Hard copies and quick looks are drawn in a process of their own: matplotlib and the
         # output-error fit hold the interpreter for a second a maneuver, which in a thread
-        # would stall the 40 Hz loop that serves the viewers.
-        self._printer = ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn"))
+        # would stall the 40 Hz loop that serves the viewers. It runs at a lower priority, so
+        # that on a machine short of cores the live loop (and the viewers' browsers) come
+        # first: its start (seconds of imports) and each PDF wait for idle time.
+        self._printer = ProcessPoolExecutor(
+            max_workers=1, mp_context=get_context("spawn"), initializer=_printer_started
+        )
         self.hard_copies: list[Future[tuple[Path | None, bytes]]] = []
         self.engine: Engine | None = None
         self.epoch = 0
@@ -386,6 +391,14 @@ class LiveSession:
     def status(self) -> dict[str, Any]:
         """The engine's half of the status: test point, maneuver, engine counters."""
         return engine_status(self)
+
+
+PRINTER_NICENESS = 10
+
+
+def _printer_started() -> None:
+    """In the printer process, first: yield the processor to the live display."""
+    os.nice(PRINTER_NICENESS)
 
 
 def _print(record: Any, path: Path | None) -> tuple[Path | None, bytes]:

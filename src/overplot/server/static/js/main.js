@@ -16,8 +16,8 @@ import { connect } from "./connection.js";
 import { FIXED_DEFAULTS } from "./scales.js";
 
 const MAX_SAMPLES = 5000;
-const REDRAW_PERIOD_MS = 200;
-const WHOLE_PER_DRAW = 1;  // eight panels in turn at 40 frames/s: each redrawn at 5 Hz
+const REDRAW_PERIOD_MS = 400;
+const WHOLE_PER_DRAW = 1;  // eight panels in turn, one a drawing: each redrawn at 2.5 Hz
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
 const $ = (id) => document.getElementById(id);
 const wallMs = () => performance.timeOrigin + performance.now();

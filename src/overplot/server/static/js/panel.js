@@ -23,7 +23,7 @@ const EVENTS = {
 const SURFACE_EVENTS = new Set(["rate_saturation", "position_limit"]);
 const SYNC_KEY = "overplot-time";
 const TRACE_WIDTH_PX = 1;
-const HEAD_S = 0.5;  // more than the time between two whole redraws of a panel (main.js)
+const HEAD_S = 0.8;  // more than the time between two whole redraws of a panel (main.js)
 const TIME_LABEL = { seconds: "t, s (source time)", clock: "source time of day, UTC" };
 
 // Canvas pixels per CSS pixel (uPlot draws at the device's resolution).
