@@ -2,7 +2,8 @@
 that streams it over UDP at 40 Hz, and a running display server on loopback ports of its own.
 
 Every server here binds 127.0.0.1 on port 0 (the system picks a free port) and is stopped by
-its fixture; every loop in these tests is bounded in time.
+its fixture; every loop in these tests is bounded in time. The browser tests share Debian's
+chromium, headless, driven by Playwright (``browser``), and one check that the panels drew.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from playwright.sync_api import Browser, Page, sync_playwright
 
 from overplot.bank.bank import ModelBank
 from overplot.bank.build import build_bank
@@ -41,6 +43,16 @@ TOKEN = "test-operator-token"
 PERIOD_S = 0.025  # 40 Hz
 QUIET_END_S = 4.0  # x29-fig6 is trimmed and hands-off until the first doublet at 5 s
 ARTIFACTS = Path(__file__).parent / "artifacts"
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 
 Flown = list[tuple[float, dict[str, float]]]
 
@@ -255,3 +267,41 @@ def wait_for(
 @pytest.fixture(scope="session")
 def wait() -> Callable[..., None]:
     return wait_for
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    """Debian's chromium, headless (the one ``.ci/run`` installs), for one test module."""
+    if not CHROMIUM.exists():
+        pytest.fail(
+            f"the browser tests drive Debian's chromium at {CHROMIUM}: apt-get install chromium"
+        )
+    with sync_playwright() as pw:
+        launched = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        yield launched
+        launched.close()
+
+
+DarkPixels = Callable[[Page], list[int]]
+
+
+@pytest.fixture(scope="session")
+def dark_pixels() -> DarkPixels:
+    """How many dark pixels each panel's canvases hold (the chart and the pen's strip): a
+    panel that drew its axes, grid and a trace has hundreds."""
+
+    def count(page: Page) -> list[int]:
+        return list(
+            page.evaluate(
+                """() => [...document.querySelectorAll('.panel')].map((panel) => {
+                    let n = 0;
+                    for (const c of panel.querySelectorAll('canvas')) {
+                        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+                        for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && d[i] < 100) n++;
+                    }
+                    return n;
+                })"""
+            )
+        )
+
+    return count

@@ -27,19 +27,17 @@ import sys
 import threading
 import time
 import urllib.request
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 from playwright.sync_api import (
     Browser,
     ConsoleMessage,
     Page,
     ViewportSize,
-    sync_playwright,
 )
 from playwright.sync_api import Error as PlaywrightError
 
@@ -48,16 +46,6 @@ from overplot.server.messages import DECIMALS
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 TOKEN = "serve-sim-operator-token"
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
 ARTIFACTS = Path(__file__).parent / "artifacts"
 MIN_FRAME_RATE_HZ = 38.0  # issue 7: the page keeps up with 40 Hz telemetry
@@ -159,18 +147,6 @@ class Live:
             return dict(json.loads(answer.read()))
 
 
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Browser]:
-    if not CHROMIUM.exists():
-        pytest.fail(
-            f"the browser tests drive Debian's chromium at {CHROMIUM}: apt-get install chromium"
-        )
-    with sync_playwright() as pw:
-        launched = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        yield launched
-        launched.close()
-
-
 @contextlib.contextmanager
 def live(
     transport: Transport, *, bank: ModelBank, browser: Browser, tmp_path: Path
@@ -234,22 +210,12 @@ def frame_rate(page: Page, seconds: float = 3.0) -> float:
     )
 
 
-def assert_live_display(page: Page) -> float:
+def assert_live_display(page: Page, dark_pixels: Callable[[Page], list[int]]) -> float:
     """40 frames a second reach the page and its eight panels draw; returns the rate, Hz."""
     rate = frame_rate(page)
     assert rate >= MIN_FRAME_RATE_HZ, f"{rate:.1f} frames/s reached the page"
-    # every panel has drawn: axes, grid and at least one trace (dark pixels in its canvases,
-    # however many a panel draws on)
-    inked = page.evaluate(
-        """() => [...document.querySelectorAll('.panel')].map((panel) => {
-            let n = 0;
-            for (const c of panel.querySelectorAll('canvas')) {
-                const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-                for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && d[i] < 100) n++;
-            }
-            return n;
-        })"""
-    )
+    # every panel has drawn: axes, grid and at least one trace
+    inked = dark_pixels(page)
     assert len(inked) == 8 and min(inked) > 500, inked
     assert page.inner_text("#st-testpoint") == TESTPOINT
     # the server's measure of the telemetry's rate (over its last 2 s, pushed to the page
@@ -293,7 +259,11 @@ def as_carried(value: float) -> float:
 
 
 def test_ch10_from_sim_overplots_live_in_the_browser(
-    bank: ModelBank, browser: Browser, tmp_path: Path, flown: list[tuple[float, dict[str, float]]]
+    bank: ModelBank,
+    browser: Browser,
+    tmp_path: Path,
+    flown: list[tuple[float, dict[str, float]]],
+    dark_pixels: Callable[[Page], list[int]],
 ) -> None:
     started = time.monotonic()
     flight = {round(t, 6): values for t, values in flown}  # the same flight, flown here
@@ -314,7 +284,7 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
             "() => !document.body.classList.contains('not-initialized')", timeout=3000
         )
         assert newest_t(page) < 4.0, "initialized after the quiet start"
-        rate = assert_live_display(page)
+        rate = assert_live_display(page, dark_pixels)
         page.wait_for_function(
             "() => overplot.store.pred.linear[overplot.store.channelIndex('q_dps')]"
             ".slice(-5).every((v) => v !== null)",
@@ -411,11 +381,11 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
 
 
 def test_datagrams_from_sim_draw_live_in_the_browser(
-    bank: ModelBank, browser: Browser, tmp_path: Path
+    bank: ModelBank, browser: Browser, tmp_path: Path, dark_pixels: Callable[[Page], list[int]]
 ) -> None:
     started = time.monotonic()
     with live(DATAGRAM, bank=bank, browser=browser, tmp_path=tmp_path) as run:
-        rate = assert_live_display(run.page)
+        rate = assert_live_display(run.page, dark_pixels)
         telemetry = run.status()["telemetry"]
         assert telemetry["rejected_total"] == 0, telemetry
         assert [s["name"] for s in telemetry["sources"]] == ["udp"]

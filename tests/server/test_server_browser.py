@@ -14,20 +14,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from playwright.sync_api import Browser, Page, sync_playwright
+from playwright.sync_api import Browser, Page, ViewportSize
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 ARTIFACTS = Path(__file__).parent / "artifacts"
-VIEWPORT = {"width": 1600, "height": 1000}
+VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
 DEFAULT_CHANNELS = [
     "q_dps",
     "alpha_deg",
@@ -38,18 +28,6 @@ DEFAULT_CHANNELS = [
     "p_dps",
     "r_dps",
 ]
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Browser]:
-    if not CHROMIUM.exists():
-        pytest.fail(
-            f"the browser tests drive Debian's chromium at {CHROMIUM}: apt-get install chromium"
-        )
-    with sync_playwright() as pw:
-        launched = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        yield launched
-        launched.close()
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +96,9 @@ def recent(page: Page, channel: str, n: int = 20) -> list[float]:
     )
 
 
-def test_eight_panels_draw_their_traces(viewers: Viewers) -> None:
+def test_eight_panels_draw_their_traces(
+    viewers: Viewers, dark_pixels: Callable[[Page], list[int]]
+) -> None:
     page = viewers.open()
     assert page.locator(".panel canvas:not(.ink)").count() == 8
     assert (
@@ -128,15 +108,8 @@ def test_eight_panels_draw_their_traces(viewers: Viewers) -> None:
     assert page.locator("#init-banner").is_visible() and "NOT INITIALIZED" in page.inner_text(
         "#init-banner"
     )
-    # every canvas has drawn: axes, grid and at least one trace (pixels that are not white)
-    inked = page.evaluate(
-        """() => [...document.querySelectorAll('.panel canvas:not(.ink)')].map((c) => {
-            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-            let n = 0;
-            for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && d[i] < 100) n++;
-            return n;
-        })"""
-    )
+    # every panel has drawn: axes, grid and at least one trace
+    inked = dark_pixels(page)
     assert len(inked) == 8 and min(inked) > 500, inked
     assert page.locator("#reports a", has_text="maneuver-001.pdf").count() == 1
     ARTIFACTS.mkdir(exist_ok=True)
