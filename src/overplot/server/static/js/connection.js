@@ -2,6 +2,7 @@
 // to onMessage; reconnects by itself with a growing delay (0.5 s to 5 s) when the link drops.
 
 const decoder = new TextDecoder();
+const ACK_EVERY = 2;  // frames (the server's ACK_WINDOW is 8)
 
 export function connect({ onMessage, onOpen, onClose }) {
   let delayMs = 500;
@@ -30,9 +31,10 @@ export function connect({ onMessage, onOpen, onClose }) {
       onMessage(message);
       if (message.type === "frame") {
         // Tell the server what this page has taken: it then sends at most a few frames
-        // ahead, so a page that falls behind is sent the newest data, not a backlog.
+        // ahead, so a page that falls behind is sent the newest data, not a backlog. Every
+        // other frame is enough for a window of eight, at half the messages to the server.
         framesTaken += 1;
-        socket.send(`{"type":"ack","frames":${framesTaken}}`);
+        if (framesTaken % ACK_EVERY === 0) socket.send(`{"type":"ack","frames":${framesTaken}}`);
       }
     };
     socket.onclose = () => {
