@@ -57,6 +57,9 @@ class PairedFrame:
     predicted: dict[str, dict[str, float]]  # source -> channel -> value
     rates_dps: dict[str, float]  # surface -> rate at t_s - rate_delay_s
     bridged: bool = False
+    # every channel at the tick, absolute, as the predictors were driven (interpolated
+    # between frames): what a display shows of the channels no model predicts
+    measured: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -234,7 +237,7 @@ class ComparisonSession:
         self.counters.paired += 1
         flight = {c: delta[c] for c in self.flight_channels if c in delta}
         return PairedFrame(
-            tick, current.number if current else 0, flight, predicted, rates, bridged
+            tick, current.number if current else 0, flight, predicted, rates, bridged, measured
         )
 
     # -- detectors -------------------------------------------------------------------------

@@ -179,16 +179,13 @@ class LiveSession:
                 self._new_epoch()
         engine = self.engine
         trimmed = self._watcher.update(frame)  # 3.
-        previous, self._last = self._last, frame
+        self._last = frame
         if engine is None:
             self._send_raw(frame)
             return
         paired = engine.feed(frame)  # 4.
         for p in paired:
-            # The tick at the previous frame's time (the first after initialize) shows the
-            # channels without a prediction as that frame had them, not the next one's.
-            at = previous if previous is not None and abs(p.t_s - previous.t_s) < 1e-9 else frame
-            self._send_paired(p, frame, at=at)
+            self._send_paired(p, frame)
         session = engine.session
         if session.t_init is None or session.maneuvers.state is ManeuverState.LOST:
             self._send_raw(frame)
@@ -334,11 +331,11 @@ class LiveSession:
         }
         self._send(messages.encode(message))
 
-    def _send_paired(self, p: PairedFrame, frame: Frame, *, at: Frame) -> None:
-        """``frame`` completed the tick ``p``; ``at`` is the frame at the tick's time (or
-        ``frame``), whose values the channels without a prediction show."""
+    def _send_paired(self, p: PairedFrame, frame: Frame) -> None:
+        """``frame`` completed the tick ``p``: the channels without a prediction show the
+        measured values at the tick, as the predicted ones do."""
         trim = self._display_trim
-        row = {c: v - trim[c] for c, v in at.as_dict().items() if c in trim}
+        row = {c: v - trim[c] for c, v in p.measured.items() if c in trim}
         row.update(p.flight)
         if p.maneuver and p.maneuver != self._maneuver:  # the session resets its bands so
             for band in self._bands.values():
