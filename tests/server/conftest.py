@@ -282,15 +282,26 @@ def browser() -> Iterator[Browser]:
         launched.close()
 
 
-DarkPixels = Callable[[Page], list[int]]
+class PageProbe:
+    """What the browser tests read off a page: its frame rate and what its panels drew."""
 
+    @staticmethod
+    def frame_rate(page: Page, seconds: float = 3.0) -> float:
+        """Frame messages a second that reached the page's script, by the page's clock."""
+        return float(
+            page.evaluate(
+                """(ms) => new Promise((done) => {
+                    const n0 = overplot.stats.frames, t0 = performance.now();
+                    setTimeout(() => done((overplot.stats.frames - n0) / ((performance.now() - t0) / 1000)), ms);
+                })""",
+                seconds * 1000,
+            )
+        )
 
-@pytest.fixture(scope="session")
-def dark_pixels() -> DarkPixels:
-    """How many dark pixels each panel's canvases hold (the chart and the pen's strip): a
-    panel that drew its axes, grid and a trace has hundreds."""
-
-    def count(page: Page) -> list[int]:
+    @staticmethod
+    def dark_pixels(page: Page) -> list[int]:
+        """How many dark pixels each panel's canvases hold (the chart and the pen's strip):
+        a panel that drew its axes, grid and a trace has hundreds."""
         return list(
             page.evaluate(
                 """() => [...document.querySelectorAll('.panel')].map((panel) => {
@@ -304,4 +315,7 @@ def dark_pixels() -> DarkPixels:
             )
         )
 
-    return count
+
+@pytest.fixture(scope="session")
+def probe() -> PageProbe:
+    return PageProbe()

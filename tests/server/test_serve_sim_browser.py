@@ -27,7 +27,7 @@ import sys
 import threading
 import time
 import urllib.request
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -197,25 +197,12 @@ def live(
         assert errors == [], errors
 
 
-def frame_rate(page: Page, seconds: float = 3.0) -> float:
-    """Frame messages a second that reached the page's script, measured by the page's clock."""
-    return float(
-        page.evaluate(
-            """(ms) => new Promise((done) => {
-                const n0 = overplot.stats.frames, t0 = performance.now();
-                setTimeout(() => done((overplot.stats.frames - n0) / ((performance.now() - t0) / 1000)), ms);
-            })""",
-            seconds * 1000,
-        )
-    )
-
-
-def assert_live_display(page: Page, dark_pixels: Callable[[Page], list[int]]) -> float:
+def assert_live_display(page: Page, probe: Any) -> float:
     """40 frames a second reach the page and its eight panels draw; returns the rate, Hz."""
-    rate = frame_rate(page)
+    rate = probe.frame_rate(page)
     assert rate >= MIN_FRAME_RATE_HZ, f"{rate:.1f} frames/s reached the page"
     # every panel has drawn: axes, grid and at least one trace
-    inked = dark_pixels(page)
+    inked = probe.dark_pixels(page)
     assert len(inked) == 8 and min(inked) > 500, inked
     assert page.inner_text("#st-testpoint") == TESTPOINT
     # the server's measure of the telemetry's rate (over its last 2 s, pushed to the page
@@ -263,7 +250,7 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
     browser: Browser,
     tmp_path: Path,
     flown: list[tuple[float, dict[str, float]]],
-    dark_pixels: Callable[[Page], list[int]],
+    probe: Any,
 ) -> None:
     started = time.monotonic()
     flight = {round(t, 6): values for t, values in flown}  # the same flight, flown here
@@ -284,7 +271,7 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
             "() => !document.body.classList.contains('not-initialized')", timeout=3000
         )
         assert newest_t(page) < 4.0, "initialized after the quiet start"
-        rate = assert_live_display(page, dark_pixels)
+        rate = assert_live_display(page, probe)
         page.wait_for_function(
             "() => overplot.store.pred.linear[overplot.store.channelIndex('q_dps')]"
             ".slice(-5).every((v) => v !== null)",
@@ -381,11 +368,11 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
 
 
 def test_datagrams_from_sim_draw_live_in_the_browser(
-    bank: ModelBank, browser: Browser, tmp_path: Path, dark_pixels: Callable[[Page], list[int]]
+    bank: ModelBank, browser: Browser, tmp_path: Path, probe: Any
 ) -> None:
     started = time.monotonic()
     with live(DATAGRAM, bank=bank, browser=browser, tmp_path=tmp_path) as run:
-        rate = assert_live_display(run.page, dark_pixels)
+        rate = assert_live_display(run.page, probe)
         telemetry = run.status()["telemetry"]
         assert telemetry["rejected_total"] == 0, telemetry
         assert [s["name"] for s in telemetry["sources"]] == ["udp"]

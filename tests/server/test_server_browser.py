@@ -73,19 +73,6 @@ def viewers(browser: Browser, running: Any) -> Iterator[Viewers]:
     assert opened.errors == []
 
 
-def frame_rate(page: Page, seconds: float = 3.0) -> float:
-    """Frame messages a second that reached the page's script, measured by the page's clock."""
-    return float(
-        page.evaluate(
-            """(ms) => new Promise((done) => {
-                const n0 = overplot.stats.frames, t0 = performance.now();
-                setTimeout(() => done((overplot.stats.frames - n0) / ((performance.now() - t0) / 1000)), ms);
-            })""",
-            seconds * 1000,
-        )
-    )
-
-
 def recent(page: Page, channel: str, n: int = 20) -> list[float]:
     """The newest ``n`` measured values of ``channel`` in the page's store."""
     return list(
@@ -96,9 +83,7 @@ def recent(page: Page, channel: str, n: int = 20) -> list[float]:
     )
 
 
-def test_eight_panels_draw_their_traces(
-    viewers: Viewers, dark_pixels: Callable[[Page], list[int]]
-) -> None:
+def test_eight_panels_draw_their_traces(viewers: Viewers, probe: Any) -> None:
     page = viewers.open()
     assert page.locator(".panel canvas:not(.ink)").count() == 8
     assert (
@@ -109,16 +94,16 @@ def test_eight_panels_draw_their_traces(
         "#init-banner"
     )
     # every panel has drawn: axes, grid and at least one trace
-    inked = dark_pixels(page)
+    inked = probe.dark_pixels(page)
     assert len(inked) == 8 and min(inked) > 500, inked
     assert page.locator("#reports a", has_text="maneuver-001.pdf").count() == 1
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "display-not-initialized.png"))
 
 
-def test_the_page_receives_40_frames_a_second(viewers: Viewers) -> None:
+def test_the_page_receives_40_frames_a_second(viewers: Viewers, probe: Any) -> None:
     page = viewers.open()
-    assert frame_rate(page) >= 38.0
+    assert probe.frame_rate(page) >= 38.0
 
 
 def test_the_stale_badge_comes_when_the_source_stops_and_goes_when_it_resumes(

@@ -4,8 +4,9 @@
 // again; "history" fills them for a page that just joined; "frame" adds one sample;
 // "events" and "status" replace what is shown. Drawing runs once per animation frame
 // however many frames came, so a busy page skips straight to the newest data. In each
-// drawing, the panels whose chart has waited longest are redrawn whole (at most
-// WHOLE_PER_DRAW, each about every REDRAW_PERIOD_MS); the others ink the new samples.
+// drawing, the chart that has waited longest is redrawn whole if it is due (each about
+// every REDRAW_PERIOD_MS: eight in turn, 2.5 Hz each), and so is any chart that shows
+// something else than the store; the others ink the new samples.
 
 import { Store } from "./store.js";
 import { Panel } from "./panel.js";
@@ -17,7 +18,6 @@ import { FIXED_DEFAULTS } from "./scales.js";
 
 const MAX_SAMPLES = 5000;
 const REDRAW_PERIOD_MS = 400;
-const WHOLE_PER_DRAW = 1;  // eight panels in turn, one a drawing: each redrawn at 2.5 Hz
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
 const $ = (id) => document.getElementById(id);
 const wallMs = () => performance.timeOrigin + performance.now();
@@ -125,12 +125,10 @@ function draw() {
   drawPending = false;
   clearTimeout(fallback);
   const now = performance.now();
-  const waiting = panels
-    .filter((p) => p.mustRedraw || now - p.redrawnAtMs >= REDRAW_PERIOD_MS)
-    .sort((a, b) => b.mustRedraw - a.mustRedraw || a.redrawnAtMs - b.redrawnAtMs);
-  const whole = new Set(waiting.filter((p, i) => p.mustRedraw || i < WHOLE_PER_DRAW));
+  const due = panels.filter((p) => now - p.redrawnAtMs >= REDRAW_PERIOD_MS);
+  const oldest = due.reduce((a, b) => (b.redrawnAtMs < a.redrawnAtMs ? b : a), due[0]);
   for (const panel of panels) {
-    if (whole.has(panel)) panel.update(layout);
+    if (panel.mustRedraw || panel === oldest) panel.update(layout);
     else panel.ink();
   }
   if (now - readoutAtMs >= READOUT_PERIOD_MS) {
