@@ -27,7 +27,7 @@ from overplot.aircraft.f16 import F16
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.trim import trim
 from overplot.bank.build import build_testpoint
-from overplot.testpoints import parse_cards
+from overplot.bank.testpoints import parse_cards
 from table import header, row
 
 STEP_S = 0.01  # 100 Hz

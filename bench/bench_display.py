@@ -49,10 +49,10 @@ def serve(folder: Path) -> None:
 
     from overplot.bank.bank import ModelBank
     from overplot.bank.build import build_bank
+    from overplot.bank.testpoints import parse_cards
     from overplot.pool import DataPool
     from overplot.server.app import create_app
     from overplot.server.run import DisplayServer
-    from overplot.testpoints import parse_cards
 
     text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
     build_bank([p for p in parse_cards(text) if p.name == TESTPOINT], folder / "bank", workers=1)

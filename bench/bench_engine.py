@@ -20,6 +20,7 @@ import numpy as np
 
 from overplot.bank.bank import ModelBank
 from overplot.bank.build import build_bank
+from overplot.bank.testpoints import parse_cards
 from overplot.channels import Schema
 from overplot.compare.replay import Engine, make_session, replay
 from overplot.compare.session import ComparisonSession
@@ -28,7 +29,6 @@ from overplot.record import Recorder
 from overplot.sim.pilot import script
 from overplot.sim.run import fly
 from overplot.telemetry.frame import Frame
-from overplot.testpoints import parse_cards
 from table import header, row
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"

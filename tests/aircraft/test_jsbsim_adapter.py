@@ -13,7 +13,7 @@ import jsbsim
 import numpy as np
 import pytest
 
-from overplot.aircraft.jsbsim_adapter import (
+from overplot.aircraft.jsbsim.adapter import (
     CONTROL_NAMES,
     OUTPUT_NAMES,
     STATE_NAMES,

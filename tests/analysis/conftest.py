@@ -12,11 +12,11 @@ from overplot.analysis.outliers import despike
 from overplot.analysis.output_error import estimate
 from overplot.analysis.records import Record, record_from_channels
 from overplot.bank.build import build_testpoint
+from overplot.bank.testpoints import parse_cards
 from overplot.lti.card import ModelCard
 from overplot.lti.statespace import StateSpace
 from overplot.sim.pilot import Input, Script, script
 from overplot.sim.run import Flight, fly
-from overplot.testpoints import parse_cards
 
 DEMO_CARDS = Path(__file__).parents[2] / "src" / "overplot" / "cards" / "demo.toml"
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from overplot.bank.build import build_testpoint
+from overplot.bank.testpoints import parse_cards
 from overplot.channels import Schema
 from overplot.compare.maneuver import ManeuverState
 from overplot.compare.replay import replay
@@ -12,7 +13,6 @@ from overplot.lti.card import ModelCard
 from overplot.sim.pilot import script
 from overplot.sim.run import Flight, fly
 from overplot.telemetry.frame import Frame
-from overplot.testpoints import parse_cards
 
 POINT = '[[testpoint]]\nname = "{name}"\naircraft = "demo"\nvt_fps = 600\nalt_ft = 10000\ndrive = "stick"\n'
 WRONG = "[testpoint.model_errors]\nL_beta = 0.5\nN_beta = 0.6\nN_r = 1.6\n"

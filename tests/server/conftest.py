@@ -26,6 +26,7 @@ from playwright.sync_api import Browser, Page, sync_playwright
 
 from overplot.bank.bank import ModelBank
 from overplot.bank.build import build_bank
+from overplot.bank.testpoints import parse_cards
 from overplot.channels import Schema
 from overplot.pool import DataPool
 from overplot.server.app import create_app
@@ -35,7 +36,6 @@ from overplot.sim.pilot import script
 from overplot.sim.run import fly
 from overplot.sim.sinks import TelemetrySinks
 from overplot.telemetry.frame import Frame, float32_exact
-from overplot.testpoints import parse_cards
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 OTHER_TESTPOINT = "DEMO-TP2-500FPS-H05K"

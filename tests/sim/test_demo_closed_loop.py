@@ -9,10 +9,10 @@ from overplot.aircraft.linearize import linearize
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.trim import trim
 from overplot.bank.build import SURFACE_DRIVEN, build_testpoint
+from overplot.bank.testpoints import parse_cards
 from overplot.lti.simulate import simulate
 from overplot.sim.pilot import Input, Script
 from overplot.sim.run import fly
-from overplot.testpoints import parse_cards
 
 CONDITIONS = [(502.0, 0.0), (600.0, 10000.0), (700.0, 20000.0)]
 
@@ -86,8 +86,14 @@ def test_a_sharp_stick_rap_drives_the_elevator_into_its_rate_limit() -> None:
 
 
 def test_a_jsbsim_aircraft_flies_with_its_own_flight_control_system() -> None:
-    plan = Script("roll-pulse", "test", 4.0, (Input("pulse", "stick_roll_in", 1.0, 0.5, 0.5),),
-                  vt_fps=600.0, alt_ft=10000.0)
+    plan = Script(
+        "roll-pulse",
+        "test",
+        4.0,
+        (Input("pulse", "stick_roll_in", 1.0, 0.5, 0.5),),
+        vt_fps=600.0,
+        alt_ft=10000.0,
+    )
     flight = fly(plan, aircraft="jsbsim:f16", instrumented=False)
     first = flight.frames[0][1]
     assert first["nz_g"] == pytest.approx(1.0, abs=0.01) and abs(first["p_dps"]) < 0.5  # trimmed

@@ -23,7 +23,7 @@ def make_aircraft(
 
         return F16(xcg=0.35 if xcg is None else xcg, weight_lb=weight_lb)
     if name.startswith("jsbsim:"):
-        from overplot.aircraft.jsbsim_adapter import JSBSimAircraft
+        from overplot.aircraft.jsbsim.adapter import JSBSimAircraft
 
         if xcg is not None or weight_lb is not None:
             raise AircraftError(f"{name}: xcg and weight_lb come from the JSBSim aircraft file")

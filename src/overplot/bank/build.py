@@ -19,6 +19,8 @@ from typing import Any
 from overplot import __version__
 from overplot.aircraft.derivatives import resolve, scale_derivatives
 from overplot.aircraft.registry import linearize_aircraft, make_aircraft, trim_aircraft
+from overplot.bank.testpoints import TestPoint
+from overplot.bank.tolerances import DEFAULT_TOLERANCES
 from overplot.errors import CardError, OverplotError
 from overplot.fcs.demo import flight_control_system
 from overplot.fcs.description import FlightControlSystem
@@ -26,8 +28,6 @@ from overplot.fcs.linear import STICK_DRIVEN_OUTPUTS, augmented_pitch_model
 from overplot.lti.card import ModelCard, SurfaceLimits
 from overplot.lti.discretize import zoh
 from overplot.lti.statespace import StateSpace
-from overplot.testpoints import TestPoint
-from overplot.tolerances import DEFAULT_TOLERANCES
 
 INDEX_FORMAT = "overplot-model-bank"
 INDEX_VERSION = 1

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from overplot import __version__
 from overplot.bank.build import build_bank
-from overplot.testpoints import parse_cards
+from overplot.bank.testpoints import parse_cards
 
 DEMO_CARDS = "cards/demo.toml"
 DEMO_TESTPOINT = "DEMO-TP1-600FPS-H10K"

@@ -38,9 +38,9 @@ from overplot.compare.replay import Engine, ManeuverResult, TrimWatcher, wants_i
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
 from overplot.pool import DataPool, Subscription
-from overplot.quicklook_page import quick_look_lines
 from overplot.record import Recorder
-from overplot.report import from_result, hard_copy_name, write_hard_copy
+from overplot.report.hard_copy import from_result, hard_copy_name, write_hard_copy
+from overplot.report.quicklook_page import quick_look_lines
 from overplot.server import messages
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from overplot.aircraft.jsbsim_flight import JSBSimFlight
+from overplot.aircraft.jsbsim.flight import JSBSimFlight
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
 from overplot.fcs.demo import flight_control_system

@@ -2,9 +2,9 @@
 
 import pytest
 
+from overplot.bank.testpoints import parse_cards
 from overplot.errors import CardError
 from overplot.lti.card import SurfaceLimits, Tolerance
-from overplot.testpoints import parse_cards
 
 GOOD = """
 [[testpoint]]

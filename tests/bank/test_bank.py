@@ -13,9 +13,9 @@ from overplot.aircraft.linearize import linearize
 from overplot.aircraft.trim import trim
 from overplot.bank.bank import ModelBank
 from overplot.bank.build import SURFACE_DRIVEN, build_bank
+from overplot.bank.testpoints import parse_cards
+from overplot.bank.tolerances import DEFAULT_TOLERANCES
 from overplot.errors import CardError, TrimError
-from overplot.testpoints import parse_cards
-from overplot.tolerances import DEFAULT_TOLERANCES
 
 CARDS = """
 [[testpoint]]

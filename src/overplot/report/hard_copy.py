@@ -30,8 +30,8 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
 from overplot.compare.replay import PREROLL_S, ManeuverResult
-from overplot.quicklook_page import draw_quick_look
 from overplot.record import Recording
+from overplot.report.quicklook_page import draw_quick_look
 
 COLOURS = {"flight": "#111111", "linear": "#1f5fbf", "nonlinear": "#e07b00"}
 EVENT_COLOURS = {

@@ -18,7 +18,7 @@ import math
 
 import jsbsim
 
-from overplot.aircraft.jsbsim_adapter import (
+from overplot.aircraft.jsbsim.adapter import (
     _OUTPUT_PROPERTIES,
     OUTPUT_NAMES,
     _new_fdm,

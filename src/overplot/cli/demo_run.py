@@ -25,7 +25,7 @@ from overplot.compare.replay import ManeuverResult, replay
 from overplot.errors import ModelError
 from overplot.pool import DataPool
 from overplot.record import Recorder
-from overplot.report import from_result, hard_copy_name, write_hard_copy
+from overplot.report.hard_copy import from_result, hard_copy_name, write_hard_copy
 from overplot.sim.pilot import demo_sequence
 from overplot.sim.run import fly
 from overplot.sim.sinks import telemetry_frame
@@ -145,7 +145,7 @@ def run_headless_demo(
     )
     metrics_path = out / "metrics.json"
     metrics_path.write_text(json.dumps(run.metrics, indent=1) + "\n", encoding="utf-8")
-    from overplot.display_tables import replay_summary
+    from overplot.cli.tables import replay_summary
 
     replay_summary(run.metrics)
     console.print(

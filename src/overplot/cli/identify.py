@@ -1,0 +1,97 @@
+"""``overplot identify``: which derivatives explain a mismatch between flight and model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from overplot.cli.app import JsonOpt, app, fail
+
+
+@app.command()
+def identify(
+    recording: Annotated[
+        Path, typer.Argument(help="A recording folder, or flight data (.csv, .mat) with --map.")
+    ],
+    maneuver: Annotated[int, typer.Option(help="The maneuver to identify from (1, 2, ...).")] = 1,
+    params: Annotated[
+        str | None,
+        typer.Option(
+            help="Derivatives to estimate, comma-separated (L_beta,N_r,...); "
+            "default: the axis's identifiable set."
+        ),
+    ] = None,
+    out: Annotated[Path | None, typer.Option(help="Write the updated model card, JSON.")] = None,
+    as_json: JsonOpt = False,
+    models: Annotated[Path | None, typer.Option(help="Flight data: the model bank.")] = None,
+    testpoint: Annotated[str | None, typer.Option(help="Flight data: the test point.")] = None,
+    axis: Annotated[
+        str | None, typer.Option(help="longitudinal or lateral (default: what the maneuver moved).")
+    ] = None,
+    channel_map: Annotated[
+        Path | None, typer.Option("--map", help="Flight data: parameter -> channel map, TOML.")
+    ] = None,
+) -> None:
+    """Which derivatives explain a mismatch: estimates, uncertainty, the updated card.
+
+    The Klein & Morelli method (Gauss-Newton output error, Cramer-Rao bounds) on one maneuver
+    of a recording, or of flight data given as CSV or .mat with a channel map."""
+    from overplot.analysis.from_recording import (
+        maneuver_axis,
+        maneuver_record,
+        recording_cards,
+    )
+    from overplot.analysis.identify import identify_card
+    from overplot.record import read_recording
+
+    if recording.is_dir():
+        rec = read_recording(recording)
+        cards = recording_cards(rec)
+        try:
+            chosen = axis or maneuver_axis(rec, maneuver)
+            card = cards[chosen]
+            records = [maneuver_record(rec, maneuver, card)]
+        except KeyError as exc:
+            fail(str(exc.args[0]))
+    else:
+        if models is None or testpoint is None or channel_map is None:
+            fail("flight data needs --models DIR, --testpoint NAME and --map MAP.toml")
+        from overplot.analysis.flight_data import load_channel_map, read_flight_data
+        from overplot.analysis.windows import maneuver_windows
+        from overplot.bank.bank import ModelBank
+
+        data = read_flight_data(recording, load_channel_map(channel_map))
+        chosen = axis or "lateral"
+        try:
+            card = ModelBank(models).cards(testpoint)[chosen]
+        except KeyError as exc:
+            fail(str(exc.args[0]))
+        from overplot.analysis.airframe import AXES
+        from overplot.analysis.identify import CARD_AXES
+
+        form = AXES[CARD_AXES[chosen]]
+        movers = {c: data.channels[c] for c in form.inputs if c in data.channels}
+        windows = maneuver_windows(data.t_s, movers) if movers else []
+        if not 1 <= maneuver <= len(windows):
+            fail(f"{recording}: no maneuver {maneuver}; found {len(windows)} in the inputs")
+        start, end = windows[maneuver - 1]
+        records = [data.record(inputs=form.inputs, outputs=form.outputs, start_s=start, end_s=end)]
+    names = None if params is None else [p.strip() for p in params.split(",") if p.strip()]
+    result = identify_card(card, records, params=names)
+    if out is not None and result.card is not None:
+        result.card.save(out)
+    if as_json:
+        typer.echo(result.estimate.to_json())
+        return
+    typer.echo(f"{card.testpoint}, {chosen} axis, maneuver {maneuver}:")
+    typer.echo(result.estimate.render())
+    moved = result.estimate.moved()
+    typer.echo("derivatives the flight says are wrong: " + (", ".join(moved) or "none"))
+    if out is not None:
+        typer.echo(
+            f"updated card -> {out}"
+            if result.card is not None
+            else "no card written: a stick-driven card is updated by rebuilding the bank"
+        )

@@ -1,0 +1,96 @@
+"""``overplot replay`` and ``overplot report``: a recorded flight through the comparison
+engine, and hard copies of a recording's maneuvers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from overplot.cli.app import app, fail
+
+
+@app.command()
+def replay(
+    file: Annotated[Path, typer.Argument(help="Telemetry: .csv, .parquet, .ch10/.c10.")],
+    models: Annotated[Path, typer.Option(help="The model bank folder.")],
+    testpoint: Annotated[str, typer.Option(help="The test point whose models to run.")],
+    init_at: Annotated[
+        float | None,
+        typer.Option(help="Initialize at this source time, s (default: when first trimmed)."),
+    ] = None,
+    report: Annotated[Path | None, typer.Option(help="Write the hard copy, PDF.")] = None,
+    metrics_json: Annotated[
+        Path | None, typer.Option("--metrics-json", help="Write the agreement metrics, JSON.")
+    ] = None,
+    record: Annotated[Path | None, typer.Option(help="Record the session to this folder.")] = None,
+    speed: Annotated[
+        float, typer.Option(help="0 as fast as possible, 1 real time, X times real time.")
+    ] = 0.0,
+) -> None:
+    """Run the comparison engine over a recorded flight, as it would have run live."""
+    from overplot.bank.bank import ModelBank
+    from overplot.cli.tables import replay_summary
+    from overplot.compare.replay import replay as run_replay
+    from overplot.record import Recorder
+    from overplot.telemetry.ch10_reader import Ch10Reader
+    from overplot.telemetry.tables import read_table
+
+    if speed < 0:
+        fail(f"--speed must be 0 or more, got {speed}")
+    try:
+        cards = ModelBank(models).cards(testpoint)
+    except KeyError as exc:
+        fail(str(exc.args[0]))
+    frames = (
+        Ch10Reader(file) if file.suffix.lower() in (".ch10", ".c10") else read_table(file).frames()
+    )
+    recorder = (
+        Recorder(record, meta={"source": str(file), "testpoint": testpoint}) if record else None
+    )
+    from overplot.report.hard_copy import ManeuverRecord, from_result
+
+    printed: list[ManeuverRecord] = []
+    run = run_replay(
+        frames,
+        cards,
+        init_at_s=init_at,
+        speed=speed,
+        recorder=recorder,
+        on_maneuver=(lambda result: printed.append(from_result(result))) if report else None,
+    )
+    if metrics_json is not None:
+        metrics_json.write_text(json.dumps(run.metrics, indent=1) + "\n", encoding="utf-8")
+    replay_summary(run.metrics)
+    if report is not None:
+        from overplot.report.hard_copy import write_hard_copies
+
+        if not printed:
+            fail("--report: no maneuver in the data to print")
+        typer.echo(f"hard copy of {len(printed)} maneuvers -> {write_hard_copies(printed, report)}")
+
+
+# -- hard copies ---------------------------------------------------------------------------
+@app.command("report")
+def report_command(
+    recording: Annotated[Path, typer.Argument(help="A recording folder (replay --record, demo).")],
+    out: Annotated[Path, typer.Option("--out", help="The PDF to write.")],
+    maneuver: Annotated[
+        int | None, typer.Option(help="The maneuver to print (default: every one).")
+    ] = None,
+) -> None:
+    """Print the hard copy of a recording's maneuvers to a PDF."""
+    from overplot.record import read_recording
+    from overplot.report.hard_copy import from_recording, maneuver_numbers, write_hard_copies
+
+    rec = read_recording(recording)
+    numbers = maneuver_numbers(rec) if maneuver is None else [maneuver]
+    if not numbers:
+        fail(f"{recording}: the recording has no maneuver")
+    try:
+        records = [from_recording(rec, n) for n in numbers]
+    except KeyError as exc:
+        fail(str(exc.args[0]))
+    typer.echo(f"{len(records)} maneuvers -> {write_hard_copies(records, out)}")

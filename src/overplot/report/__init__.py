@@ -1,0 +1,1 @@
+"""Hard copies: the PDF of every maneuver, with its quick-look page."""
