@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench clean system-packages
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,7 +26,12 @@ lint: $(VENV)/.test-installed
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 
-test: lint
+# The Debian packages the tests need (chromium, poppler-utils): installed as root, otherwise
+# make stops here, before anything else, with the one apt-get line to run.
+system-packages:
+	@tools/system-packages.sh
+
+test: system-packages lint
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.test-installed
