@@ -151,7 +151,7 @@ def test_importing_the_model_compiles_nothing() -> None:
 def test_without_a_writable_cache_directory_it_compiles_in_memory(tmp_path: Path) -> None:
     # numba refuses cache=True where it can write no cache at all; the model must still work.
     (tmp_path / "uncached.py").write_text(
-        "from overplot.aircraft.f16_kernel import compiled\n\n\n"
+        "from overplot.aircraft.compiled import compiled\n\n\n"
         "@compiled\ndef twice(x: float) -> float:\n    return 2.0 * x\n"
     )
     (tmp_path / "__pycache__").write_text("")  # a file where numba would put its directory

@@ -7,8 +7,7 @@ In CPython one evaluation costs about 10 µs, spread over some 30 table lookups,
 and the arithmetic; no rearranging of scalar Python brings it near the target.
 
 When it compiles: lazily, at the first call in a process, and cached on disk
-(``cache=True``: ``__pycache__`` beside this file, or numba's user cache directory, or
-``NUMBA_CACHE_DIR``, when the package is not writable). Declaring signatures would compile
+(``overplot.aircraft.compiled``). Declaring signatures would compile
 or load at every import, charging commands that never fly the F-16.
 
 What it reads: only its arguments. numba freezes module globals into the compiled code, and
@@ -24,40 +23,13 @@ operations, so that they agree with ``Table1D`` and ``Table2D`` to the last bits
 from __future__ import annotations
 
 import math
-import warnings
-from collections.abc import Callable
-from typing import Any, NamedTuple, TypeVar, cast
+from typing import NamedTuple
 
-import numba
 import numpy as np
 
+from overplot.aircraft.compiled import compiled
 from overplot.aircraft.model import FloatArray
 from overplot.aircraft.tables import Axis, F16Tables
-
-_F = TypeVar("_F", bound=Callable[..., Any])
-
-
-def compiled(function: _F) -> _F:
-    """``function`` compiled by numba at its first call and cached on disk (see above).
-
-    Where numba finds no writable cache directory at all it refuses ``cache=True`` at
-    decoration, which would make this module fail to import; then the function is compiled
-    in memory, in every process, with a warning that says how to cache it.
-    """
-    try:
-        dispatcher = numba.njit(cache=True)(function)
-    except RuntimeError as error:
-        if "no locator available" not in str(error):
-            raise
-        warnings.warn(
-            "numba has no writable cache directory (beside the package or in the user's "
-            "cache): the F-16 model compiles in every process; set NUMBA_CACHE_DIR to cache it",
-            RuntimeWarning,
-            stacklevel=1,  # one text from one place: Python shows it once, not per function
-        )
-        dispatcher = numba.njit(function)
-    return cast(_F, dispatcher)
-
 
 # -- the layouts ---------------------------------------------------------------------------
 

@@ -13,7 +13,6 @@ Every parameter is checked; a bad one raises :class:`~overplot.errors.ModelError
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -21,9 +20,9 @@ from typing import Any, Literal
 
 import numpy as np
 import scipy.signal
-from numpy.typing import ArrayLike
 
 from overplot.errors import ModelError
+from overplot.lti.block_checks import choice, fail, finite, integer, positive, siso
 from overplot.lti.discretize import tustin
 from overplot.lti.statespace import StateSpace
 
@@ -41,71 +40,20 @@ _PROTOTYPES: dict[str, Callable[[int], Any]] = {
 }
 
 
-def _fail(where: str, param: str, expected: str, value: object) -> ModelError:
-    return ModelError(f"{where}: {param} must be {expected}, got {value!r}")
-
-
-def _is_finite_real(value: object) -> bool:
-    # bool is a number to Python, but True as a time constant is a mistake, not 1 s
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _finite(where: str, param: str, value: float) -> float:
-    if not _is_finite_real(value):
-        raise _fail(where, param, "a finite number", value)
-    return float(value)
-
-
-def _positive(where: str, param: str, value: float) -> float:
-    if not (_is_finite_real(value) and value > 0.0):
-        raise _fail(where, param, "a positive finite number", value)
-    return float(value)
-
-
-def _integer(where: str, param: str, value: int, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise _fail(where, param, f"an integer >= {minimum}", value)
-    return int(value)
-
-
-def _choice(where: str, param: str, value: str, allowed: Mapping[str, object]) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise _fail(where, param, f"one of {sorted(allowed)}", value)
-    return value
-
-
-def _siso(
-    name: str,
-    io: tuple[str, str],
-    matrices: tuple[ArrayLike, ArrayLike, ArrayLike, float],
-    states: list[str],
-    dt_s: float | None = None,
-) -> StateSpace:
-    """``io`` is (input, output); ``states`` are suffixes, prefixed with the block name here."""
-    if not isinstance(name, str) or not name:
-        raise ModelError(f"a block name must be a non-empty string, got {name!r}")
-    n = len(states)
-    A, B, C, D = (np.asarray(m, dtype=np.float64) for m in matrices)
-    return StateSpace(
-        A.reshape(n, n), B.reshape(n, 1), C.reshape(1, n), D.reshape(1, 1),
-        states=[f"{name}.{s}" for s in states], inputs=[io[0]], outputs=[io[1]], dt_s=dt_s,
-    )  # fmt: skip
-
-
 def _second_order(
     where: str, name: str, io: tuple[str, str], wn_radps: float, zeta: float, k: float
 ) -> StateSpace:
     """``k wn^2 / (s^2 + 2 zeta wn s + wn^2)``; states position and rate (units per second)."""
-    wn = _positive(where, "wn_radps", wn_radps)
-    if _finite(where, "zeta", zeta) < 0.0:
-        raise _fail(where, "zeta", "a damping ratio >= 0", zeta)
+    wn = positive(where, "wn_radps", wn_radps)
+    if finite(where, "zeta", zeta) < 0.0:
+        raise fail(where, "zeta", "a damping ratio >= 0", zeta)
     A = [[0.0, 1.0], [-wn * wn, -2.0 * zeta * wn]]
-    return _siso(name, io, (A, [0.0, k * wn * wn], [1.0, 0.0], 0.0), ["position", "rate"])
+    return siso(name, io, (A, [0.0, k * wn * wn], [1.0, 0.0], 0.0), ["position", "rate"])
 
 
 def gain(name: str, *, input: str, output: str, k: float) -> StateSpace:
     """A static gain ``y = k u``, no states. A unit conversion belongs at a boundary, not here."""
-    return _siso(name, (input, output), ([], [], [], _finite(f"gain {name!r}", "k", k)), [])
+    return siso(name, (input, output), ([], [], [], finite(f"gain {name!r}", "k", k)), [])
 
 
 def summing_junction(
@@ -116,12 +64,12 @@ def summing_junction(
     ``dt_s`` marks it as part of a discrete law (the flight computer's sums)."""
     where = f"summing_junction {name!r}"
     if not inputs:
-        raise _fail(where, "inputs", "a mapping of at least one signal to its gain", inputs)
-    gains = [_finite(where, f"inputs[{signal!r}]", k) for signal, k in inputs.items()]
+        raise fail(where, "inputs", "a mapping of at least one signal to its gain", inputs)
+    gains = [finite(where, f"inputs[{signal!r}]", k) for signal, k in inputs.items()]
     return StateSpace(
         np.zeros((0, 0)), np.zeros((0, len(gains))), np.zeros((1, 0)), [gains],
         states=[], inputs=list(inputs), outputs=[output],
-        dt_s=None if dt_s is None else _positive(where, "dt_s", dt_s),
+        dt_s=None if dt_s is None else positive(where, "dt_s", dt_s),
     )  # fmt: skip
 
 
@@ -133,8 +81,8 @@ def first_order_lag(
     The one state, ``<name>.output``, is the output itself.
     """
     where = f"first_order_lag {name!r}"
-    tau_s, k = _positive(where, "tau_s", tau_s), _finite(where, "k", k)
-    return _siso(name, (input, output), ([[-1.0 / tau_s]], [k / tau_s], [1.0], 0.0), ["output"])
+    tau_s, k = positive(where, "tau_s", tau_s), finite(where, "k", k)
+    return siso(name, (input, output), ([[-1.0 / tau_s]], [k / tau_s], [1.0], 0.0), ["output"])
 
 
 def second_order_actuator(
@@ -178,11 +126,11 @@ def lead_lag(
     ``<name>.lag`` is the input through ``1 / (t_lag s + 1)``.
     """
     where = f"lead_lag {name!r}"
-    t_lead_s = _positive(where, "t_lead_s", t_lead_s)
-    t_lag_s = _positive(where, "t_lag_s", t_lag_s)
-    k, r = _finite(where, "k", k), t_lead_s / t_lag_s
+    t_lead_s = positive(where, "t_lead_s", t_lead_s)
+    t_lag_s = positive(where, "t_lag_s", t_lag_s)
+    k, r = finite(where, "k", k), t_lead_s / t_lag_s
     matrices = ([[-1.0 / t_lag_s]], [1.0 / t_lag_s], [k * (1.0 - r)], k * r)
-    return _siso(name, (input, output), matrices, ["lag"])
+    return siso(name, (input, output), matrices, ["lag"])
 
 
 def washout(name: str, *, input: str, output: str, tau_s: float) -> StateSpace:
@@ -191,8 +139,8 @@ def washout(name: str, *, input: str, output: str, tau_s: float) -> StateSpace:
     The output is the input minus the state ``<name>.lowpass``, the input through
     ``1 / (tau s + 1)``.
     """
-    tau_s = _positive(f"washout {name!r}", "tau_s", tau_s)
-    return _siso(name, (input, output), ([[-1.0 / tau_s]], [1.0 / tau_s], [-1.0], 1.0), ["lowpass"])
+    tau_s = positive(f"washout {name!r}", "tau_s", tau_s)
+    return siso(name, (input, output), ([[-1.0 / tau_s]], [1.0 / tau_s], [-1.0], 1.0), ["lowpass"])
 
 
 def notch(
@@ -219,14 +167,14 @@ def notch(
         Width as defined above, Hz (> 0).
     """
     where = f"notch {name!r}"
-    center_hz = _positive(where, "center_hz", center_hz)
-    depth_db = _positive(where, "depth_db", depth_db)
-    zp = _positive(where, "width_hz", width_hz) / (2.0 * center_hz)
+    center_hz = positive(where, "center_hz", center_hz)
+    depth_db = positive(where, "depth_db", depth_db)
+    zp = positive(where, "width_hz", width_hz) / (2.0 * center_hz)
     zz = zp * 10.0 ** (-depth_db / 20.0)
     w0 = 2.0 * math.pi * center_hz
     # H = 1 - 2 (zp - zz) w0 s / den; both states scaled by w0 so they share the input's unit.
     matrices = ([[0.0, w0], [-w0, -2.0 * zp * w0]], [0.0, w0], [0.0, -2.0 * (zp - zz)], 1.0)
-    return _siso(name, (input, output), matrices, ["lowpass", "bandpass"])
+    return siso(name, (input, output), matrices, ["lowpass", "bandpass"])
 
 
 def notch_discrete(
@@ -245,9 +193,9 @@ def notch_discrete(
     Tustin moves it to ``(2/T) atan(w0 T / 2)``, an 11 Hz notch at 40 Hz to about 9.07 Hz.
     """
     where = f"notch_discrete {name!r}"
-    nyquist_hz = 0.5 / _positive(where, "dt_s", dt_s)
-    if _positive(where, "center_hz", center_hz) >= nyquist_hz:
-        raise _fail(where, "center_hz", f"below the Nyquist frequency {nyquist_hz} Hz", center_hz)
+    nyquist_hz = 0.5 / positive(where, "dt_s", dt_s)
+    if positive(where, "center_hz", center_hz) >= nyquist_hz:
+        raise fail(where, "center_hz", f"below the Nyquist frequency {nyquist_hz} Hz", center_hz)
     shape = {"center_hz": center_hz, "depth_db": depth_db, "width_hz": width_hz}
     return tustin(notch(name, input=input, output=output, **shape), dt_s, prewarp_hz=center_hz)
 
@@ -278,15 +226,15 @@ def antialias(
         ``"butterworth"`` (maximally flat magnitude) or ``"bessel"`` (maximally flat delay).
     """
     where = f"antialias {name!r}"
-    n = _integer(where, "order", order, 1)
-    wc = 2.0 * math.pi * _positive(where, "cutoff_hz", cutoff_hz)
-    poles = _PROTOTYPES[_choice(where, "kind", kind, _PROTOTYPES)](n)
+    n = integer(where, "order", order, 1)
+    wc = 2.0 * math.pi * positive(where, "cutoff_hz", cutoff_hz)
+    poles = _PROTOTYPES[choice(where, "kind", kind, _PROTOTYPES)](n)
     den = np.real(np.poly(poles))  # monic; the poles come in conjugate pairs
     A = np.eye(n, k=-1)
     A[0, :] = -den[1:]
     B, C = np.zeros(n), np.zeros(n)
     B[0], C[-1] = wc, den[-1]  # numerator den(0): unity gain at DC
-    return _siso(name, (input, output), (wc * A, B, C, 0.0), [f"x{i}" for i in range(1, n + 1)])
+    return siso(name, (input, output), (wc * A, B, C, 0.0), [f"x{i}" for i in range(1, n + 1)])
 
 
 def sensor(
@@ -315,17 +263,17 @@ def sensor(
         Time constant, s (> 0); not together with ``wn_radps``.
     """
     where = f"sensor {name!r}"
-    k = _finite(where, "gain", gain)
+    k = finite(where, "gain", gain)
     if (wn_radps is None) != (zeta is None):
-        raise _fail(where, "wn_radps and zeta", "given together", (wn_radps, zeta))
+        raise fail(where, "wn_radps and zeta", "given together", (wn_radps, zeta))
     if wn_radps is not None and zeta is not None:
         if tau_s is not None:
-            raise _fail(where, "tau_s", "None when wn_radps is given", tau_s)
+            raise fail(where, "tau_s", "None when wn_radps is given", tau_s)
         return _second_order(where, name, (input, output), wn_radps, zeta, k)
     if tau_s is not None:
-        tau_s = _positive(where, "tau_s", tau_s)
+        tau_s = positive(where, "tau_s", tau_s)
         return first_order_lag(name, input=input, output=output, tau_s=tau_s, k=k)
-    return _siso(name, (input, output), ([], [], [], k), [])
+    return siso(name, (input, output), ([], [], [], k), [])
 
 
 @dataclass(frozen=True, eq=False)
@@ -347,7 +295,7 @@ class Block:
                 f"Block: output_bias names unknown outputs {unknown}; "
                 f"the outputs are {list(self.linear.outputs)}"
             )
-        bias = {k: _finite("Block", f"output_bias[{k!r}]", v) for k, v in self.output_bias.items()}
+        bias = {k: finite("Block", f"output_bias[{k!r}]", v) for k, v in self.output_bias.items()}
         object.__setattr__(self, "output_bias", MappingProxyType(bias))
 
 
@@ -367,7 +315,7 @@ def biased_sensor(
     The bias drops out of the linear perturbation model ``.linear`` and is kept in
     ``.output_bias[output]`` for the nonlinear realization.
     """
-    bias = _finite(f"sensor {name!r}", "bias", bias)
+    bias = finite(f"sensor {name!r}", "bias", bias)
     linear = sensor(
         name, input=input, output=output, gain=gain, wn_radps=wn_radps, zeta=zeta, tau_s=tau_s
     )
@@ -379,11 +327,11 @@ def _accumulator(
     method: str, ki_param: str,
 ) -> StateSpace:  # fmt: skip
     """``x[k+1] = x[k] + ki T u[k]``, ``y[k] = x[k] + (kp + c ki T) u[k]``, c by method."""
-    dt_s = _positive(where, "dt_s", dt_s)
-    kp, ki = _finite(where, "kp", gains[0]), _finite(where, ki_param, gains[1])
-    c = _FEEDTHROUGH[_choice(where, "method", method, _FEEDTHROUGH)]
+    dt_s = positive(where, "dt_s", dt_s)
+    kp, ki = finite(where, "kp", gains[0]), finite(where, ki_param, gains[1])
+    c = _FEEDTHROUGH[choice(where, "method", method, _FEEDTHROUGH)]
     matrices = ([[1.0]], [ki * dt_s], [1.0], kp + c * ki * dt_s)
-    return _siso(name, io, matrices, ["integral"], dt_s)
+    return siso(name, io, matrices, ["integral"], dt_s)
 
 
 def integrator(
@@ -439,10 +387,10 @@ def unit_delay(name: str, *, input: str, output: str, dt_s: float, frames: int =
     :func:`overplot.lti.discretize.zoh_with_input_delay`, which realizes it exactly.
     """
     where = f"unit_delay {name!r}"
-    dt_s = _positive(where, "dt_s", dt_s)
-    n = _integer(where, "frames", frames, 0)
+    dt_s = positive(where, "dt_s", dt_s)
+    n = integer(where, "frames", frames, 0)
     B, C = np.zeros(n), np.zeros(n)
     if n:
         B[0], C[-1] = 1.0, 1.0
     matrices = (np.eye(n, k=-1), B, C, 0.0 if n else 1.0)
-    return _siso(name, (input, output), matrices, [f"frame{i}" for i in range(1, n + 1)], dt_s)
+    return siso(name, (input, output), matrices, [f"frame{i}" for i in range(1, n + 1)], dt_s)
