@@ -13,16 +13,10 @@ import jsbsim
 import numpy as np
 import pytest
 
-from overplot.aircraft.jsbsim.adapter import (
-    CONTROL_NAMES,
-    OUTPUT_NAMES,
-    STATE_NAMES,
-    TRIM_RESIDUAL_TOLERANCE,
-    JSBSimAircraft,
-    UnknownAircraftError,
-    _quiet,
-    available_aircraft,
-)
+from overplot.aircraft.jsbsim.adapter import JSBSimAircraft
+from overplot.aircraft.jsbsim.fdm import UnknownAircraftError, available_aircraft, quiet
+from overplot.aircraft.jsbsim.mapping import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
+from overplot.aircraft.jsbsim.trim import TRIM_RESIDUAL_TOLERANCE
 from overplot.aircraft.model import AircraftModel, FlightCondition, TrimPoint
 from overplot.errors import AircraftError, TrimError
 
@@ -61,7 +55,7 @@ def vectors(tp: TrimPoint) -> tuple[np.ndarray, np.ndarray]:
 # -- a JSBSim instance set up by hand, the reference for the adapter ----------------------------
 @pytest.fixture()
 def raw_fdm(aircraft: JSBSimAircraft) -> Iterator[jsbsim.FGFDMExec]:
-    with _quiet():
+    with quiet():
         fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
         assert fdm.load_model(aircraft.name.removeprefix("jsbsim:"))
         fdm.disable_output()
@@ -279,7 +273,7 @@ def test_surface_signs(
 def test_the_fcs_cannot_move_a_driven_surface(aircraft: JSBSimAircraft, trimmed: TrimPoint) -> None:
     x, u = perturbed(trimmed)  # rates and sideslip that the f16's feedback loops react to
     aircraft.derivatives(x, u)
-    fdm = aircraft._fdm
+    fdm = aircraft.fdm
     controls = dict(zip(CONTROL_NAMES, u, strict=True))
     for control, links in aircraft.surface_links.items():
         for link in links:
@@ -323,7 +317,7 @@ def test_a_trim_holds_under_jsbsim_own_time_stepping(
     x, u = vectors(trimmed)
     place(raw_fdm, name, x, u)
     start = jsbsim_state(raw_fdm)
-    with _quiet():
+    with quiet():
         while raw_fdm.get_sim_time() < 1.0 - 1e-9:  # default dt, 1/120 s
             assert raw_fdm.run()
     drift = dict(zip(STATE_NAMES, jsbsim_state(raw_fdm) - start, strict=True))
@@ -387,7 +381,7 @@ def test_short_period_agrees_with_jsbsim_fglinearization(
     x, u = vectors(trimmed)
     place(raw_fdm, name, x, u)
     dt_s = raw_fdm.get_delta_t()
-    with _quiet():
+    with quiet():
         reference = jsbsim.FGLinearization(raw_fdm)
     assert raw_fdm.get_delta_t() == 0.0  # FGLinearization leaves the time step at zero
     raw_fdm.set_dt(dt_s)

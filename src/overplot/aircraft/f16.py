@@ -32,7 +32,15 @@ from overplot.aircraft.atmosphere import (
 )
 from overplot.aircraft.f16_kernel import power_rate as power_rate
 from overplot.aircraft.f16_kernel import tgear as tgear
-from overplot.aircraft.model import FloatArray
+from overplot.aircraft.model import (
+    Configurable,
+    FloatArray,
+    HasBreakpoints,
+    HasDataRanges,
+    HasEquilibriumStates,
+    HasGravity,
+    HasSurfaceLimits,
+)
 from overplot.aircraft.tables import f16_tables
 from overplot.errors import AircraftError
 from overplot.lti.card import SurfaceLimits
@@ -115,7 +123,14 @@ def thrust_lbf(power_pct: float, alt_ft: float, mach: float) -> float:
 
 
 @dataclass(frozen=True)
-class F16:
+class F16(
+    Configurable,
+    HasBreakpoints,
+    HasDataRanges,
+    HasEquilibriumStates,
+    HasGravity,
+    HasSurfaceLimits,
+):
     """The Stevens & Lewis F-16 nonlinear model (13 states, 4 controls).
 
     Parameters
@@ -158,6 +173,10 @@ class F16:
     textbook's (and AeroBench's) correction; the centripetal terms ``xa p r`` and
     ``xa p q`` are neglected, as there. Thrust acts along body x and adds nothing to them.
     ``g`` is the model's 32.17 ft/s².
+
+    Beyond ``AircraftModel`` it has the abilities of its bases (``aircraft.model``): its own
+    gravity, surface limits and data ranges, another CG or weight, the engine's equilibrium
+    and the tables' breakpoints. Trim and linearization are overplot's own.
     """
 
     xcg: float = 0.35

@@ -26,11 +26,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from overplot.aircraft.model import AircraftModel, FloatArray, TrimPoint
+from overplot.aircraft.model import AircraftModel, FloatArray, HasBreakpoints, TrimPoint
 from overplot.aircraft.trim import configured_aircraft
 from overplot.lti.statespace import StateSpace
 
@@ -56,13 +55,6 @@ STEP_FLOOR = {
 dimensionless variables (throttle) and unknown suffixes."""
 
 DEFAULT_FLOOR = 1e-5
-
-
-@runtime_checkable
-class HasBreakpoints(Protocol):
-    """An aircraft that tells where, near a point, each variable's derivatives have kinks."""
-
-    def breakpoints(self, x: FloatArray, u: FloatArray) -> Mapping[str, Sequence[float]]: ...
 
 
 def nominal_step(name: str, value: float) -> float:

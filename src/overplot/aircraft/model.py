@@ -1,17 +1,27 @@
-"""The one small interface every nonlinear aircraft model offers, and what a trim returns.
+"""The one small interface every nonlinear aircraft model offers, its optional abilities,
+and what a trim returns.
 
 The rest of overplot (trim, linearization, the model bank, the simulator) sees an aircraft
 only through ``AircraftModel``: named states, controls and output channels, and two pure
 functions of (state, control). Nothing changes inside the model while it is evaluated.
+
+An aircraft may offer more: each ability is a Protocol below (``HasOwnTrim``,
+``HasSurfaceLimits``, ...), which the aircraft that have it subclass explicitly and the
+users test with ``isinstance``. The abilities are properties and methods, never bare
+annotations, so that a dataclass aircraft does not take them for fields.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
+
+from overplot.lti.card import SurfaceLimits
+from overplot.lti.statespace import StateSpace
 
 FloatArray = NDArray[np.float64]
 
@@ -93,3 +103,74 @@ class TrimPoint:
     outputs: dict[str, float]
     residual: float
     notes: tuple[str, ...] = field(default=())
+
+
+# -- optional abilities ---------------------------------------------------------------------
+@runtime_checkable
+class HasOwnTrim(Protocol):
+    """An aircraft that trims itself (a JSBSim aircraft, by JSBSim's trim); the others are
+    trimmed by ``aircraft.trim.trim``."""
+
+    def trim(self, condition: FlightCondition) -> TrimPoint: ...
+
+
+@runtime_checkable
+class HasOwnLinearization(Protocol):
+    """An aircraft that linearizes itself; the others by ``aircraft.linearize.linearize``."""
+
+    def linearize(
+        self,
+        trim_point: TrimPoint,
+        *,
+        states: Sequence[str] | None = None,
+        inputs: Sequence[str] | None = None,
+        outputs: Sequence[str] | None = None,
+    ) -> StateSpace: ...
+
+
+@runtime_checkable
+class HasGravity(Protocol):
+    """An aircraft whose equations use a gravity of their own (the textbook F-16's 32.17)."""
+
+    @property
+    def gravity_fps2(self) -> float: ...
+
+
+@runtime_checkable
+class HasDataRanges(Protocol):
+    """An aircraft that says where its data are data (``alpha_deg``, ``mach``, ``alt_ft``, ...:
+    (low, high)); outside, its tables extrapolate."""
+
+    @property
+    def valid_ranges(self) -> Mapping[str, tuple[float, float]]: ...
+
+
+@runtime_checkable
+class HasSurfaceLimits(Protocol):
+    """An aircraft with position (and rate) limits on its controls, by control name."""
+
+    @property
+    def limits(self) -> Mapping[str, SurfaceLimits]: ...
+
+
+@runtime_checkable
+class Configurable(Protocol):
+    """An aircraft that can be moved to another CG or weight."""
+
+    def with_configuration(
+        self, *, xcg: float | None = None, weight_lb: float | None = None
+    ) -> AircraftModel: ...
+
+
+@runtime_checkable
+class HasEquilibriumStates(Protocol):
+    """An aircraft whose non-rigid-body states have an equilibrium at given controls."""
+
+    def equilibrium_states(self, controls: Mapping[str, float]) -> dict[str, float]: ...
+
+
+@runtime_checkable
+class HasBreakpoints(Protocol):
+    """An aircraft that tells where, near a point, each variable's derivatives have kinks."""
+
+    def breakpoints(self, x: FloatArray, u: FloatArray) -> Mapping[str, Sequence[float]]: ...

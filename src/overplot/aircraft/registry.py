@@ -6,7 +6,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from overplot.aircraft.model import AircraftModel, FlightCondition, TrimPoint
+from overplot.aircraft.model import (
+    AircraftModel,
+    FlightCondition,
+    HasOwnLinearization,
+    HasOwnTrim,
+    TrimPoint,
+)
 from overplot.errors import AircraftError
 from overplot.lti.statespace import StateSpace
 
@@ -37,10 +43,8 @@ def make_aircraft(
 
 def trim_aircraft(aircraft: AircraftModel, condition: FlightCondition) -> TrimPoint:
     """Trim with the aircraft's own trim if it has one (JSBSim), overplot's otherwise."""
-    own = getattr(aircraft, "trim", None)
-    if callable(own):
-        result: TrimPoint = own(condition)
-        return result
+    if isinstance(aircraft, HasOwnTrim):
+        return aircraft.trim(condition)
     from overplot.aircraft.trim import trim
 
     return trim(aircraft, condition)
@@ -55,10 +59,8 @@ def linearize_aircraft(
     outputs: Sequence[str] | None = None,
 ) -> StateSpace:
     """The continuous linear model about a trim, with the named subsets (all by default)."""
-    own = getattr(aircraft, "linearize", None)
-    if callable(own):
-        result: StateSpace = own(trim_point, states=states, inputs=inputs, outputs=outputs)
-        return result
+    if isinstance(aircraft, HasOwnLinearization):
+        return aircraft.linearize(trim_point, states=states, inputs=inputs, outputs=outputs)
     from overplot.aircraft.linearize import linearize
 
     return linearize(aircraft, trim_point, states=states, inputs=inputs, outputs=outputs)

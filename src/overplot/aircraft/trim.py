@@ -25,13 +25,22 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from overplot.aircraft.atmosphere import mach_to_vt_fps
-from overplot.aircraft.model import AircraftModel, FlightCondition, FloatArray, TrimPoint
+from overplot.aircraft.model import (
+    AircraftModel,
+    Configurable,
+    FlightCondition,
+    FloatArray,
+    HasDataRanges,
+    HasEquilibriumStates,
+    HasGravity,
+    HasSurfaceLimits,
+    TrimPoint,
+)
 from overplot.errors import TrimError
 from overplot.units import DEG_PER_RAD, RAD_PER_DEG
 
@@ -55,22 +64,6 @@ textbook's own Table 3.6-2 trims at 45.6 deg, past its 45 deg data; further out 
 tables' linear extrapolation is no longer data."""
 
 
-@runtime_checkable
-class Configurable(Protocol):
-    """An aircraft that can be moved to another CG or weight."""
-
-    def with_configuration(
-        self, *, xcg: float | None = None, weight_lb: float | None = None
-    ) -> Any: ...
-
-
-@runtime_checkable
-class HasEquilibriumStates(Protocol):
-    """An aircraft whose non-rigid-body states have an equilibrium at given controls."""
-
-    def equilibrium_states(self, controls: Mapping[str, float]) -> dict[str, float]: ...
-
-
 def configured_aircraft(aircraft: AircraftModel, condition: FlightCondition) -> AircraftModel:
     """The aircraft at the condition's CG and weight, if the condition gives them."""
     if condition.xcg is None and condition.weight_lb is None:
@@ -80,10 +73,13 @@ def configured_aircraft(aircraft: AircraftModel, condition: FlightCondition) -> 
             f"{aircraft.name} cannot be set to xcg={condition.xcg}, "
             f"weight_lb={condition.weight_lb}: it has no with_configuration()"
         )
-    configured: AircraftModel = aircraft.with_configuration(
-        xcg=condition.xcg, weight_lb=condition.weight_lb
-    )
-    return configured
+    return aircraft.with_configuration(xcg=condition.xcg, weight_lb=condition.weight_lb)
+
+
+def data_ranges(aircraft: AircraftModel) -> Mapping[str, tuple[float, float]]:
+    """Where the aircraft's data are data, by variable; none known for an aircraft that does
+    not say (``HasDataRanges``)."""
+    return aircraft.valid_ranges if isinstance(aircraft, HasDataRanges) else {}
 
 
 def condition_vt_fps(condition: FlightCondition) -> float:
@@ -177,7 +173,7 @@ def _setup(aircraft: AircraftModel, condition: FlightCondition) -> _Problem:
     vt = condition_vt_fps(condition)
     if not (math.isfinite(vt) and vt > 0.0):
         raise ValueError(f"trim needs a positive airspeed, got vt_fps = {vt}")
-    g = float(getattr(aircraft, "gravity_fps2", STANDARD_GRAVITY_FPS2))
+    g = aircraft.gravity_fps2 if isinstance(aircraft, HasGravity) else STANDARD_GRAVITY_FPS2
     index = {n: i for i, n in enumerate(names)}
     return _Problem(aircraft, condition, vt, g, index, extra)
 
@@ -188,8 +184,8 @@ def _bounds(aircraft: AircraftModel) -> tuple[FloatArray, FloatArray, tuple[floa
     Surfaces stay within their position limits; throttle is bounded below by its minimum
     only (trim does not clip it: a pull-up may need more than full throttle).
     """
-    ranges: Mapping[str, tuple[float, float]] = getattr(aircraft, "valid_ranges", {})
-    limits: Mapping[str, Any] = getattr(aircraft, "limits", {})
+    ranges = data_ranges(aircraft)
+    limits = aircraft.limits if isinstance(aircraft, HasSurfaceLimits) else {}
     alpha_lo, alpha_hi = ranges.get("alpha_deg", DEFAULT_ALPHA_RANGE_DEG)
     beta_lo, beta_hi = ranges.get("beta_deg", (-30.0, 30.0))
     lower = [(alpha_lo - ALPHA_MARGIN_DEG) * RAD_PER_DEG, beta_lo * RAD_PER_DEG]
@@ -275,7 +271,7 @@ def trim(
             + ")"
         )
     outputs = dict(zip(model.output_names, model.outputs(x, u).tolist(), strict=True))
-    ranges: Mapping[str, tuple[float, float]] = getattr(model, "valid_ranges", {})
+    ranges = data_ranges(model)
     mach_range = ranges.get("mach")
     mach = outputs.get("mach")
     if mach_range is not None and mach is not None and not mach_range[0] <= mach <= mach_range[1]:
@@ -307,9 +303,9 @@ def _describe(condition: FlightCondition, vt_fps: float) -> str:
         text += f", turn_rate_radps={condition.turn_rate_radps:g}"
     elif condition.kind == "pull-up":
         text += f", pull_up_radps={condition.pull_up_radps:g}"
-    for name in ("xcg", "weight_lb"):
-        if getattr(condition, name) is not None:
-            text += f", {name}={getattr(condition, name):g}"
+    for name, value in (("xcg", condition.xcg), ("weight_lb", condition.weight_lb)):
+        if value is not None:
+            text += f", {name}={value:g}"
     return text
 
 

@@ -18,6 +18,7 @@ from typing import Any
 
 from overplot import __version__
 from overplot.aircraft.derivatives import resolve, scale_derivatives
+from overplot.aircraft.model import HasSurfaceLimits
 from overplot.aircraft.registry import linearize_aircraft, make_aircraft, trim_aircraft
 from overplot.bank.testpoints import TestPoint
 from overplot.bank.tolerances import DEFAULT_TOLERANCES
@@ -119,7 +120,8 @@ def _build(point: TestPoint) -> list[ModelCard]:
         if point.outputs is not None:
             model = model.select(outputs=[o for o in model.outputs if o in point.outputs])
         trim = {**trim_point.controls, **trim_point.outputs, **built.trim}
-        limits = {**getattr(aircraft, "limits", {}), **point.limits, **built.limits}
+        own = aircraft.limits if isinstance(aircraft, HasSurfaceLimits) else {}
+        limits = {**own, **point.limits, **built.limits}
         cards.append(
             ModelCard(
                 testpoint=point.name,

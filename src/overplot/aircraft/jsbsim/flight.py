@@ -16,15 +16,14 @@ from __future__ import annotations
 
 import math
 
-import jsbsim
-
-from overplot.aircraft.jsbsim.adapter import (
-    _OUTPUT_PROPERTIES,
+from overplot.aircraft.jsbsim.fdm import new_fdm, quiet
+from overplot.aircraft.jsbsim.mapping import (
     OUTPUT_NAMES,
-    _new_fdm,
-    _quiet,
-    _surface_links,
+    OUTPUT_PROPERTIES,
+    surface_deflections_deg,
+    surface_links,
 )
+from overplot.aircraft.jsbsim.trim import run_level_trim
 from overplot.aircraft.model import FlightCondition
 from overplot.errors import TrimError
 
@@ -43,23 +42,11 @@ class JSBSimFlight:
 
     def __init__(self, name: str, condition: FlightCondition, *, dt_s: float = 0.025) -> None:
         self.name = name.removeprefix("jsbsim:")
-        with _quiet():
-            fdm = _new_fdm(self.name)
-            fdm["ic/h-sl-ft"] = condition.alt_ft
-            if condition.mach is not None:
-                fdm["ic/mach"] = condition.mach
-            elif condition.vt_fps is not None:
-                fdm["ic/vt-fps"] = condition.vt_fps
-            for key in ("gamma-rad", "beta-rad", "phi-rad", "p-rad_sec", "q-rad_sec", "r-rad_sec"):
-                fdm[f"ic/{key}"] = 0.0
-            fdm["fcs/throttle-cmd-norm"] = 0.5
-            try:
-                fdm.run_ic()
-                fdm.do_trim(1)
-            except jsbsim.BaseError as error:
-                raise TrimError(
-                    f"jsbsim:{self.name} at {condition}: JSBSim's trim failed ({error})"
-                ) from None
+        with quiet():
+            fdm = new_fdm(self.name)
+        failure = run_level_trim(fdm, condition)
+        if failure:
+            raise TrimError(f"jsbsim:{self.name} at {condition}: {failure}")
         self.fdm = fdm
         self.trim_commands = {cmd: float(fdm[cmd]) for cmd, _ in COMMANDS.values()}
         self.throttle = float(fdm["fcs/throttle-cmd-norm"])
@@ -69,25 +56,23 @@ class JSBSimFlight:
                 f"the frame {dt_s} s is not a whole number of JSBSim's {fdm.get_delta_t()} s steps"
             )
         self._steps = round(steps)
-        self._links = _surface_links(fdm)
+        self._links = surface_links(fdm)
 
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
         """The standard channels now, with the surfaces and the pilot's controls."""
         fdm = self.fdm
         values = {
             name: float(fdm[prop]) * k
-            for name, (prop, k) in zip(OUTPUT_NAMES, _OUTPUT_PROPERTIES, strict=True)
+            for name, (prop, k) in zip(OUTPUT_NAMES, OUTPUT_PROPERTIES, strict=True)
         }
-        for control, links in self._links.items():
-            fit = sum(link.gain * fdm[link.prop] for link in links)
-            values[control] = math.degrees(fit / sum(link.gain**2 for link in links))
+        values |= surface_deflections_deg(fdm, self._links)
         values["throttle"] = self.throttle
         return {**values, **pilot}
 
     def advance_frame(self, pilot: dict[str, float]) -> None:
         for control, (command, scale) in COMMANDS.items():
             self.fdm[command] = self.trim_commands[command] + scale * pilot.get(control, 0.0)
-        with _quiet():
+        with quiet():
             for _ in range(self._steps):
                 self.fdm.run()
 
