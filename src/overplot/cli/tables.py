@@ -1,12 +1,22 @@
-"""Readable terminal tables for the command line (``--json`` is the form for scripts)."""
+"""Readable terminal tables for the command line (``--json`` is the form for scripts).
+
+Every table fits the terminal's width (80 columns and up) without cutting a name or a
+number: names and numbers never wrap, tables that do not fit side by side are stacked, and a
+matrix wider than the terminal is printed in blocks of whole columns. Numbers have a fixed
+number of significant digits; an entry below ``ROUNDOFF`` of its row's scale (the largest
+magnitude in that matrix row, or in that list of values) is round-off and prints as 0.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from rich.console import Console
+from numpy.typing import NDArray
+from rich.console import Console, Group, RenderableType
+from rich.measure import Measurement
 from rich.table import Table
 
 from overplot.aircraft.model import TrimPoint
@@ -14,48 +24,139 @@ from overplot.lti.statespace import StateSpace
 
 console = Console()
 
+ROUNDOFF = 1e-12
+"""An entry smaller than this fraction of its row's scale prints as 0."""
+VALUE_DIGITS = 6
+"""Significant digits of a trim's values."""
+MATRIX_DIGITS = 5
+"""Significant digits of a matrix entry."""
+MODE_DIGITS = 4
+"""Significant digits of an eigenvalue and its frequency, damping and times."""
+_UNBOUNDED = 10_000  # characters: wider than any table here
 
-def _values_table(title: str, values: dict[str, float]) -> Table:
+
+def number(value: float, *, scale: float, digits: int) -> str:
+    """``value`` to ``digits`` significant digits, or "0" if it is below ``ROUNDOFF`` of
+    ``scale`` (the largest magnitude among the values it is shown with)."""
+    if abs(value) < ROUNDOFF * scale:
+        return "0"
+    return f"{value:.{digits}g}"
+
+
+def _row_scale(values: Sequence[float] | NDArray[np.float64]) -> float:
+    finite = [abs(float(v)) for v in values if math.isfinite(v)]
+    return max(finite, default=0.0)
+
+
+def _width(table: Table, out: Console) -> int:
+    """The width ``table`` takes without wrapping or cutting anything (measured as if the
+    console were unbounded: a measurement is clamped to the width it is given)."""
+    return Measurement.get(out, out.options.update_width(_UNBOUNDED), table).maximum
+
+
+def _side_by_side(tables: Sequence[Table], out: Console, *, gap: int = 4) -> RenderableType:
+    """The tables in rows of as many as fit the console's width, left to right."""
+    rows: list[list[Table]] = []
+    used = 0
+    for table in tables:
+        width = _width(table, out)
+        if rows and used + gap + width <= out.width:
+            rows[-1].append(table)
+            used += gap + width
+        else:
+            rows.append([table])
+            used = width
+    grids = []
+    for row in rows:
+        grid = Table.grid(padding=(0, gap))
+        grid.add_row(*row)
+        grids.append(grid)
+    return Group(*grids)
+
+
+def _values_table(title: str, values: Mapping[str, float]) -> Table:
     table = Table(title=title, title_justify="left", show_header=False, box=None, pad_edge=False)
     table.add_column("name", style="bold", no_wrap=True)
-
     table.add_column("value", justify="right", no_wrap=True)
+    scale = _row_scale(list(values.values()))
     for name, value in values.items():
-        table.add_row(name, f"{value:.6g}")
+        table.add_row(name, number(value, scale=scale, digits=VALUE_DIGITS))
     return table
 
 
-def trim_table(point: TrimPoint) -> None:
-    condition = ", ".join(f"{k} {v:g}" for k, v in vars(point.condition).items() if v)
-    console.print(f"[bold]{point.aircraft}[/] trimmed ({point.condition.kind}): {condition}")
-    grid = Table.grid(padding=(0, 4))
-    grid.add_row(
-        _values_table("state", point.state),
-        _values_table("controls", point.controls),
-        _values_table("outputs", point.outputs),
+def _condition_text(point: TrimPoint) -> str:
+    return ", ".join(f"{k} {v:g}" for k, v in vars(point.condition).items() if v)
+
+
+def trim_table(point: TrimPoint, *, out: Console = console) -> None:
+    """The trimmed state, controls and outputs, and the residual."""
+    out.print(
+        f"[bold]{point.aircraft}[/] trimmed ({point.condition.kind}): {_condition_text(point)}"
     )
-    console.print(grid)
-    console.print(f"residual |xdot| = {point.residual:.3e}")
+    groups = (("state", point.state), ("controls", point.controls), ("outputs", point.outputs))
+    out.print(_side_by_side([_values_table(title, values) for title, values in groups], out))
+    out.print(f"residual |xdot| = {point.residual:.3e}")
 
 
-def _matrix_table(
-    title: str, matrix: np.ndarray, rows: tuple[str, ...], cols: tuple[str, ...]
+def _matrix_block(
+    title: str, cells: list[list[str]], rows: Sequence[str], cols: Sequence[str]
 ) -> Table:
     table = Table(title=title, title_justify="left")
-    table.add_column("")
+    table.add_column("", no_wrap=True)
     for col in cols:
-        table.add_column(col, justify="right")
-    for name, row in zip(rows, matrix, strict=True):
-        table.add_row(name, *(f"{v:.5g}" for v in row))
+        table.add_column(col, justify="right", no_wrap=True)
+    for name, row in zip(rows, cells, strict=True):
+        table.add_row(name, *row)
     return table
+
+
+def matrix_tables(
+    title: str,
+    matrix: NDArray[np.float64],
+    rows: Sequence[str],
+    cols: Sequence[str],
+    *,
+    out: Console = console,
+) -> list[Table]:
+    """A named matrix as tables of whole columns, as many columns to a table as fit."""
+    cells = [
+        [number(float(v), scale=_row_scale(row), digits=MATRIX_DIGITS) for v in row]
+        for row in np.asarray(matrix, dtype=np.float64)
+    ]
+    blocks: list[tuple[int, int]] = []
+    start = 0
+    while start < len(cols) or not blocks:
+        end = start + 1
+        while end < len(cols):
+            trial = _matrix_block(
+                title, [r[start : end + 1] for r in cells], rows, cols[start : end + 1]
+            )
+            if _width(trial, out) > out.width:
+                break
+            end += 1
+        blocks.append((start, min(end, len(cols))))
+        start = end
+    if len(blocks) == 1:
+        return [_matrix_block(title, cells, rows, cols)]
+    return [
+        _matrix_block(
+            f"{title}, columns {a + 1}-{b} of {len(cols)}",
+            [r[a:b] for r in cells],
+            rows,
+            cols[a:b],
+        )
+        for a, b in blocks
+    ]
 
 
 def modes_table(model: StateSpace) -> Table:
     """Eigenvalues with natural frequency and damping ratio, one row per mode."""
     table = Table(title="modes", title_justify="left")
-    for col in ("eigenvalue", "wn (rad/s)", "zeta", "period (s)", "time to half/double (s)"):
-        table.add_column(col, justify="right")
+    headers = ("eigenvalue", "wn (rad/s)", "zeta", "period (s)", "time to half/\ndouble (s)")
+    for col in headers:
+        table.add_column(col, justify="right", no_wrap=True)
     poles = sorted(model.poles(), key=lambda s: (abs(s), s.imag))
+    d = MODE_DIGITS
     for s in poles:
         if s.imag < -1e-12:
             continue  # one row for a complex pair
@@ -63,38 +164,44 @@ def modes_table(model: StateSpace) -> Table:
         zeta = -s.real / wn if wn > 0 else float("nan")
         period = 2 * math.pi / s.imag if s.imag > 1e-12 else float("nan")
         half = math.log(2) / abs(s.real) if abs(s.real) > 1e-12 else float("inf")
-        label = f"{s.real:.4g} ± {s.imag:.4g}j" if s.imag > 1e-12 else f"{s.real:.4g}"
+        label = f"{s.real:.{d}g} ± {s.imag:.{d}g}j" if s.imag > 1e-12 else f"{s.real:.{d}g}"
         table.add_row(
             label,
-            f"{wn:.4g}",
-            f"{zeta:.4g}",
-            f"{period:.4g}",
-            f"{'double ' if s.real > 0 else ''}{half:.4g}",
+            f"{wn:.{d}g}",
+            f"{zeta:.{d}g}",
+            f"{period:.{d}g}",
+            f"{'double ' if s.real > 0 else ''}{half:.{d}g}",
         )
     return table
 
 
-def linear_model_tables(model: StateSpace, point: TrimPoint) -> None:
-    condition = ", ".join(f"{k} {v:g}" for k, v in vars(point.condition).items() if v)
-    console.print(f"[bold]{point.aircraft}[/] linearized about {condition} (continuous time)")
-    console.print(_matrix_table("A", model.A, model.states, model.states))
-    console.print(_matrix_table("B", model.B, model.states, model.inputs))
-    console.print(_matrix_table("C", model.C, model.outputs, model.states))
-    console.print(_matrix_table("D", model.D, model.outputs, model.inputs))
-    console.print(modes_table(model))
+def linear_model_tables(model: StateSpace, point: TrimPoint, *, out: Console = console) -> None:
+    """A, B, C and D with their names, then the modes."""
+    out.print(
+        f"[bold]{point.aircraft}[/] linearized about {_condition_text(point)} (continuous time)"
+    )
+    for title, matrix, rows, cols in (
+        ("A", model.A, model.states, model.states),
+        ("B", model.B, model.states, model.inputs),
+        ("C", model.C, model.outputs, model.states),
+        ("D", model.D, model.outputs, model.inputs),
+    ):
+        for table in matrix_tables(title, matrix, rows, cols, out=out):
+            out.print(table)
+    out.print(modes_table(model))
 
 
-def replay_summary(metrics: dict[str, Any]) -> None:
+def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
     """The agreement of each channel over the run, the events, and each maneuver's verdict."""
     init = metrics["init_t"]
-    console.print(
+    out.print(
         f"[bold]{metrics['testpoint']}[/]: {metrics['frames']} paired frames, initialized at "
         + (f"{init:.3f} s" if init is not None else "never (no trimmed stretch found)")
     )
     for source, channels in metrics["sources"].items():
         table = Table(title=f"agreement, {source} prediction, whole run", title_justify="left")
         for col in ("channel", "Theil U", "rms", "max |err|", "tolerance", "within"):
-            table.add_column(col, justify="right" if col != "channel" else "left")
+            table.add_column(col, justify="right" if col != "channel" else "left", no_wrap=True)
         for channel, m in channels.items():
             banded = m["tolerance"] is not None
             ok = ("[green]yes[/]" if m["within_tolerance"] else "[red]no[/]") if banded else ""
@@ -102,14 +209,15 @@ def replay_summary(metrics: dict[str, Any]) -> None:
             table.add_row(
                 channel, f"{m['tic']:.3f}", f"{m['rms']:.3g}", f"{m['max_abs']:.3g}", band, ok
             )
-        console.print(table)
+        out.print(table)
     events = Table(title="events", title_justify="left")
-    for col in ("kind", "channel", "start (s)", "end (s)", "detail"):
-        events.add_column(col)
+    for col in ("kind", "channel", "start (s)", "end (s)"):
+        events.add_column(col, no_wrap=True)
+    events.add_column("detail", overflow="fold")  # free text: wraps, and folds a long word
     for e in metrics["events"]:
         end = "" if e["t_end"] is None else f"{e['t_end']:.3f}"
         events.add_row(e["kind"], e["channel"], f"{e['t_start']:.3f}", end, e["detail"])
-    console.print(events)
+    out.print(events)
     for m in metrics["maneuvers"]:
         linear = m["sources"].get("linear", {})
         failing = [c for c, v in linear.items() if not v["within_tolerance"]]
@@ -118,5 +226,6 @@ def replay_summary(metrics: dict[str, Any]) -> None:
             if not failing
             else f"[red]outside tolerance: {', '.join(failing)}[/]"
         )
-        end = "…" if m["t_end"] is None else f"{m['t_end']:.2f}"
-        console.print(f"maneuver {m['number']}  {m['t_start']:.2f}-{end} s  {verdict}")
+        start = f"{m['t_start']:.2f}"
+        span = f"{start}-{m['t_end']:.2f} s" if m["t_end"] is not None else f"{start} s, open"
+        out.print(f"maneuver {m['number']}  {span}  {verdict}")
