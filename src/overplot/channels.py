@@ -23,6 +23,14 @@ STANDARD_CHANNELS: tuple[str, ...] = (
     "stick_pitch_in", "stick_roll_in", "pedal_in", "throttle",
 )  # fmt: skip
 
+# The pilot's controls, in inches: what a maneuver's inputs and the control laws read.
+PILOT_CONTROLS: tuple[str, ...] = ("stick_pitch_in", "stick_roll_in", "pedal_in")
+# The primary surfaces, degrees: the F-16's (and the demonstrator's) three, which the
+# simulator and the nonlinear predictor fly.
+PRIMARY_SURFACES: tuple[str, ...] = ("elevator_deg", "aileron_deg", "rudder_deg")
+# Every surface channel of DESIGN.md: the primary ones, then an X-29's canard, flaps, strakes.
+SURFACES: tuple[str, ...] = (*PRIMARY_SURFACES, "canard_deg", "flap_deg", "strake_deg")
+
 
 def validate_name(name: str) -> Unit | None:
     """Check a channel, state or signal name; return its unit (None when dimensionless).

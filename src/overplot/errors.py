@@ -60,3 +60,8 @@ class ChannelMapError(OverplotError, ValueError):
 
 class SubscriptionClosedError(OverplotError, EOFError):
     """A data-pool subscription was closed and has nothing more to give."""
+
+
+class RecordingError(OverplotError, ValueError):
+    """A recording's log holds a line that is not one of its entries: the message names the
+    file, the line number and what was wrong."""

@@ -12,14 +12,14 @@ import numpy as np
 
 from overplot.channels import Schema
 from overplot.compare.session import PairedFrame
-from overplot.record import Recorder, read_recording
+from overplot.record import EventEntry, InitializeEntry, MetaEntry, Recorder, read_recording
 from overplot.telemetry.frame import Frame
 
 SCHEMA = Schema.of(["q_dps", "elevator_deg"])
 
 
 def test_round_trip(tmp_path: Path) -> None:
-    recorder = Recorder(tmp_path / "rec", meta={"testpoint": "TP"})
+    recorder = Recorder(tmp_path / "rec", meta=MetaEntry(testpoint="TP"))
     for k in range(100):
         recorder.frame(Frame(k * 0.025, SCHEMA, np.array([k * 1.0, -k / 3]), seq=k))
         recorder.paired(
@@ -35,28 +35,28 @@ def test_round_trip(tmp_path: Path) -> None:
             sources=["linear"],
             surfaces=["elevator_deg"],
         )
-    recorder.log("event", {"kind": "rate_saturation", "t_start": 1.0, "t_end": 1.2})
+    recorder.write(EventEntry("rate_saturation", "elevator_deg", 1.0, 1.2))
     recorder.close()
     rec = read_recording(tmp_path / "rec")
     np.testing.assert_array_equal(rec.frames["t"], np.arange(100) * 0.025)
     np.testing.assert_array_equal(rec.frames["elevator_deg"], -np.arange(100) / 3)
     np.testing.assert_array_equal(rec.frames["seq"], np.arange(100))
     np.testing.assert_array_equal(rec.paired["linear.q_dps"], 0.4 * np.arange(100))
-    assert rec.meta["testpoint"] == "TP" and rec.entries("event")[0]["kind"] == "rate_saturation"
+    assert rec.meta.testpoint == "TP" and rec.entries(EventEntry)[0].kind == "rate_saturation"
 
 
 WRITER = textwrap.dedent("""
     import sys, time
     import numpy as np
     from overplot.channels import Schema
-    from overplot.record import Recorder
+    from overplot.record import InitializeEntry, MetaEntry, Recorder
     from overplot.telemetry.frame import Frame
     schema = Schema.of(["q_dps", "elevator_deg"])
-    recorder = Recorder(sys.argv[1], meta={"testpoint": "TP"}, flush_s=0.1)
+    recorder = Recorder(sys.argv[1], meta=MetaEntry(testpoint="TP"), flush_s=0.1)
     k = 0
     while True:  # until killed
         recorder.frame(Frame(k * 0.025, schema, np.array([k * 2.0, k * 3.0])))
-        recorder.log("tick", {"k": k})
+        recorder.write(InitializeEntry(t=k * 0.025, window_s=0.5, trim={"q_dps": k}))
         if k == 20:
             print("started", flush=True)
         k += 1
@@ -82,5 +82,5 @@ def test_a_recording_cut_by_kill_9_reads_back_to_its_last_flush(tmp_path: Path) 
     assert len(t) > 50  # several flushes made it
     np.testing.assert_array_equal(t, np.arange(len(t)) * 0.025)  # whole rows, in order
     np.testing.assert_array_equal(rec.frames["q_dps"], 2.0 * np.arange(len(t)))
-    ticks = [e["k"] for e in rec.entries("tick")]
+    ticks = [e.trim["q_dps"] for e in rec.entries(InitializeEntry)]
     assert ticks == list(range(len(ticks))) and len(ticks) > 50

@@ -7,8 +7,6 @@ captured at each initialize, and each maneuver's start and end; a maneuver becom
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from overplot.analysis.airframe import AXES
@@ -18,25 +16,25 @@ from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
 from overplot.record import Recording
 
-PREROLL_S = 1.0  # the trimmed second before the first input, as the hard copies show
+# The pilot's controls of each axis: a maneuver's axis is the one whose controls moved most.
 PITCH = ("stick_pitch_in",)
 LATERAL = ("stick_roll_in", "pedal_in")
 
 
 def recording_cards(recording: Recording) -> dict[str, ModelCard]:
     """The session's model cards, by axis, as the recording keeps them."""
-    sessions = recording.entries("session")
-    if not sessions:
+    session = recording.session
+    if session is None:
         raise ModelError(f"{recording.folder}: the recording holds no session (no model cards)")
-    return {axis: ModelCard.from_dict(card) for axis, card in sessions[-1]["cards"].items()}
+    return dict(session.cards)
 
 
 def maneuver_axis(recording: Recording, number: int) -> str:
     """Which axis maneuver ``number`` exercised: the one whose pilot controls moved most,
     pitch stick against roll stick and pedals (inches)."""
-    entry = _maneuver(recording, number)
+    entry = recording.maneuver(number)
     t = recording.frames["t"]
-    span = (t >= entry["t_start"]) & (t <= entry["t_end"])
+    span = (t >= entry.t_start) & (t <= entry.t_end)
 
     def movement(controls: tuple[str, ...]) -> float:
         return max(
@@ -47,30 +45,16 @@ def maneuver_axis(recording: Recording, number: int) -> str:
     return "longitudinal" if movement(PITCH) >= movement(LATERAL) else "lateral"
 
 
-def _maneuver(recording: Recording, number: int) -> dict[str, Any]:
-    for entry in recording.entries("maneuver"):
-        if entry["number"] == number:
-            return entry
-    numbers = sorted(e["number"] for e in recording.entries("maneuver"))
-    raise KeyError(f"the recording has no maneuver {number}; it has {numbers}")
-
-
 def maneuver_record(recording: Recording, number: int, card: ModelCard) -> Record:
     """Maneuver ``number`` as a record of the identification model of ``card``'s axis, as
     perturbations from the trim captured at the initialize before it."""
-    entry = _maneuver(recording, number)
+    entry = recording.maneuver(number)
     form = AXES[CARD_AXES[card.axis]]
-    t = recording.frames["t"]
-    keep = (t >= entry["t_start"] - PREROLL_S) & (t <= entry["t_end"])
-    inits = [
-        a
-        for a in recording.entries("action")
-        if a.get("action") == "initialize" and a["t"] <= entry["t_start"]
-    ]
-    trim = inits[-1]["trim"] if inits else None
+    keep = entry.span(recording.frames["t"])
+    trim = recording.trim_before(entry)
     channels = {name: values[keep] for name, values in recording.frames.items()}
     return record_from_channels(
-        t[keep],
+        recording.frames["t"][keep],
         channels,
         inputs=form.inputs,
         outputs=form.outputs,

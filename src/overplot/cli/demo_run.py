@@ -24,8 +24,8 @@ from overplot.bank.cache import DEMO_TESTPOINT, demo_bank
 from overplot.compare.replay import ManeuverResult, replay
 from overplot.errors import ModelError
 from overplot.pool import DataPool
-from overplot.record import Recorder
-from overplot.report.hard_copy import from_result, hard_copy_name, write_hard_copy
+from overplot.record import MetaEntry, Recorder
+from overplot.report import from_result, hard_copy_name, write_hard_copy
 from overplot.sim.pilot import demo_sequence
 from overplot.sim.run import fly
 from overplot.sim.sinks import telemetry_frame
@@ -122,7 +122,7 @@ def run_headless_demo(
     cards = ModelBank(bank_folder).cards(DEMO_TESTPOINT)
     recorder = Recorder(
         out / "recording",
-        meta={"source": "overplot demo", "testpoint": DEMO_TESTPOINT},
+        meta=MetaEntry(source="overplot demo", testpoint=DEMO_TESTPOINT),
         overwrite=True,
     )
     printed: list[Path] = []

@@ -34,7 +34,7 @@ def replay(
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
     from overplot.compare.replay import replay as run_replay
-    from overplot.record import Recorder
+    from overplot.record import MetaEntry, Recorder
     from overplot.telemetry.ch10_reader import Ch10Reader
     from overplot.telemetry.tables import read_table
 
@@ -48,9 +48,9 @@ def replay(
         Ch10Reader(file) if file.suffix.lower() in (".ch10", ".c10") else read_table(file).frames()
     )
     recorder = (
-        Recorder(record, meta={"source": str(file), "testpoint": testpoint}) if record else None
+        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
     )
-    from overplot.report.hard_copy import ManeuverRecord, from_result
+    from overplot.report import ManeuverRecord, from_result
 
     printed: list[ManeuverRecord] = []
     run = run_replay(
@@ -65,7 +65,7 @@ def replay(
         metrics_json.write_text(json.dumps(run.metrics, indent=1) + "\n", encoding="utf-8")
     replay_summary(run.metrics)
     if report is not None:
-        from overplot.report.hard_copy import write_hard_copies
+        from overplot.report import write_hard_copies
 
         if not printed:
             fail("--report: no maneuver in the data to print")
@@ -83,10 +83,10 @@ def report_command(
 ) -> None:
     """Print the hard copy of a recording's maneuvers to a PDF."""
     from overplot.record import read_recording
-    from overplot.report.hard_copy import from_recording, maneuver_numbers, write_hard_copies
+    from overplot.report import from_recording, write_hard_copies
 
     rec = read_recording(recording)
-    numbers = maneuver_numbers(rec) if maneuver is None else [maneuver]
+    numbers = rec.maneuver_numbers if maneuver is None else [maneuver]
     if not numbers:
         fail(f"{recording}: the recording has no maneuver")
     try:

@@ -13,11 +13,10 @@ from collections.abc import Mapping
 
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
-from overplot.fcs.closed_loop import SURFACES, ClosedLoopAircraft
+from overplot.channels import PILOT_CONTROLS, PRIMARY_SURFACES
+from overplot.fcs.closed_loop import ClosedLoopAircraft
 from overplot.fcs.demo import FLIGHT_CONTROL_SYSTEMS, flight_control_system
 from overplot.lti.card import ModelCard
-
-PILOT_INPUTS = ("stick_pitch_in", "stick_roll_in", "pedal_in")
 
 
 class NonlinearPredictor:
@@ -38,7 +37,7 @@ class NonlinearPredictor:
 
     @property
     def inputs(self) -> tuple[str, ...]:
-        return PILOT_INPUTS
+        return PILOT_CONTROLS
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -56,7 +55,7 @@ class NonlinearPredictor:
     def _read(self) -> dict[str, float]:
         assert self._loop is not None
         values = self._loop.true_outputs()
-        for i, surface in enumerate(SURFACES):
+        for i, surface in enumerate(PRIMARY_SURFACES):
             values[surface] = self._loop.actuator_state[i][0]
         return values
 
@@ -68,7 +67,7 @@ class NonlinearPredictor:
         now = self._read()
         start = self._start
         out = {c: now[c] - start[c] for c in self._outputs if c in now}
-        self._loop.advance_frame({name: inputs[name] for name in PILOT_INPUTS})
+        self._loop.advance_frame({name: inputs[name] for name in PILOT_CONTROLS})
         return out
 
 

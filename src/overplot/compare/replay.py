@@ -13,17 +13,28 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from overplot.channels import PILOT_CONTROLS
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import Maneuver, ManeuverState
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.scoring import metrics_document, score
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
-from overplot.record import Recorder
+from overplot.record import (
+    PREROLL_S,
+    Entry,
+    EventEntry,
+    HaltEntry,
+    InitializeEntry,
+    ManeuverEntry,
+    MetricsEntry,
+    Recorder,
+    SessionEntry,
+)
+from overplot.record.log import scores_from_dicts
 from overplot.telemetry.frame import Frame
 
 RATES = ("q_dps", "p_dps", "r_dps")
-PREROLL_S = 1.0  # a maneuver's hard copy starts this long before the first input
 QUIET_RATE_DPS = 1.0
 QUIET_STICK_IN = 0.1
 
@@ -59,8 +70,7 @@ class TrimWatcher:
     def update(self, frame: Frame) -> bool:
         values = frame.as_dict()
         quiet = all(abs(values.get(r, 0.0)) < QUIET_RATE_DPS for r in RATES) and all(
-            abs(values.get(s, 0.0)) < QUIET_STICK_IN
-            for s in ("stick_pitch_in", "stick_roll_in", "pedal_in")
+            abs(values.get(s, 0.0)) < QUIET_STICK_IN for s in PILOT_CONTROLS
         )
         if not quiet:
             self._since = None
@@ -68,6 +78,11 @@ class TrimWatcher:
         if self._since is None:
             self._since = frame.t_s
         return frame.t_s - self._since >= self.quiet_s
+
+
+def event_entry(event: Event) -> EventEntry:
+    """A detector event as the log and the hard copies keep it."""
+    return EventEntry(event.kind, event.channel, event.t_start, event.t_end, event.detail)
 
 
 @dataclass
@@ -124,28 +139,25 @@ class Engine:
             c: t for card in session.cards.values() for c, t in card.tolerances.items()
         }
         if recorder is not None:
-            recorder.log(
-                "session",
-                {
-                    "testpoint": session.testpoint,
-                    "dt_s": session.dt_s,
-                    "channels": list(session.channels),
-                    "sources": list(session.sources),
-                    "cards": {axis: card.to_dict() for axis, card in session.cards.items()},
-                },
+            recorder.write(
+                SessionEntry(
+                    testpoint=session.testpoint,
+                    dt_s=session.dt_s,
+                    channels=tuple(session.channels),
+                    sources=tuple(session.sources),
+                    cards=dict(session.cards),
+                )
             )
 
     def initialize(self, t_s: float | None = None, *, window_s: float = 0.5) -> dict[str, float]:
         trim = self.session.initialize(t_s, window_s=window_s)
-        self._log(
-            "action",
-            {"action": "initialize", "t": self.session.t_init, "window_s": window_s, "trim": trim},
-        )
+        assert self.session.t_init is not None  # initialize sets it
+        self._log(InitializeEntry(t=self.session.t_init, window_s=window_s, trim=dict(trim)))
         return trim
 
     def halt(self) -> None:
         maneuver = self.session.halt()
-        self._log("action", {"action": "halt", "maneuver": maneuver and maneuver.number})
+        self._log(HaltEntry(maneuver=maneuver.number if maneuver else None))
         self._settle()
 
     def feed(self, frame: Frame) -> list[PairedFrame]:
@@ -178,16 +190,16 @@ class Engine:
             self._settle()
         return paired
 
-    def _log(self, kind: str, entry: dict[str, Any]) -> None:
+    def _log(self, entry: Entry) -> None:
         if self.recorder is not None:
-            self.recorder.log(kind, entry)
+            self.recorder.write(entry)
 
     def _settle(self) -> None:
         """Log events that have closed; score and hand on maneuvers that have ended."""
         for event in self.session.events:
             if event.t_end is not None and id(event) not in self._events_logged:
                 self._events_logged.add(id(event))
-                self._log("event", event.to_dict())
+                self._log(event_entry(event))
         finished = self.session.finished
         while self._maneuvers_done < len(finished):
             maneuver = finished[self._maneuvers_done]
@@ -195,15 +207,15 @@ class Engine:
             frames = self._current if self._open == maneuver.number else []
             self._current, self._open = [], 0
             result = self._score(maneuver, frames)
+            assert maneuver.t_end is not None  # a finished maneuver has ended
             self._log(
-                "maneuver",
-                {
-                    "number": maneuver.number,
-                    "t_start": maneuver.t_start,
-                    "t_end": maneuver.t_end,
-                    "halted_by": maneuver.halted_by,
-                    "metrics": result.metrics,
-                },
+                ManeuverEntry(
+                    number=maneuver.number,
+                    t_start=maneuver.t_start,
+                    t_end=maneuver.t_end,
+                    halted_by=maneuver.halted_by,
+                    metrics=scores_from_dicts(result.metrics),
+                )
             )
             if self.on_maneuver is not None:
                 self.on_maneuver(result)
@@ -243,8 +255,8 @@ class Engine:
         )
         for event in session.events:
             if id(event) not in self._events_logged:
-                self._log("event", event.to_dict())
-        self._log("metrics", self.run.metrics)
+                self._log(event_entry(event))
+        self._log(MetricsEntry(self.run.metrics))
         if self.recorder is not None:
             self.recorder.close()
         return self.run

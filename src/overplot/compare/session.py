@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.detectors import (
     DIVERGENCE_HOLD_S,
     Event,
@@ -42,9 +43,6 @@ from overplot.compare.predictors import LinearPredictor, Predictor
 from overplot.compare.rates import SlopeEstimator
 from overplot.lti.card import ModelCard, SurfaceLimits, Tolerance
 from overplot.telemetry.frame import Frame
-
-SURFACES = ("elevator_deg", "aileron_deg", "rudder_deg", "canard_deg", "flap_deg", "strake_deg")
-PILOT = ("stick_pitch_in", "stick_roll_in", "pedal_in")
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,7 +115,7 @@ class ComparisonSession:
     def flight_channels(self) -> tuple[str, ...]:
         """The measured channels a paired frame carries: the predicted ones, the surfaces and
         the pilot's controls (what the hard copies and the quick look need)."""
-        return tuple(dict.fromkeys([*self.channels, *self.rate_surfaces, *PILOT]))
+        return tuple(dict.fromkeys([*self.channels, *self.rate_surfaces, *PILOT_CONTROLS]))
 
     @property
     def rate_surfaces(self) -> tuple[str, ...]:
@@ -137,7 +135,7 @@ class ComparisonSession:
         wanted = {
             *self.channels,
             *(i for p in self.predictors for i in p.inputs),
-            *PILOT,
+            *PILOT_CONTROLS,
             *SURFACES,
         }
         schema = span[-1].schema
@@ -225,7 +223,7 @@ class ComparisonSession:
         self._detect(tick, measured, delta, predicted, rates)
         # The pilot's controls say when a maneuver starts; the surfaces only where the
         # telemetry carries no pilot inputs (the flight-control system moves them on its own).
-        triggers = PILOT if any(k in delta for k in PILOT) else SURFACES
+        triggers = PILOT_CONTROLS if any(k in delta for k in PILOT_CONTROLS) else SURFACES
         started, finished = self.maneuvers.update(  # 7.
             tick, {k: delta[k] for k in triggers if k in delta}
         )

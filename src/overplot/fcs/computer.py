@@ -11,13 +11,13 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from overplot.channels import PILOT_CONTROLS
 from overplot.errors import TrimError
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.laws import LATERAL_SENSED, PITCH_SENSED, filtered, lateral_law, pitch_law
 from overplot.lti.simulate import Stepper
 from overplot.lti.statespace import FloatArray, StateSpace
 
-PILOT_INPUTS = ("stick_pitch_in", "stick_roll_in", "pedal_in")
 SENSED = (*PITCH_SENSED, *LATERAL_SENSED)
 COMMANDS = ("elevator_cmd_deg", "aileron_cmd_deg", "rudder_cmd_deg")
 
@@ -67,7 +67,10 @@ class FlightComputer:
     def initialize(self, *, sensed: Mapping[str, float], surfaces: Mapping[str, float]) -> None:
         """Start from the trim: pilot controls at zero, the laws' states at the equilibrium
         that commands the trimmed surfaces from the trimmed sensor readings."""
-        values = {**dict.fromkeys(PILOT_INPUTS, 0.0), **{filtered(k): v for k, v in sensed.items()}}
+        values = {
+            **dict.fromkeys(PILOT_CONTROLS, 0.0),
+            **{filtered(k): v for k, v in sensed.items()},
+        }
         for law, stepper, targets in (
             (self.pitch_law, self._pitch, ("elevator_deg",)),
             (self.lateral_law, self._lateral, ("aileron_deg", "rudder_deg")),

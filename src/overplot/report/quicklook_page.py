@@ -2,12 +2,10 @@
 the models predicted, and, for a lateral-directional maneuver of a surface-driven card, the
 derivatives an output-error fit says are wrong (Klein & Morelli's method, ``analysis``).
 
-Kept apart from ``report`` so that a failed fit costs the page a line, never the hard copy.
+Its own module so that a failed fit costs the page a line, never the hard copy.
 """
 
 from __future__ import annotations
-
-from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -16,18 +14,20 @@ from overplot.analysis.identify import identify_card
 from overplot.analysis.quicklook import axis_modes
 from overplot.analysis.records import record_from_channels
 from overplot.errors import OverplotError
-from overplot.lti.card import ModelCard
-
-# Normal surface travel, deg: a maneuver's axis is the one whose surfaces moved most of it.
-TRAVEL_DEG = {"elevator_deg": 25.0, "aileron_deg": 21.5, "rudder_deg": 30.0}
+from overplot.report.maneuver import ManeuverRecord
 
 
-def maneuver_axis(flight: dict[str, np.ndarray]) -> str:
+def maneuver_axis(record: ManeuverRecord) -> str:
+    """The mode a maneuver exercised: the axis whose surfaces moved most of their travel
+    (the cards' position limits; a surface without limits does not count)."""
+    limits = record.limits
+
     def used(surface: str) -> float:
-        values = flight.get(surface)
-        if values is None or not np.any(np.isfinite(values)):
+        values = record.flight.get(surface)
+        limit = limits.get(surface)
+        if values is None or limit is None or not np.any(np.isfinite(values)):
             return 0.0
-        return float(np.nanmax(values) - np.nanmin(values)) / TRAVEL_DEG[surface]
+        return float(np.nanmax(values) - np.nanmin(values)) / (limit.max - limit.min)
 
     return (
         "pitch"
@@ -36,17 +36,17 @@ def maneuver_axis(flight: dict[str, np.ndarray]) -> str:
     )
 
 
-def quick_look_lines(record: Any) -> list[str]:
-    """The page's text: modes per source, then the identification (``record`` is a
-    ``report.ManeuverRecord``; the text is kept on it, the fit being worth doing once)."""
+def quick_look_lines(record: ManeuverRecord) -> list[str]:
+    """The page's text: modes per source, then the identification (the text is kept on the
+    record, the fit being worth doing once)."""
     if record.quick_look is None:
         record.quick_look = _work_out(record)
     lines: list[str] = record.quick_look
     return lines
 
 
-def _work_out(record: Any) -> list[str]:
-    axis = maneuver_axis(record.flight)
+def _work_out(record: ManeuverRecord) -> list[str]:
+    axis = maneuver_axis(record)
     lines = [f"Quick look: {axis.replace('_', ' ')} mode (a second-order fit over the maneuver)"]
     responses = {"flight": record.flight, **record.predicted}
     try:
@@ -60,14 +60,13 @@ def _work_out(record: Any) -> list[str]:
     except (OverplotError, ValueError, np.linalg.LinAlgError) as exc:
         lines.append(f"  no estimate: {exc}")
     lines.append("")
-    card_data = record.cards.get("lateral")
-    if axis != "dutch_roll" or card_data is None:
+    card = record.cards.get("lateral")
+    if axis != "dutch_roll" or card is None:
         lines.append(
             "Identification: run for a lateral-directional maneuver of a surface-driven card"
         )
         return lines
     try:
-        card = ModelCard.from_dict(card_data)
         zeros = dict.fromkeys(record.flight, 0.0)  # the traces are already minus trim
         maneuver = record_from_channels(
             record.t,
@@ -96,7 +95,7 @@ def _work_out(record: Any) -> list[str]:
     return lines
 
 
-def draw_quick_look(fig: Figure, record: Any) -> None:
+def draw_quick_look(fig: Figure, record: ManeuverRecord) -> None:
     fig.text(
         0.03, 0.93, "\n".join(quick_look_lines(record)), fontsize=8.5, va="top", family="monospace"
     )

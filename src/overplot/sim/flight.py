@@ -13,15 +13,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from overplot.aircraft.model import AircraftModel, TrimPoint
-from overplot.fcs.closed_loop import SURFACES, ClosedLoopAircraft
+from overplot.channels import PRIMARY_SURFACES, STANDARD_CHANNELS, SURFACES
+from overplot.fcs.closed_loop import ClosedLoopAircraft
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.hardware import limits_reached
 
-TELEMETRY_CHANNELS = (
-    "alpha_deg", "beta_deg", "q_dps", "p_dps", "r_dps", "theta_deg", "phi_deg", "nz_g",
-    "ny_g", "vt_fps", "mach", "alt_ft", "qbar_psf", "elevator_deg", "aileron_deg",
-    "rudder_deg", "stick_pitch_in", "stick_roll_in", "pedal_in", "throttle",
-)  # fmt: skip
+# The standard channels this aircraft has: all but the surfaces it lacks.
+TELEMETRY_CHANNELS = tuple(
+    c for c in STANDARD_CHANNELS if c not in SURFACES or c in PRIMARY_SURFACES
+)
 
 
 @dataclass
@@ -61,7 +61,7 @@ class FlightSimulator(ClosedLoopAircraft):
         self.limits = LimitRecord()
 
     def after_fine_step(self) -> None:
-        for i, surface in enumerate(SURFACES):
+        for i, surface in enumerate(PRIMARY_SURFACES):
             on_rate, on_stop = limits_reached(self._actuators[i], *self.actuator_state[i])
             self.limits.note(surface, "rate", on_rate, self.t_s)
             self.limits.note(surface, "position", on_stop, self.t_s)
@@ -69,7 +69,7 @@ class FlightSimulator(ClosedLoopAircraft):
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
         """The true values of the telemetered channels now (before instrumentation)."""
         y = self.true_outputs()
-        surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(SURFACES)}
+        surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(PRIMARY_SURFACES)}
         throttle = float(self.u[self._controls.index("throttle")])
         values = {**y, **surfaces, **pilot, "throttle": throttle}
         return {c: values[c] for c in TELEMETRY_CHANNELS}

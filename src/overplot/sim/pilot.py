@@ -12,7 +12,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-CONTROLS = ("stick_pitch_in", "stick_roll_in", "pedal_in")
+from overplot.channels import PILOT_CONTROLS
+
 KINDS = ("doublet", "pulse", "rap", "3211", "sweep")
 
 
@@ -35,8 +36,8 @@ class Input:
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"input kind must be one of {KINDS}, got {self.kind!r}")
-        if self.control not in CONTROLS:
-            raise ValueError(f"input control must be one of {CONTROLS}, got {self.control!r}")
+        if self.control not in PILOT_CONTROLS:
+            raise ValueError(f"input control must be one of {PILOT_CONTROLS}, got {self.control!r}")
         if not self.width_s > 0:
             raise ValueError(f"width_s must be positive, got {self.width_s}")
 
@@ -157,16 +158,16 @@ class Pilot:
         self.script = plan
         self.dt_s = dt_s
         self._alpha = 1.0 - math.exp(-dt_s / shaping_tau_s)
-        self._shaped = dict.fromkeys(CONTROLS, 0.0)
+        self._shaped = dict.fromkeys(PILOT_CONTROLS, 0.0)
         self._rng = np.random.default_rng(seed)
         self._tremor_in = tremor_in
-        self._tremor_phase = self._rng.uniform(0, 2 * math.pi, size=len(CONTROLS))
-        self._tremor_hz = self._rng.uniform(8.0, 12.0, size=len(CONTROLS))
+        self._tremor_phase = self._rng.uniform(0, 2 * math.pi, size=len(PILOT_CONTROLS))
+        self._tremor_hz = self._rng.uniform(8.0, 12.0, size=len(PILOT_CONTROLS))
 
     def controls(self, t_s: float) -> dict[str, float]:
         """The pilot's controls at source time ``t_s`` (called once per frame, in order)."""
         out = {}
-        for i, control in enumerate(CONTROLS):
+        for i, control in enumerate(PILOT_CONTROLS):
             ideal = sum(inp.ideal(t_s) for inp in self.script.inputs if inp.control == control)
             self._shaped[control] += self._alpha * (ideal - self._shaped[control])
             tremor = self._tremor_in * math.sqrt(2.0) * math.sin(

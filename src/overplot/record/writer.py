@@ -1,4 +1,4 @@
-"""Crash-safe recording of a session, and reading it back.
+"""Crash-safe recording of a session.
 
 A recording is a folder:
 
@@ -7,30 +7,26 @@ A recording is a folder:
 - ``paired.arrows`` — every paired frame (``t``, ``maneuver``, ``bridged``, then
   ``flight.<channel>``, ``<source>.<channel>`` and ``rate.<surface>``);
 - ``log.jsonl`` — one JSON object a line: the session's metadata and model cards, every
-  operator action, every event, every maneuver.
+  operator action, every event, every maneuver (the entries of ``record.log``).
 
 Rows are written as record batches at least once a second and the files flushed to the
 operating system each time, so a writer killed with ``kill -9`` leaves everything up to its
-last flush readable; the reader stops at a torn last batch or line.
+last flush readable; the reader (``record.reader``) stops at a torn last batch or line.
 """
 
 from __future__ import annotations
 
 import json
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pyarrow as pa
 import pyarrow.ipc as ipc
 
+from overplot.record.log import Entry, MetaEntry, entry_json
 from overplot.telemetry.frame import Frame
-
-FORMAT = "overplot-recording"
-VERSION = 1
 
 
 class _Stream:
@@ -63,14 +59,14 @@ class _Stream:
 
 
 class Recorder:
-    """Writes a session as it happens. Call ``frame``, ``paired``, ``log``; ``flush`` runs by
+    """Writes a session as it happens. Call ``frame``, ``paired``, ``write``; ``flush`` runs by
     itself at least every ``flush_s`` seconds of wall time, and at ``close``."""
 
     def __init__(
         self,
         folder: str | Path,
         *,
-        meta: Mapping[str, Any],
+        meta: MetaEntry,
         flush_s: float = 0.5,
         overwrite: bool = False,
     ) -> None:
@@ -89,7 +85,7 @@ class Recorder:
         self._paired_columns: list[tuple[str, str, str]] = []
         self._log = (self.folder / "log.jsonl").open("x", encoding="utf-8")
         self._last_flush = time.monotonic()
-        self.log("meta", {"format": FORMAT, "version": VERSION, **meta})
+        self.write(meta)
 
     # -- writing ----------------------------------------------------------------------
     def frame(self, frame: Frame) -> None:
@@ -142,8 +138,9 @@ class Recorder:
         self._paired.append(row)
         self._maybe_flush()
 
-    def log(self, kind: str, entry: Mapping[str, Any]) -> None:
-        self._log.write(json.dumps({"type": kind, **entry}, allow_nan=True) + "\n")
+    def write(self, entry: Entry) -> None:
+        """One entry of the log, a line."""
+        self._log.write(json.dumps(entry_json(entry), allow_nan=True) + "\n")
         self._maybe_flush()
 
     def _maybe_flush(self) -> None:
@@ -162,71 +159,3 @@ class Recorder:
             if stream is not None:
                 stream.close()
         self._log.close()
-
-
-# -- reading ------------------------------------------------------------------------------
-def _read_stream(path: Path) -> pa.Table | None:
-    """Every whole batch of a stream; a torn last batch (a killed writer) is left out."""
-    batches = []
-    try:
-        with pa.OSFile(str(path), "rb") as source:
-            reader = ipc.open_stream(source)
-            schema = reader.schema
-            while True:
-                try:
-                    batches.append(reader.read_next_batch())
-                except StopIteration:
-                    break
-    except (pa.ArrowInvalid, OSError):
-        if not batches:
-            return None
-    return (
-        pa.Table.from_batches(batches, schema=schema)
-        if batches
-        else pa.table({n: pa.array([], type=schema.field(n).type) for n in schema.names})
-    )
-
-
-@dataclass
-class Recording:
-    """A recording read back: columns as numpy arrays, the log as dicts."""
-
-    folder: Path
-    frames: dict[str, np.ndarray] = field(default_factory=dict)
-    paired: dict[str, np.ndarray] = field(default_factory=dict)
-    log: list[dict[str, Any]] = field(default_factory=list)
-
-    def entries(self, kind: str) -> list[dict[str, Any]]:
-        return [e for e in self.log if e.get("type") == kind]
-
-    @property
-    def meta(self) -> dict[str, Any]:
-        metas = self.entries("meta")
-        return metas[0] if metas else {}
-
-
-def read_recording(folder: str | Path) -> Recording:
-    """Read a recording, complete or cut short (up to its last flush)."""
-    folder = Path(folder)
-    if not (folder / "log.jsonl").exists():
-        raise FileNotFoundError(f"{folder} is not an overplot recording (no log.jsonl)")
-    recording = Recording(folder)
-    tables = [
-        t for p in sorted(folder.glob("frames*.arrows")) if (t := _read_stream(p)) is not None
-    ]
-    if tables:
-        first = tables[0]
-        recording.frames = {
-            n: first.column(n).to_numpy(zero_copy_only=False) for n in first.column_names
-        }
-    paired = _read_stream(folder / "paired.arrows") if (folder / "paired.arrows").exists() else None
-    if paired is not None:
-        recording.paired = {
-            n: paired.column(n).to_numpy(zero_copy_only=False) for n in paired.column_names
-        }
-    for line in (folder / "log.jsonl").read_text(encoding="utf-8").splitlines():
-        try:
-            recording.log.append(json.loads(line))
-        except json.JSONDecodeError:
-            break  # a torn last line
-    return recording

@@ -1,0 +1,73 @@
+"""The hard copy's first page: the models, the initialization values, the events and the
+agreement table of every compared channel and source."""
+
+from __future__ import annotations
+
+import math
+
+from matplotlib.figure import Figure
+
+from overplot.report.events import event_lines
+from overplot.report.maneuver import ManeuverRecord
+
+SCORE_HEADINGS = ("U", "rms", "max", "tol")
+FAILED_FILL = "#f4c7c3"
+
+
+def summary_text(record: ManeuverRecord) -> list[str]:
+    lines = ["Models"]
+    for axis, card in record.cards.items():
+        condition = ", ".join(f"{k} {v:.4g}" for k, v in card.condition.items())
+        lines.append(
+            f"  {axis}: {card.drive}-driven, {len(card.model.states)} states, "
+            f"dt {card.dt_s} s; in {', '.join(card.model.inputs)}; {condition}"
+        )
+        lines.append(f"     {card.provenance.get('method', '')}")
+    lines.append("")
+    lines.append("Initialization (trim captured from the flight data)")
+    trim = list(record.trim.items())
+    for i in range(0, len(trim), 4):
+        lines.append("  " + "   ".join(f"{k} {v:.4g}" for k, v in trim[i : i + 4]))
+    lines.append("")
+    lines.append("Events")
+    lines += event_lines(record.events)
+    return lines
+
+
+def agreement_rows(record: ManeuverRecord) -> tuple[list[str], list[list[str]]]:
+    """The table's column headings and rows: per channel, each source's U, rms, max error
+    and whether it stayed within tolerance (``-`` when the channel has no band)."""
+    rows = []
+    for channel in record.compared:
+        row = [channel]
+        for source in record.predicted:
+            m = record.score(source, channel)
+            if m is None:
+                row += ["", "", "", ""]
+                continue
+            within = "yes" if m.within_tolerance else "NO"
+            if not (m.tolerance and math.isfinite(m.tolerance)):  # no band, or a zero one
+                within = "-"
+            row += [f"{m.tic:.3f}", f"{m.rms:.3g}", f"{m.max_abs:.3g}", within]
+        rows.append(row)
+    columns = ["channel"] + [f"{s} {h}" for s in record.predicted for h in SCORE_HEADINGS]
+    return columns, rows
+
+
+def draw_summary(fig: Figure, record: ManeuverRecord) -> None:
+    fig.text(0.03, 0.93, "\n".join(summary_text(record)), fontsize=8, va="top", family="monospace")
+    columns, rows = agreement_rows(record)
+    ax = fig.add_axes((0.03, 0.05, 0.94, 0.42))
+    ax.axis("off")
+    ax.set_title(
+        "Agreement (Theil's U, rms and max error of measured minus predicted, within tolerance)",
+        fontsize=9,
+        loc="left",
+    )
+    table = ax.table(cellText=rows, colLabels=columns, loc="upper left", cellLoc="center")
+    table.auto_set_font_size(False)
+    table.set_fontsize(7.5)
+    table.scale(1.0, 1.25)
+    for (r, _), cell in table.get_celld().items():
+        if r > 0 and cell.get_text().get_text() == "NO":
+            cell.set_facecolor(FAILED_FILL)
