@@ -3,6 +3,8 @@ second-order mode, with its model card, scores and events made up here, not flow
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -42,7 +44,7 @@ def make_card(axis: str = "longitudinal") -> ModelCard:
     )
 
 
-def score(tic: float, *, within: bool, tolerance: float = 0.5) -> Score:
+def make_score(tic: float, *, within: bool, tolerance: float = 0.5) -> Score:
     return Score(
         tic=tic, bias_proportion=0.1, variance_proportion=0.2, covariance_proportion=0.7,
         rms=0.25, max_abs=0.75, tolerance=tolerance, longest_outside_s=0.0,
@@ -93,10 +95,32 @@ def record() -> ManeuverRecord:
             EventEntry("divergence", "q_dps", 1.2, None, "linear outside its band"),
         ],
         metrics={
-            "linear": {"q_dps": score(0.21, within=False), "nz_g": score(0.05, within=True)},
-            "nonlinear": {"q_dps": score(0.01, within=True), "nz_g": score(0.0, within=True)},
+            "linear": {
+                "q_dps": make_score(0.21, within=False),
+                "nz_g": make_score(0.05, within=True),
+            },
+            "nonlinear": {
+                "q_dps": make_score(0.01, within=True),
+                "nz_g": make_score(0.0, within=True),
+            },
         },
         trim={"elevator_deg": -1.5, "alpha_deg": 2.0},
         cards={"longitudinal": make_card()},
     )
 
+
+@pytest.fixture
+def card() -> ModelCard:
+    return make_card()
+
+
+@pytest.fixture
+def score() -> Callable[..., Score]:
+    """Scores made up for the test: ``score(tic, within=...)``."""
+    return make_score
+
+
+@pytest.fixture
+def pitch_mode() -> tuple[float, float]:
+    """The natural frequency (rad/s) and damping of the record's pitch response."""
+    return WN_RADPS, ZETA
