@@ -38,9 +38,8 @@ from overplot.compare.replay import Engine, ManeuverResult, TrimWatcher, wants_i
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
 from overplot.pool import DataPool, Subscription
-from overplot.record import Recorder
-from overplot.report.hard_copy import from_result, hard_copy_name, write_hard_copy
-from overplot.report.quicklook_page import quick_look_lines
+from overplot.record import MetaEntry, Recorder
+from overplot.report import from_result, hard_copy_name, quick_look_lines, write_hard_copy
 from overplot.server import messages
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
@@ -235,7 +234,7 @@ class LiveSession:
         if self.record_dir is not None:
             stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
             recorder = Recorder(
-                self.record_dir / f"{stamp}-{name}", meta={"source": "live", "testpoint": name}
+                self.record_dir / f"{stamp}-{name}", meta=MetaEntry(source="live", testpoint=name)
             )
         self.engine = Engine(
             session, recorder=recorder, on_maneuver=self._maneuver_ended, keep_all=False
