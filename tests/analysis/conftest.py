@@ -1,8 +1,7 @@
 """Flights and models shared by the analysis tests (flown once per session: the simulator is
-the slow part)."""
+the slow part). The demo cards (``demo_cards``) come from the top-level conftest."""
 
 from collections.abc import Callable
-from pathlib import Path
 
 import pytest
 
@@ -11,14 +10,10 @@ from overplot.analysis.estimate import Estimate
 from overplot.analysis.outliers import despike
 from overplot.analysis.output_error import estimate
 from overplot.analysis.records import Record, record_from_channels
-from overplot.bank.build import build_testpoint
-from overplot.bank.testpoints import parse_cards
 from overplot.lti.card import ModelCard
 from overplot.lti.statespace import StateSpace
 from overplot.sim.pilot import Input, Script, script
 from overplot.sim.run import Flight, fly
-
-DEMO_CARDS = Path(__file__).parents[2] / "src" / "overplot" / "cards" / "demo.toml"
 
 # A second lateral-directional maneuver, unlike x29-fig7: a 3-2-1-1 on the roll stick and a
 # slower rudder doublet.
@@ -41,13 +36,6 @@ SMALL_PITCH = Script(
         Input("3211", "stick_pitch_in", 7.5, 0.2, 0.3),
     ),
 )
-
-
-@pytest.fixture(scope="session")
-def demo_cards() -> dict[str, ModelCard]:
-    point = parse_cards(DEMO_CARDS.read_text(encoding="utf-8"))[0]
-    assert point.name == "DEMO-TP1-600FPS-H10K"
-    return {card.axis: card for card in build_testpoint(point)}
 
 
 @pytest.fixture(scope="session")

@@ -3,8 +3,6 @@
 import numpy as np
 import pytest
 
-from overplot.bank.build import build_testpoint
-from overplot.bank.testpoints import parse_cards
 from overplot.channels import Schema
 from overplot.compare.maneuver import ManeuverState
 from overplot.compare.replay import replay
@@ -14,22 +12,17 @@ from overplot.sim.pilot import script
 from overplot.sim.run import Flight, fly
 from overplot.telemetry.frame import Frame
 
-POINT = '[[testpoint]]\nname = "{name}"\naircraft = "demo"\nvt_fps = 600\nalt_ft = 10000\ndrive = "stick"\n'
-WRONG = "[testpoint.model_errors]\nL_beta = 0.5\nN_beta = 0.6\nN_r = 1.6\n"
 
-
-def cards(text: str) -> dict[str, ModelCard]:
-    return {c.axis: c for c in build_testpoint(parse_cards(text)[0])}
+@pytest.fixture(scope="module")
+def right(demo_cards_true: dict[str, ModelCard]) -> dict[str, ModelCard]:
+    """DEMO-TP1's models of the airframe the simulator flies."""
+    return demo_cards_true
 
 
 @pytest.fixture(scope="module")
-def right() -> dict[str, ModelCard]:
-    return cards(POINT.format(name="RIGHT"))
-
-
-@pytest.fixture(scope="module")
-def wrong() -> dict[str, ModelCard]:
-    return cards(POINT.format(name="WRONG") + WRONG)
+def wrong(demo_cards: dict[str, ModelCard]) -> dict[str, ModelCard]:
+    """DEMO-TP1's cards as the card file has them: L_beta x0.5, N_beta x0.6, N_r x1.6."""
+    return demo_cards
 
 
 @pytest.fixture(scope="module")

@@ -10,6 +10,7 @@ from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.trim import trim
 from overplot.bank.build import SURFACE_DRIVEN, build_testpoint
 from overplot.bank.testpoints import parse_cards
+from overplot.lti.card import ModelCard
 from overplot.lti.simulate import simulate
 from overplot.sim.pilot import Input, Script
 from overplot.sim.run import fly
@@ -56,10 +57,13 @@ def small_doublet_flight(amplitude_in: float = 0.5):
     return fly(plan, instrumented=False, seed=3)
 
 
-def test_linear_model_matches_the_nonlinear_closed_loop_for_a_small_doublet() -> None:
-    flight = small_doublet_flight()
+def test_linear_model_matches_the_nonlinear_closed_loop_for_a_small_doublet(
+    demo_cards: dict[str, ModelCard],
+) -> None:
+    flight = small_doublet_flight()  # at DEMO-TP1's condition
     assert flight.truth["limits"] == []  # stays off every limit
-    card = card_for(600.0, 10000.0)
+    card = demo_cards["longitudinal"]
+    assert (card.condition["vt_fps"], card.condition["alt_ft"]) == (600.0, 10000.0)
     stick = np.array(
         [[v["stick_pitch_in"] - card.trim["stick_pitch_in"]] for _, v in flight.frames]
     )
