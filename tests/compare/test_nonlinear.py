@@ -7,7 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from overplot.compare.nonlinear import PILOT_INPUTS, NonlinearPredictor, nonlinear_predictors
+from overplot.channels import PILOT_CONTROLS
+from overplot.compare.nonlinear import NonlinearPredictor, nonlinear_predictors
 from overplot.lti.card import ModelCard
 from overplot.sim.pilot import Input, Script
 from overplot.sim.run import Flight, fly
@@ -39,20 +40,20 @@ def predict(predictor: NonlinearPredictor, flight: Flight) -> list[dict[str, flo
     _, first = flight.frames[0]
     predictor.reset({"vt_fps": first["vt_fps"], "alt_ft": first["alt_ft"]})
     # The pilot's controls are neutral at the trim (the pilot's own small wander is input).
-    return [predictor.step({c: values[c] for c in PILOT_INPUTS}) for _, values in flight.frames]
+    return [predictor.step({c: values[c] for c in PILOT_CONTROLS}) for _, values in flight.frames]
 
 
 def test_stepped_before_reset_it_says_so() -> None:
     predictor = NonlinearPredictor("demo", condition=TP1, outputs=CHANNELS)
     with pytest.raises(RuntimeError, match="before it was reset"):
-        predictor.step(dict.fromkeys(PILOT_INPUTS, 0.0))
+        predictor.step(dict.fromkeys(PILOT_CONTROLS, 0.0))
 
 
 def test_hands_off_at_the_trim_it_predicts_the_trim() -> None:
     predictor = NonlinearPredictor("demo", condition=TP1, outputs=(*CHANNELS, "vt_fps"))
     predictor.reset({})  # no speed or altitude captured: the test point's
     for _ in range(200):
-        out = predictor.step(dict.fromkeys(PILOT_INPUTS, 0.0))
+        out = predictor.step(dict.fromkeys(PILOT_CONTROLS, 0.0))
         assert set(out) == {*CHANNELS, "vt_fps"}
         assert max(abs(v) for v in out.values()) < 1e-9, out
 
@@ -76,7 +77,7 @@ def test_a_demo_test_point_gets_one_prediction_of_its_cards_channels(
     demo_cards: dict[str, ModelCard],
 ) -> None:
     (predictor,) = nonlinear_predictors(demo_cards)
-    assert predictor.source == "nonlinear" and predictor.inputs == PILOT_INPUTS
+    assert predictor.source == "nonlinear" and predictor.inputs == PILOT_CONTROLS
     every = [o for card in demo_cards.values() for o in card.model.outputs]
     assert set(predictor.outputs) == {o for o in every if not o.endswith("_rate_dps")}
     assert len(predictor.outputs) == len(set(predictor.outputs))  # each once

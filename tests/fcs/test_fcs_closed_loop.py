@@ -7,7 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from overplot.fcs.closed_loop import SURFACES, ClosedLoopAircraft
+from overplot.channels import PRIMARY_SURFACES
+from overplot.fcs.closed_loop import ClosedLoopAircraft
 from overplot.fcs.demo import DEMO_FCS
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.linear import augmented_pitch_model
@@ -15,7 +16,7 @@ from overplot.lti.simulate import simulate
 from overplot.lti.statespace import StateSpace
 
 NEUTRAL = {"stick_pitch_in": 0.0, "stick_roll_in": 0.0, "pedal_in": 0.0}
-ELEVATOR = SURFACES.index("elevator_deg")
+ELEVATOR = PRIMARY_SURFACES.index("elevator_deg")
 
 
 class Recorded(ClosedLoopAircraft):
@@ -34,7 +35,7 @@ def fly_stick(loop: ClosedLoopAircraft, stick: np.ndarray) -> list[dict[str, flo
     frames = []
     for s in stick:
         values = loop.true_outputs()
-        values.update({name: loop.actuator_state[i][0] for i, name in enumerate(SURFACES)})
+        values.update({name: loop.actuator_state[i][0] for i, name in enumerate(PRIMARY_SURFACES)})
         frames.append(values)
         loop.advance_frame({**NEUTRAL, "stick_pitch_in": float(s)})
     return frames
@@ -52,7 +53,7 @@ def test_a_trimmed_aircraft_stays_trimmed_hands_off(demo_trim) -> None:
     # Level flight: north at the trimmed speed, nothing else changes.
     assert moved.pop("pn_ft") == pytest.approx(outputs["vt_fps"] * loop.t_s, rel=1e-9)
     assert max(abs(v) for v in moved.values()) < 1e-9, moved
-    for i, surface in enumerate(SURFACES):
+    for i, surface in enumerate(PRIMARY_SURFACES):
         assert loop.actuator_state[i] == pytest.approx(
             [demo_trim.point.controls[surface], 0.0], abs=1e-9
         )

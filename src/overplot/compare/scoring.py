@@ -90,16 +90,7 @@ def metrics_document(
         "init_t": init_t,
         "frames": len(paired),
         "channels": {c: _brief(a) for c, a in primary.items()},
-        "events": [
-            {
-                "kind": e.kind,
-                "channel": e.channel,
-                "t_start": e.t_start,
-                "t_end": e.t_end,
-                "detail": e.detail,
-            }
-            for e in events
-        ],
+        "events": [e.to_dict() for e in events],
         "sources": {s: {c: _brief(a) for c, a in per.items()} for s, per in whole.items()},
         "maneuvers": [
             {

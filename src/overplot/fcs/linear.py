@@ -34,7 +34,9 @@ def augmented_pitch_model(
     sensors = [b for channel in PITCH_SENSED for b in sensor_blocks(channel, fcs.sensors[channel])]
     actuator = actuator_block("elevator_deg", fcs.actuators["elevator_deg"])
     used = set(outputs) | set(PITCH_SENSED)
-    unused = [o for o in airframe.outputs if o not in used]
+    # Outputs that feed nothing and are not asked for: the airframe's extra channels, and the
+    # actuator's rate when only positions are wanted.
+    unused = [o for o in (*airframe.outputs, *actuator.outputs) if o not in used]
     return assemble(
         [airframe, actuator, *sensors, *pitch_law_blocks(fcs)],
         dt_s=fcs.dt_s,
