@@ -12,9 +12,12 @@ Per frame received, in this order, and why:
 5. For each model tick (``t_init + k dt``) up to this frame: the measured channels at the
    tick (interpolated when telemetry runs at another rate); inputs minus trim drive every
    predictor; measured minus trim is paired with each prediction.
-6. Surface rates from the measured positions, then the detectors (rate saturation, position
-   limit, divergence of each prediction against its tolerance band).
-7. The maneuver lifecycle last, so that the frame that starts a maneuver belongs to it.
+6. Surface rates from the measured positions, then the rate saturation and position limit
+   detectors.
+7. The maneuver lifecycle, so that the frame that starts a maneuver belongs to it.
+8. Divergence of each prediction against its tolerance band last, after the bands restart
+   with a maneuver that starts, so that a maneuver's band is its own from its first tick (the
+   paired frame carries the half-widths: what the display draws is what was judged).
 """
 
 from __future__ import annotations
@@ -60,6 +63,9 @@ class PairedFrame:
     # every channel at the tick, absolute, as the predictors were driven (interpolated
     # between frames): what a display shows of the channels no model predicts
     measured: dict[str, float] = field(default_factory=dict)
+    # channel -> half-width of its tolerance band at the tick, in the channel's unit: what
+    # the divergence detector held each prediction against
+    bands: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -222,7 +228,7 @@ class ComparisonSession:
         for surface, estimator in self._rate_estimators.items():  # 6.
             if surface in measured:
                 rates[surface] = estimator.update(measured[surface])
-        self._detect(tick, measured, delta, predicted, rates)
+        self._detect(tick, measured, rates)
         # The pilot's controls say when a maneuver starts; the surfaces only where the
         # telemetry carries no pilot inputs (the flight-control system moves them on its own).
         triggers = PILOT if any(k in delta for k in PILOT) else SURFACES
@@ -232,13 +238,13 @@ class ComparisonSession:
         if started:
             for band in self._bands.values():
                 band.reset()
+        bands = self._diverge(tick, delta, predicted)  # 8.
         self._finish(finished)
         current = self.maneuvers.current
         self.counters.paired += 1
         flight = {c: delta[c] for c in self.flight_channels if c in delta}
-        return PairedFrame(
-            tick, current.number if current else 0, flight, predicted, rates, bridged, measured
-        )
+        number = current.number if current else 0
+        return PairedFrame(tick, number, flight, predicted, rates, bridged, measured, bands)
 
     # -- detectors -------------------------------------------------------------------------
     def _reset_detectors(self) -> None:
@@ -262,12 +268,7 @@ class ComparisonSession:
         }
 
     def _detect(
-        self,
-        tick: float,
-        measured: Mapping[str, float],
-        delta: Mapping[str, float],
-        predicted: Mapping[str, Mapping[str, float]],
-        rates: Mapping[str, float],
+        self, tick: float, measured: Mapping[str, float], rates: Mapping[str, float]
     ) -> None:
         found: list[Event | None] = []
         for surface, detector in self._rate_detectors.items():
@@ -279,14 +280,29 @@ class ComparisonSession:
             if surface in measured:
                 stopped = on_position_limit(measured[surface], self._limits[surface])
                 found.append(detector.update(tick, stopped))
+        self._keep(found)
+
+    def _diverge(
+        self,
+        tick: float,
+        delta: Mapping[str, float],
+        predicted: Mapping[str, Mapping[str, float]],
+    ) -> dict[str, float]:
+        """Each prediction against its channel's band; returns the bands' half-widths."""
+        found: list[Event | None] = []
+        widths: dict[str, float] = {}
         for channel, band in self._bands.items():
             if channel not in delta:
                 continue
-            width = band.width(delta[channel])
+            width = widths[channel] = band.width(delta[channel])
             for source, values in predicted.items():
                 if channel in values:
                     outside = abs(delta[channel] - values[channel]) > width
                     found.append(self._divergence[(source, channel)].update(tick, outside))
+        self._keep(found)
+        return widths
+
+    def _keep(self, found: list[Event | None]) -> None:
         for event in found:
             if event is not None and event.t_end is None:
                 self.events.append(event)

@@ -22,13 +22,10 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import hmac
 import logging
-import time
-from collections.abc import AsyncIterator, Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import AsyncIterator, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Unpack
 
 from starlette.applications import Starlette
 from starlette.datastructures import MutableHeaders
@@ -38,19 +35,17 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route, WebSocketRoute
 from starlette.staticfiles import StaticFiles
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
-from starlette.websockets import WebSocket
 
 from overplot.bank.bank import ModelBank
-from overplot.compare import replay
-from overplot.compare.replay import ManeuverResult
 from overplot.errors import OverplotError
 from overplot.pool import DataPool
 from overplot.server import messages
+from overplot.server.display import Display, display_of
 from overplot.server.fanout import Broadcaster
-from overplot.server.live import LiveSession, SessionFactory
+from overplot.server.live import LiveOptions, LiveSession
 from overplot.server.messages import RequestError
 from overplot.server.reports import list_reports, report_path
-from overplot.server.telemetry_stats import Source, TelemetryStats
+from overplot.server.telemetry_stats import TelemetryStats
 from overplot.server.viewer_socket import viewer_socket
 from overplot.telemetry.frame import Frame
 
@@ -77,57 +72,15 @@ class DisplayConfigError(OverplotError, ValueError):
     """The display cannot be set up as asked (the message says what to change)."""
 
 
-@dataclass
-class Display:
-    """Everything the routes share: what ``create_app`` puts in ``app.state.display``."""
-
-    bank: ModelBank
-    pool: DataPool[Frame]
-    live: LiveSession
-    viewers: Broadcaster
-    stats: TelemetryStats
-    report_dir: Path
-    operator_token: str
-    status_interval_s: float
-    bad_messages: int = 0
-    refused_actions: int = 0
-    _tasks: list[asyncio.Task[None]] = field(default_factory=list)
-
-    def add_source(self, source: Source) -> None:
-        """Report a telemetry input's counters in the status (e.g. a UDP receiver)."""
-        self.stats.add_source(source)
-
-    def status(self) -> dict[str, Any]:
-        """The body of ``GET /api/status``."""
-        out = self.live.status()
-        out |= {
-            "viewers": len(self.viewers),
-            "viewer_queues": self.viewers.stats(),
-            "refused_actions": self.refused_actions,
-            "bad_messages": self.bad_messages,
-            "server_time": time.time(),
-        }
-        return out
-
-    def is_operator(self, token: str | None) -> bool:
-        return token is not None and hmac.compare_digest(
-            token.encode(), self.operator_token.encode()
-        )
-
-
 def create_app(
     *,
     bank: ModelBank,
     frames: DataPool[Frame],
     operator_token: str,
     report_dir: Path,
-    auto_initialize: bool = False,
-    testpoint: str | None = None,
-    record_dir: Path | None = None,
-    make_session: SessionFactory = replay.make_session,
     hard_copies: bool = True,
-    on_maneuver: Callable[[ManeuverResult], None] | None = None,
     status_interval_s: float = 0.25,
+    **options: Unpack[LiveOptions],
 ) -> Starlette:
     """The display's ASGI app, fed by ``frames`` (topic ``flight``).
 
@@ -146,21 +99,17 @@ def create_app(
     report_dir
         Where the maneuvers' hard copies (``*.pdf``) are; the only folder files are served
         from.
-    auto_initialize
-        Initialize when the aircraft is seen trimmed, without the operator.
-    testpoint
-        Select this test point at start (None: the operator selects).
-    record_dir
-        Record every selected test point's session to a folder in here.
-    make_session
-        Makes the comparison session of a test point's cards (default: the linear models and
-        the nonlinear prediction where the aircraft has one, ``replay.make_session``).
     hard_copies
         Write each maneuver's hard copy (PDF) into ``report_dir`` as it ends.
-    on_maneuver
-        Also called with each maneuver as it ends (in the event loop: it must not block).
     status_interval_s
         How often the status is pushed to the viewers, s.
+    options
+        The live session's (``live.LiveOptions``): ``testpoint`` to select at start (None:
+        the operator selects), ``auto_initialize`` when the aircraft is seen trimmed,
+        ``record_dir`` to record every selected test point's session in, ``make_session``
+        (default: the linear models and the nonlinear prediction where the aircraft has one),
+        ``on_maneuver`` also called with each maneuver as it ends (in the event loop: it must
+        not block).
 
     Raises
     ------
@@ -188,12 +137,8 @@ def create_app(
         frames=frames,
         viewers=viewers,
         stats=stats,
-        testpoint=testpoint,
-        auto_initialize=auto_initialize,
-        record_dir=record_dir,
         report_dir=Path(report_dir) if hard_copies else None,
-        make_session=make_session,
-        on_maneuver=on_maneuver,
+        **options,
     )
     display = Display(
         bank=bank,
@@ -265,11 +210,6 @@ class SecurityHeaders:
         await self.app(scope, receive, send_with_headers)
 
 
-def _display(request: Request | WebSocket) -> Display:
-    display: Display = request.app.state.display
-    return display
-
-
 async def _refused(request: Request, exc: RequestError) -> Response:
     return JSONResponse({"error": str(exc)}, status_code=exc.status)
 
@@ -278,7 +218,7 @@ async def _push_status(display: Display) -> None:
     while True:
         await asyncio.sleep(display.status_interval_s)
         if len(display.viewers):
-            display.viewers.state("status", messages.encode({"type": "status", **display.status()}))
+            display.viewers.state("status", messages.status(display.status()))
 
 
 # -- pages and reading --------------------------------------------------------------------
@@ -287,15 +227,15 @@ async def index(request: Request) -> Response:
 
 
 async def status(request: Request) -> Response:
-    return JSONResponse(_display(request).status())
+    return JSONResponse(display_of(request).status())
 
 
 async def session(request: Request) -> Response:
-    return JSONResponse(_display(request).live.description())
+    return JSONResponse(display_of(request).live.description())
 
 
 async def testpoints(request: Request) -> Response:
-    bank = _display(request).bank
+    bank = display_of(request).bank
     seen: dict[str, dict[str, Any]] = {}
     for entry in bank.entries:
         point = seen.setdefault(
@@ -312,24 +252,24 @@ async def testpoints(request: Request) -> Response:
 
 
 async def reports(request: Request) -> Response:
-    return JSONResponse({"reports": list_reports(_display(request).report_dir)})
+    return JSONResponse({"reports": list_reports(display_of(request).report_dir)})
 
 
 async def hard_copy(request: Request) -> Response:
-    path = report_path(_display(request).report_dir, request.path_params["name"])
+    path = report_path(display_of(request).report_dir, request.path_params["name"])
     return FileResponse(path, media_type="application/pdf")
 
 
 async def operator(request: Request) -> Response:
     return JSONResponse(
-        {"operator": _display(request).is_operator(request.headers.get(TOKEN_HEADER))}
+        {"operator": display_of(request).is_operator(request.headers.get(TOKEN_HEADER))}
     )
 
 
 # -- the operator's actions ---------------------------------------------------------------
 async def _action(request: Request, action: str, allowed: Mapping[str, type]) -> dict[str, Any]:
     """Authorize, then read and check the body of one control action."""
-    display = _display(request)
+    display = display_of(request)
     peer = f"{request.client.host}:{request.client.port}" if request.client else "?"
     token = request.headers.get(TOKEN_HEADER)
     if not display.is_operator(token):
@@ -364,7 +304,7 @@ async def initialize(request: Request) -> Response:
     window_s = float(parsed.get("window_s", 0.5))
     if not 0.0 <= window_s <= MAX_WINDOW_S:
         raise RequestError(f"window_s must be between 0 and {MAX_WINDOW_S} s, got {window_s}")
-    live = _display(request).live
+    live = display_of(request).live
     trim = live.initialize(window_s=window_s)
     t_init = live.engine.session.t_init if live.engine else None
     return JSONResponse(
@@ -378,12 +318,12 @@ async def initialize(request: Request) -> Response:
 
 async def halt(request: Request) -> Response:
     await _action(request, "halt", {})
-    return JSONResponse({"halted": _display(request).live.halt()})
+    return JSONResponse({"halted": display_of(request).live.halt()})
 
 
 async def select_testpoint(request: Request) -> Response:
     parsed = await _action(request, "select test point", {"name": str})
     if "name" not in parsed:
         raise RequestError("the body needs 'name', the test point to select")
-    _display(request).live.select(parsed["name"])
+    display_of(request).live.select(parsed["name"])
     return JSONResponse({"testpoint": parsed["name"], "initialized": False})

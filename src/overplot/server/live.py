@@ -1,5 +1,6 @@
 """The live session: the comparison engine running in the server's event loop, fed by the data
-pool, and what it publishes to the viewers.
+pool, and what it publishes to the viewers (the messages are built in ``messages``, the hard
+copies drawn by the ``printer``).
 
 Per frame taken from the pool, in this order, and why:
 
@@ -10,7 +11,8 @@ Per frame taken from the pool, in this order, and why:
 4. The engine takes the frame; each paired frame it completes becomes one ``frame``
    message, encoded once, kept in the history ring and offered to every viewer. Before
    initialize (or with no test point selected, or after the data was lost) the frame itself
-   is sent: absolute values before initialize, measured minus the old trim once lost.
+   is sent: absolute values before initialize, measured minus the old trim once lost. The
+   tolerance bands sent are the session's own (``PairedFrame.bands``), those it judged by.
 5. Events that opened or closed become one ``events`` message.
 6. Auto-initialize acts last, after the engine has the frame it initializes on.
 
@@ -20,32 +22,30 @@ An exception from one frame is logged and counted; the loop goes on with the nex
 from __future__ import annotations
 
 import logging
-import os
-import time
 from collections import deque
 from collections.abc import Callable, Mapping
-from concurrent.futures import Future, ProcessPoolExecutor
-from multiprocessing import get_context
+from concurrent.futures import Future
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from overplot.bank.bank import ModelBank
 from overplot.channels import STANDARD_CHANNELS, Schema
 from overplot.compare import replay
-from overplot.compare.detectors import Event, ToleranceBand
+from overplot.compare.detectors import Event
 from overplot.compare.maneuver import ManeuverState
 from overplot.compare.replay import Engine, ManeuverResult, TrimWatcher, wants_initialize
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
 from overplot.pool import DataPool, Subscription
-from overplot.quicklook_page import quick_look_lines
 from overplot.record import Recorder
-from overplot.report import from_result, hard_copy_name, write_hard_copy
+from overplot.report import from_result
 from overplot.server import messages
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
+from overplot.server.naming import hard_copy_path, recording_folder
+from overplot.server.printer import Printed, Printer
+from overplot.server.status import engine_status
 from overplot.server.telemetry_stats import TelemetryStats
-from overplot.server.views import describe, engine_status
 from overplot.telemetry.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -54,6 +54,17 @@ SessionFactory = Callable[[Mapping[str, ModelCard]], ComparisonSession]
 HISTORY_S = 60.0  # the longest window a viewer may choose
 MAX_EVENTS_SENT = 200
 PRIME_S = 2.0  # frames a newly selected test point's session is given from the pool's history
+
+
+class LiveOptions(TypedDict, total=False):
+    """The live session's options that ``create_app`` and ``serve`` pass on (``LiveSession``
+    says what each means and its default)."""
+
+    testpoint: str | None
+    auto_initialize: bool
+    record_dir: Path | None
+    make_session: SessionFactory
+    on_maneuver: Callable[[ManeuverResult], None] | None
 
 
 class LiveSession:
@@ -77,8 +88,8 @@ class LiveSession:
     record_dir
         When given, each test point selected is recorded to a folder of its own in it.
     report_dir
-        When given, each maneuver's hard copy (PDF) is written there as the maneuver ends, in
-        a worker thread so the display never waits for it.
+        When given, each maneuver's hard copy (PDF) is written there as the maneuver ends, by
+        the ``printer`` process, so the display never waits for it.
     make_session
         Makes the comparison session of a test point's cards (by default the linear models
         with the nonlinear prediction where the aircraft has one: ``replay.make_session``).
@@ -112,16 +123,7 @@ class LiveSession:
         self.topic = topic
         self._make_session = make_session
         self._on_maneuver = on_maneuver
-        self._looks: list[Future[tuple[Path | None, bytes]]] = []
-        # Hard copies and quick looks are drawn in a process of their own: matplotlib and the
-        # output-error fit hold the interpreter for a second a maneuver, which in a thread
-        # would stall the 40 Hz loop that serves the viewers. It runs at a lower priority, so
-        # that on a machine short of cores the live loop (and the viewers' browsers) come
-        # first: its start (seconds of imports) and each PDF wait for idle time.
-        self._printer = ProcessPoolExecutor(
-            max_workers=1, mp_context=get_context("spawn"), initializer=_printer_started
-        )
-        self.hard_copies: list[Future[tuple[Path | None, bytes]]] = []
+        self._printer = Printer()
         self.engine: Engine | None = None
         self.epoch = 0
         self.internal_errors = 0
@@ -131,8 +133,6 @@ class LiveSession:
         self._last: Frame | None = None
         self._channels: tuple[str, ...] = ()
         self._display_trim: dict[str, float] = {}
-        self._bands: dict[str, ToleranceBand] = {}
-        self._maneuver = 0
         self._ring: deque[bytes] = deque(maxlen=round(HISTORY_S / 0.025))
         self._events_sent = 0
         self._open_events: list[Event] = []
@@ -152,6 +152,11 @@ class LiveSession:
         return self._display_trim
 
     @property
+    def hard_copies(self) -> list[Future[Printed]]:
+        """Every maneuver given to the printer, in order (its hard copy's path, its quick look)."""
+        return self._printer.jobs
+
+    @property
     def subscription_lost(self) -> int:
         """Frames the display's pool subscription lost because the engine fell behind."""
         return self._subscription.lost
@@ -168,10 +173,8 @@ class LiveSession:
 
     def process(self, frame: Frame) -> None:
         """One frame from the pool (the order is the module docstring's)."""
-        for done in [f for f in self._looks if f.done()]:  # quick looks the printer finished
-            self._looks.remove(done)
-            if done.exception() is None:
-                self.viewers.state("quicklook", done.result()[1])
+        for look in self._printer.quick_looks():  # the maneuvers the printer has finished
+            self.viewers.state("quicklook", look)
         self.stats.arrived()  # 1.
         if frame.schema is not self._schema:  # 2.
             self._schema = frame.schema
@@ -201,17 +204,15 @@ class LiveSession:
         if self.engine is not None:
             self.engine.finish()
             self.engine = None
-        self._printer.shutdown(wait=True)
+        self._printer.shutdown()
 
     def _maneuver_ended(self, result: ManeuverResult) -> None:
         """Queue the hard copy of a maneuver that ended (the record is taken now, in the
         loop, so that the session may go on changing while the PDF is drawn)."""
         if result.paired:
             record = from_result(result)
-            path = None if self.report_dir is None else self.report_dir / hard_copy_name(record)
-            future = self._printer.submit(_print, record, path)
-            self.hard_copies.append(future)
-            self._looks.append(future)  # its quick look goes out once the printer is done
+            path = None if self.report_dir is None else hard_copy_path(self.report_dir, record)
+            self._printer.submit(record, path)  # its quick look goes out once printed
         if self._on_maneuver is not None:
             self._on_maneuver(result)
 
@@ -233,9 +234,8 @@ class LiveSession:
             self.engine.finish()
         recorder = None
         if self.record_dir is not None:
-            stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
             recorder = Recorder(
-                self.record_dir / f"{stamp}-{name}", meta={"source": "live", "testpoint": name}
+                recording_folder(self.record_dir, name), meta={"source": "live", "testpoint": name}
             )
         self.engine = Engine(
             session, recorder=recorder, on_maneuver=self._maneuver_ended, keep_all=False
@@ -268,7 +268,6 @@ class LiveSession:
         display_trim = dict(self._last.as_dict()) if self._last is not None else {}
         display_trim.update(trim)
         self._display_trim = display_trim
-        self._maneuver = 0
         self._new_epoch()
         log.info("display: initialized at t = %.3f s", engine.session.t_init or 0.0)
         return trim
@@ -297,10 +296,6 @@ class LiveSession:
         self.epoch += 1
         self._channels = self._display_channels()
         self._ring.clear()
-        self._bands = {}
-        if self.engine is not None and self.engine.session.t_init is not None:
-            for card in self.engine.session.cards.values():
-                self._bands |= {c: ToleranceBand(t) for c, t in card.tolerances.items()}
         self.viewers.state("session", messages.encode(self.description()))
         self._publish_events(self.engine.session.events if self.engine else [], force=True)
 
@@ -318,18 +313,15 @@ class LiveSession:
         if initialized:
             trim = self._display_trim
             row = {c: v - trim[c] for c, v in row.items() if c in trim}
-        message = {
-            "type": "frame",
-            "t": round(frame.t_s, 6),
-            "src": round(frame.t_s, 6),
-            "init": initialized,
-            "m": 0,
-            "b": False,
-            "flight": messages.values(row, self._channels),
-            "pred": {},
-            "w": [],
-        }
-        self._send(messages.encode(message))
+        self._send(
+            messages.frame(
+                t_s=frame.t_s,
+                src_s=frame.t_s,
+                initialized=initialized,
+                channels=self._channels,
+                flight=row,
+            )
+        )
 
     def _send_paired(self, p: PairedFrame, frame: Frame) -> None:
         """``frame`` completed the tick ``p``: the channels without a prediction show the
@@ -337,23 +329,19 @@ class LiveSession:
         trim = self._display_trim
         row = {c: v - trim[c] for c, v in p.measured.items() if c in trim}
         row.update(p.flight)
-        if p.maneuver and p.maneuver != self._maneuver:  # the session resets its bands so
-            for band in self._bands.values():
-                band.reset()
-        self._maneuver = p.maneuver
-        widths = {c: band.width(p.flight[c]) for c, band in self._bands.items() if c in p.flight}
-        message = {
-            "type": "frame",
-            "t": round(p.t_s, 6),
-            "src": round(frame.t_s, 6),
-            "init": True,
-            "m": p.maneuver,
-            "b": p.bridged,
-            "flight": messages.values(row, self._channels),
-            "pred": {s: messages.values(v, self._channels) for s, v in p.predicted.items()},
-            "w": messages.values(widths, self._channels),
-        }
-        self._send(messages.encode(message))
+        self._send(
+            messages.frame(
+                t_s=p.t_s,
+                src_s=frame.t_s,
+                initialized=True,
+                channels=self._channels,
+                flight=row,
+                maneuver=p.maneuver,
+                bridged=p.bridged,
+                predicted=p.predicted,
+                bands=p.bands,
+            )
+        )
 
     def _publish_events(self, events: list[Event], *, force: bool = False) -> None:
         closed = any(e.t_end is not None for e in self._open_events)
@@ -361,59 +349,24 @@ class LiveSession:
             return
         self._events_sent = len(events)
         self._open_events = [e for e in events if e.t_end is None]
-        shown = events[-MAX_EVENTS_SENT:]
-        self.viewers.state(
-            "events",
-            messages.encode(
-                {
-                    "type": "events",
-                    "events": [
-                        {
-                            "kind": e.kind,
-                            "channel": e.channel,
-                            "t_start": messages.number(e.t_start),
-                            "t_end": None if e.t_end is None else messages.number(e.t_end),
-                            "detail": e.detail,
-                        }
-                        for e in shown
-                    ],
-                }
-            ),
-        )
+        self.viewers.state("events", messages.events(events[-MAX_EVENTS_SENT:]))
 
     def description(self) -> dict[str, Any]:
         """The ``session`` message: what is compared, and the channels' columns."""
-        return describe(self)
+        return messages.session(
+            epoch=self.epoch,
+            compared=self.engine.session if self.engine is not None else None,
+            channels=self._channels,
+            testpoints=self.bank.testpoints,
+            dt_s=self.engine.session.dt_s if self.engine else self.stats.nominal_period_s,
+            trim=self._display_trim,
+        )
 
     def status(self) -> dict[str, Any]:
         """The engine's half of the status: test point, maneuver, engine counters."""
-        return engine_status(self)
-
-
-PRINTER_NICENESS = 10
-
-
-def _printer_started() -> None:
-    """In the printer process, first: yield the processor to the live display."""
-    os.nice(PRINTER_NICENESS)
-
-
-def _print(record: Any, path: Path | None) -> tuple[Path | None, bytes]:
-    """In the printer process: the maneuver's quick look (the encoded message for the
-    viewers) and, with a ``path``, its hard copy, written under a hidden name and renamed
-    into place, so that the list of hard copies never offers a half-written file."""
-    look = messages.encode(
-        {"type": "quicklook", "maneuver": record.number, "lines": quick_look_lines(record)}
-    )
-    if path is None:
-        return None, look
-    partial = path.with_name(f".{path.name}.part")
-    try:
-        write_hard_copy(record, partial)
-        partial.replace(path)
-    except Exception:
-        log.exception("display: the hard copy %s could not be written", path)
-        partial.unlink(missing_ok=True)
-        raise
-    log.info("display: hard copy %s written", path)
-    return path, look
+        return engine_status(
+            self.engine,
+            stats=self.stats,
+            subscription_lost=self.subscription_lost,
+            internal_errors=self.internal_errors,
+        )

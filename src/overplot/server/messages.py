@@ -19,6 +19,9 @@ go to every viewer (a text frame would be re-encoded per connection). The types:
     ``frames``: the recent ``frame`` messages, oldest first, for a viewer that just joined.
 ``events``
     ``events``: the detector events of the session (kind, channel, t_start, t_end, detail).
+``quicklook``
+    ``maneuver`` (its number) and ``lines``: the quick look of a maneuver that ended, once the
+    printer has worked it out.
 ``status``
     The body of ``GET /api/status``.
 ``pong`` / ``error``
@@ -29,6 +32,9 @@ Viewers may send ``{"type": "ping", "id": <int>}`` (answered with ``pong``) and
 has taken so far. A viewer that acknowledges gets at most ``fanout.ACK_WINDOW`` frames ahead
 of its acknowledgements (see ``fanout``); one that never does is sent everything. Anything
 else is refused with an ``error`` and the connection stays open.
+
+Each message is built here, by the function of its name (``session``, ``frame``, ``events``,
+``quicklook``, ``status``, ``pong``, ``error``; ``history`` from frames already encoded).
 """
 
 # ruff: noqa: RUF001  (the channel titles use the Greek letters engineers write)
@@ -39,7 +45,11 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from overplot.compare.detectors import Event
+from overplot.compare.session import ComparisonSession
 from overplot.errors import OverplotError
+from overplot.lti.card import Tolerance
+from overplot.units import unit_of
 
 MAX_CLIENT_MESSAGE_BYTES = 1024
 MAX_BODY_BYTES = 4096
@@ -101,12 +111,137 @@ def values(row: Mapping[str, float], channels: Sequence[str]) -> list[float | No
     return out
 
 
+# -- what goes out ---------------------------------------------------------------------------
+def session(
+    *,
+    epoch: int,
+    compared: ComparisonSession | None,
+    channels: Sequence[str],
+    testpoints: Sequence[str],
+    dt_s: float,
+    trim: Mapping[str, float],
+) -> dict[str, Any]:
+    """The ``session`` message (a dict: ``GET /api/session`` answers it too): what is
+    ``compared`` (None: no test point selected), the display's ``channels`` in order, and the
+    ``trim`` the values are measured from (sent only once initialized)."""
+    tolerances: dict[str, Tolerance] = {}
+    predicted: dict[str, list[str]] = {}
+    models = []
+    if compared is not None:
+        for card in compared.cards.values():
+            tolerances |= card.tolerances
+            models.append(
+                {
+                    "axis": card.axis,
+                    "drive": card.drive,
+                    "order": card.model.order,
+                    "inputs": list(card.model.inputs),
+                }
+            )
+        for predictor in compared.predictors:
+            for c in predictor.outputs:
+                predicted.setdefault(c, []).append(predictor.source)
+    columns = []
+    for c in channels:
+        unit = unit_of(c)
+        tol = tolerances.get(c)
+        columns.append(
+            {
+                "name": c,
+                "title": CHANNEL_TITLES.get(c, c),
+                "unit": unit.label if unit is not None else "",
+                "predicted": list(dict.fromkeys(predicted.get(c, []))),
+                "tolerance": None if tol is None else {"abs": tol.abs, "rel": tol.rel},
+            }
+        )
+    initialized = compared is not None and compared.t_init is not None
+    return {
+        "type": "session",
+        "epoch": epoch,
+        "testpoint": compared.testpoint if compared else None,
+        "testpoints": list(testpoints),
+        "condition": next(iter(compared.cards.values())).condition if compared else {},
+        "models": models,
+        "sources": list(compared.sources) if compared else [],
+        "dt_s": dt_s,
+        "channels": columns,
+        "initialized": initialized,
+        "t_init": compared.t_init if compared else None,
+        "trim": {c: number(v) for c, v in trim.items()} if initialized else {},
+    }
+
+
+def frame(
+    *,
+    t_s: float,
+    src_s: float,
+    initialized: bool,
+    channels: Sequence[str],
+    flight: Mapping[str, float],
+    maneuver: int = 0,
+    bridged: bool = False,
+    predicted: Mapping[str, Mapping[str, float]] | None = None,
+    bands: Mapping[str, float] | None = None,
+) -> bytes:
+    """One ``frame`` message: ``flight``, each source's ``predicted`` values and the tolerance
+    ``bands`` (half-widths) in ``channels`` order. Without ``bands`` (a telemetry frame, no
+    model tick) ``w`` is empty; without ``predicted``, ``pred`` is."""
+    return encode(
+        {
+            "type": "frame",
+            "t": round(t_s, 6),
+            "src": round(src_s, 6),
+            "init": initialized,
+            "m": maneuver,
+            "b": bridged,
+            "flight": values(flight, channels),
+            "pred": {s: values(v, channels) for s, v in (predicted or {}).items()},
+            "w": [] if bands is None else values(bands, channels),
+        }
+    )
+
+
+def events(shown: Sequence[Event]) -> bytes:
+    """The ``events`` message of the events ``shown``."""
+    return encode(
+        {
+            "type": "events",
+            "events": [
+                {
+                    "kind": e.kind,
+                    "channel": e.channel,
+                    "t_start": number(e.t_start),
+                    "t_end": None if e.t_end is None else number(e.t_end),
+                    "detail": e.detail,
+                }
+                for e in shown
+            ],
+        }
+    )
+
+
+def quicklook(maneuver: int, lines: Sequence[str]) -> bytes:
+    """The ``quicklook`` message of maneuver number ``maneuver``."""
+    return encode({"type": "quicklook", "maneuver": maneuver, "lines": list(lines)})
+
+
+def status(body: Mapping[str, Any]) -> bytes:
+    """The ``status`` message: the body of ``GET /api/status`` with its ``type``."""
+    return encode({"type": "status", **body})
+
+
 def history(frames: Sequence[bytes]) -> bytes:
     """The ``history`` message made of already-encoded ``frame`` messages, not re-encoded."""
     return b'{"type":"history","frames":[' + b",".join(frames) + b"]}"
 
 
+def pong(ident: int, *, server_time_s: float) -> bytes:
+    """The reply to a viewer's ``ping`` ``ident``, with the server's wall clock (Unix s)."""
+    return encode({"type": "pong", "id": ident, "server_time": server_time_s})
+
+
 def error(text: str) -> bytes:
+    """Why a viewer's message was refused."""
     return encode({"type": "error", "message": text})
 
 

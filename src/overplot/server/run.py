@@ -20,17 +20,17 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Unpack
 
 import uvicorn
 from starlette.applications import Starlette
 
 from overplot.bank.bank import ModelBank
 from overplot.bank.cache import demo_bank as cached_demo_bank
-from overplot.compare import replay
-from overplot.compare.replay import ManeuverResult
 from overplot.pool import DataPool
-from overplot.server.app import Display, create_app
-from overplot.server.live import SessionFactory
+from overplot.server.app import create_app
+from overplot.server.display import Display
+from overplot.server.live import LiveOptions
 from overplot.server.telemetry_stats import Source
 from overplot.telemetry.ch10_udp import Ch10UdpStream
 from overplot.telemetry.datagram_stream import DatagramStream
@@ -186,19 +186,16 @@ def serve(
     ch10_udp_port: int | None = None,
     operator_token: str | None = None,
     report_dir: Path = Path("out/reports"),
-    auto_initialize: bool = False,
-    testpoint: str | None = None,
-    record_dir: Path | None = None,
-    make_session: SessionFactory = replay.make_session,
     hard_copies: bool = True,
-    on_maneuver: Callable[[ManeuverResult], None] | None = None,
     announce: Callable[[str], None] = print,
     stop: threading.Event | None = None,
+    **options: Unpack[LiveOptions],
 ) -> None:
     """Serve the display until Ctrl-C (or until ``stop`` is set): what ``overplot serve``
     runs. ``frames`` is the data pool to display (a new one when None, fed by the UDP
     receivers); ``operator_token`` None takes ``OVERPLOT_OPERATOR_TOKEN`` or makes
     one. ``announce`` gets the lines to show the user (the URL; the token if generated).
+    The other options are ``create_app``'s (and, through it, the live session's).
 
     Raises
     ------
@@ -211,12 +208,8 @@ def serve(
         frames=frames if frames is not None else DataPool(),
         operator_token=token,
         report_dir=report_dir,
-        auto_initialize=auto_initialize,
-        testpoint=testpoint,
-        record_dir=record_dir,
-        make_session=make_session,
         hard_copies=hard_copies,
-        on_maneuver=on_maneuver,
+        **options,
     )
     server = DisplayServer(
         app, host=host, port=port, udp_port=udp_port, ch10_udp_port=ch10_udp_port

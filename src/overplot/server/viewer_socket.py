@@ -7,16 +7,13 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
-from typing import TYPE_CHECKING
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from overplot.server import messages
+from overplot.server.display import display_of
 from overplot.server.fanout import Viewer
 from overplot.server.messages import RequestError
-
-if TYPE_CHECKING:
-    from overplot.server.app import Display
 
 log = logging.getLogger(__name__)
 
@@ -25,12 +22,12 @@ LOGGED_BAD_MESSAGES = 5  # per viewer; the rest are only counted
 
 async def viewer_socket(websocket: WebSocket) -> None:
     """One viewer: its own sender task; what it sends in is checked and answered."""
-    display: Display = websocket.app.state.display
+    display = display_of(websocket)
     await websocket.accept()
     client = websocket.client
     peer = f"{client.host}:{client.port}" if client else "?"
     viewer = display.viewers.join(peer=peer, history=display.live.history())
-    viewer.offer_state("status", messages.encode({"type": "status", **display.status()}))
+    viewer.offer_state("status", messages.status(display.status()))
     sender = asyncio.create_task(_send_loop(websocket, viewer), name=f"overplot-viewer-{peer}")
     log.info("display: viewer %s joined (%d watching)", peer, len(display.viewers))
     bad = 0
@@ -54,11 +51,7 @@ async def viewer_socket(websocket: WebSocket) -> None:
                     log.warning("display: viewer %s sent a bad message: %s", peer, exc)
                 viewer.offer_reply(messages.error(str(exc)))
                 continue
-            viewer.offer_reply(
-                messages.encode(
-                    {"type": "pong", "id": ping.get("id", 0), "server_time": time.time()}
-                )
-            )
+            viewer.offer_reply(messages.pong(ping.get("id", 0), server_time_s=time.time()))
     except WebSocketDisconnect:
         pass
     finally:

@@ -1,0 +1,65 @@
+"""What the routes and the viewers' websocket share: the ``Display`` that ``app.create_app``
+puts in ``app.state.display``, and ``display_of`` a request or a websocket."""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from starlette.requests import HTTPConnection
+
+from overplot.bank.bank import ModelBank
+from overplot.pool import DataPool
+from overplot.server.fanout import Broadcaster
+from overplot.server.live import LiveSession
+from overplot.server.telemetry_stats import Source, TelemetryStats
+from overplot.telemetry.frame import Frame
+
+
+@dataclass
+class Display:
+    """Everything the routes share: the bank, the data pool, the live session, the viewers,
+    the telemetry counters, the report folder, the operator's token, and the refusals."""
+
+    bank: ModelBank
+    pool: DataPool[Frame]
+    live: LiveSession
+    viewers: Broadcaster
+    stats: TelemetryStats
+    report_dir: Path
+    operator_token: str
+    status_interval_s: float
+    bad_messages: int = 0
+    refused_actions: int = 0
+    _tasks: list[asyncio.Task[None]] = field(default_factory=list)
+
+    def add_source(self, source: Source) -> None:
+        """Report a telemetry input's counters in the status (e.g. a UDP receiver)."""
+        self.stats.add_source(source)
+
+    def status(self) -> dict[str, Any]:
+        """The body of ``GET /api/status``: the engine's half, then the viewers'."""
+        out = self.live.status()
+        out |= {
+            "viewers": len(self.viewers),
+            "viewer_queues": self.viewers.stats(),
+            "refused_actions": self.refused_actions,
+            "bad_messages": self.bad_messages,
+            "server_time": time.time(),
+        }
+        return out
+
+    def is_operator(self, token: str | None) -> bool:
+        return token is not None and hmac.compare_digest(
+            token.encode(), self.operator_token.encode()
+        )
+
+
+def display_of(connection: HTTPConnection) -> Display:
+    """The display a request or a websocket belongs to."""
+    display: Display = connection.app.state.display
+    return display

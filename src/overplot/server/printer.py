@@ -1,0 +1,82 @@
+"""The printer: each maneuver's quick look and hard copy (PDF), drawn in a process of its own.
+
+Matplotlib and the output-error fit hold the interpreter for a second a maneuver, which in a
+thread would stall the 40 Hz loop that serves the viewers. The process runs at a lower
+priority (``PRINTER_NICENESS``), so that on a machine short of cores the live loop (and the
+viewers' browsers) come first: its start (seconds of imports) and each PDF wait for idle time.
+A hard copy is written under a hidden name and renamed into place when complete, so that the
+list of hard copies never offers a half-written file.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from concurrent.futures import Future, ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+from overplot.quicklook_page import quick_look_lines
+from overplot.report import ManeuverRecord, write_hard_copy
+from overplot.server import messages
+from overplot.server.naming import partial_path
+
+log = logging.getLogger(__name__)
+
+PRINTER_NICENESS = 10
+
+Printed = tuple[Path | None, bytes]  # the hard copy written (None: none asked), the quick look
+
+
+class Printer:
+    """One printer process; ``submit`` queues a maneuver, ``quick_looks`` collects what is
+    done, in the event loop, without waiting."""
+
+    def __init__(self) -> None:
+        self._pool = ProcessPoolExecutor(
+            max_workers=1, mp_context=get_context("spawn"), initializer=_started
+        )
+        self.jobs: list[Future[Printed]] = []  # every maneuver submitted, in order
+        self._unsent: list[Future[Printed]] = []
+
+    def submit(self, record: ManeuverRecord, path: Path | None) -> Future[Printed]:
+        """Queue ``record``'s quick look and, with a ``path``, its hard copy there."""
+        job = self._pool.submit(print_maneuver, record, path)
+        self.jobs.append(job)
+        self._unsent.append(job)
+        return job
+
+    def quick_looks(self) -> list[bytes]:
+        """The ``quicklook`` messages of the jobs finished since the last call (a job that
+        failed has none: the printer logged why)."""
+        done = [job for job in self._unsent if job.done()]
+        for job in done:
+            self._unsent.remove(job)
+        return [job.result()[1] for job in done if job.exception() is None]
+
+    def shutdown(self) -> None:
+        """Wait for the jobs queued, then stop the process."""
+        self._pool.shutdown(wait=True)
+
+
+def _started() -> None:
+    """In the printer process, first: yield the processor to the live display."""
+    os.nice(PRINTER_NICENESS)
+
+
+def print_maneuver(record: ManeuverRecord, path: Path | None) -> Printed:
+    """The maneuver's quick look (the encoded message for the viewers) and, with a ``path``,
+    its hard copy, written under a hidden name and renamed into place."""
+    look = messages.quicklook(record.number, quick_look_lines(record))
+    if path is None:
+        return None, look
+    partial = partial_path(path)
+    try:
+        write_hard_copy(record, partial)
+        partial.replace(path)
+    except Exception:
+        log.exception("display: the hard copy %s could not be written", path)
+        partial.unlink(missing_ok=True)
+        raise
+    log.info("display: hard copy %s written", path)
+    return path, look
