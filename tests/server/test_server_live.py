@@ -4,6 +4,8 @@ initialize, the tolerance bands, the events against the simulator's truth, the a
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -11,6 +13,9 @@ import pytest
 
 from overplot.bank.bank import ModelBank
 from overplot.channels import Schema
+from overplot.compare.replay import make_session
+from overplot.compare.session import ComparisonSession
+from overplot.lti.card import ModelCard, Tolerance
 from overplot.pool import DataPool
 from overplot.server.fanout import Broadcaster, Viewer
 from overplot.server.live import LiveSession
@@ -205,3 +210,49 @@ def test_after_a_halt_the_viewers_get_the_maneuver_s_quick_look(
     assert looks and looks[-1]["maneuver"] == 1
     text = "\n".join(looks[-1]["lines"])
     assert "pitch mode" in text and "flight" in text and "nonlinear" in text
+
+
+def test_the_bands_are_the_card_s_tolerances_about_each_maneuver_s_peak(
+    bank: ModelBank, flight_frames: list[Frame]
+) -> None:
+    """Each paired frame's ``w`` is max(abs, rel * the largest measured magnitude so far),
+    the peak counted from initialize and again from each maneuver's first tick on. The cards'
+    relative tolerances are made the wider here, so that the peak and its restarts show."""
+    tolerances: dict[str, Tolerance] = {}
+
+    def wide(cards: Mapping[str, ModelCard]) -> ComparisonSession:
+        changed = {}
+        for axis, card in cards.items():
+            bands = {c: Tolerance(abs=0.1 * t.abs, rel=0.3) for c, t in card.tolerances.items()}
+            tolerances.update(bands)
+            changed[axis] = replace(card, tolerances=bands)
+        return make_session(changed)
+
+    live, viewer = live_session(bank, testpoint=TESTPOINT, make_session=wide)
+    for frame in flight_frames[:40]:
+        live.process(frame)
+    live.initialize()
+    for frame in flight_frames[40:]:
+        live.process(frame)
+    got = received(viewer)
+    names = [c["name"] for c in of_type(got, "session")[-1]["channels"]]
+    paired = [f for f in of_type(got, "frame") if f["init"] and f["w"]]
+    banded = [c for c in names if c in tolerances]
+    assert banded and len({f["m"] for f in paired} - {0}) >= 2  # bands restarted at least twice
+    relative = restarted = 0
+    for channel in banded:
+        k = names.index(channel)
+        tol = tolerances[channel]
+        peak, maneuver = 0.0, 0
+        for f in paired:
+            if f["m"] and f["m"] != maneuver:
+                restarted += tol.rel * peak > tol.abs
+                peak = 0.0
+            maneuver = f["m"]
+            peak = max(peak, abs(f["flight"][k]))
+            expected = max(tol.abs, tol.rel * peak)
+            assert f["w"][k] == pytest.approx(expected, abs=2e-5), (channel, f["t"])
+            relative += tol.rel * peak > tol.abs
+    assert relative > 0 and restarted > 0  # the relative band was the wider, and was restarted
+    unbanded = [names.index(c) for c in names if c not in tolerances]
+    assert all(f["w"][k] is None for f in paired for k in unbanded)

@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from overplot.compare.detectors import Event
 from overplot.server import messages
 from overplot.server.messages import RequestError
 
@@ -86,3 +87,100 @@ def test_history_joins_encoded_frames_without_re_encoding() -> None:
         "frames": [{"type": "frame", "t": 0.0}, {"type": "frame", "t": 0.025}],
     }
     assert json.loads(messages.history([])) == {"type": "history", "frames": []}
+
+
+# -- what goes out: the fields of docs/display.md and the ``messages`` docstring --------------
+FRAME_FIELDS = {"type", "t", "src", "init", "m", "b", "flight", "pred", "w"}
+
+
+def test_a_telemetry_frame_has_no_predictions_and_no_bands() -> None:
+    sent = json.loads(
+        messages.frame(
+            t_s=1.0000004,
+            src_s=1.0000004,
+            initialized=False,
+            channels=["q_dps", "nz_g"],
+            flight={"nz_g": 1.0},
+        )
+    )
+    assert set(sent) == FRAME_FIELDS
+    assert sent == {
+        "type": "frame",
+        "t": 1.0,
+        "src": 1.0,
+        "init": False,
+        "m": 0,
+        "b": False,
+        "flight": [None, 1.0],
+        "pred": {},
+        "w": [],
+    }
+
+
+def test_a_model_tick_has_a_value_per_channel_for_each_source_and_band() -> None:
+    channels = ["q_dps", "alpha_deg", "stick_pitch_in"]
+    sent = json.loads(
+        messages.frame(
+            t_s=2.5,
+            src_s=2.51,
+            initialized=True,
+            channels=channels,
+            flight={"q_dps": 1.5, "alpha_deg": -0.25, "stick_pitch_in": 0.5},
+            maneuver=3,
+            bridged=True,
+            predicted={"linear": {"q_dps": 1.25}, "nonlinear": {"q_dps": 1.0, "alpha_deg": 0.0}},
+            bands={"q_dps": 2.0, "alpha_deg": 0.5},
+        )
+    )
+    assert set(sent) == FRAME_FIELDS
+    assert (sent["t"], sent["src"], sent["init"], sent["m"], sent["b"]) == (
+        2.5,
+        2.51,
+        True,
+        3,
+        True,
+    )
+    assert sent["flight"] == [1.5, -0.25, 0.5]
+    assert sent["pred"] == {"linear": [1.25, None, None], "nonlinear": [1.0, 0.0, None]}
+    assert sent["w"] == [2.0, 0.5, None]
+
+
+def test_events_give_kind_channel_span_and_detail() -> None:
+    shown = [
+        Event("rate_saturation", "elevator_deg", 5.123456789, 5.5, detail=""),
+        Event("divergence", "q_dps", 7.0, None, detail="linear"),
+    ]
+    assert json.loads(messages.events(shown)) == {
+        "type": "events",
+        "events": [
+            {
+                "kind": "rate_saturation",
+                "channel": "elevator_deg",
+                "t_start": 5.12346,
+                "t_end": 5.5,
+                "detail": "",
+            },
+            {
+                "kind": "divergence",
+                "channel": "q_dps",
+                "t_start": 7.0,
+                "t_end": None,
+                "detail": "linear",
+            },
+        ],
+    }
+
+
+def test_the_replies_and_the_pushed_messages() -> None:
+    assert json.loads(messages.quicklook(2, ("a", "b"))) == {
+        "type": "quicklook",
+        "maneuver": 2,
+        "lines": ["a", "b"],
+    }
+    assert json.loads(messages.status({"viewers": 1})) == {"type": "status", "viewers": 1}
+    assert json.loads(messages.pong(7, server_time_s=12.5)) == {
+        "type": "pong",
+        "id": 7,
+        "server_time": 12.5,
+    }
+    assert json.loads(messages.error("no")) == {"type": "error", "message": "no"}
