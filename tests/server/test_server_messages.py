@@ -8,6 +8,7 @@ import math
 import pytest
 
 from overplot.compare.detectors import Event
+from overplot.compare.session import PairedFrame
 from overplot.server import messages
 from overplot.server.messages import RequestError
 
@@ -96,11 +97,7 @@ FRAME_FIELDS = {"type", "t", "src", "init", "m", "b", "flight", "pred", "w"}
 def test_a_telemetry_frame_has_no_predictions_and_no_bands() -> None:
     sent = json.loads(
         messages.frame(
-            t_s=1.0000004,
-            src_s=1.0000004,
-            initialized=False,
-            channels=["q_dps", "nz_g"],
-            flight={"nz_g": 1.0},
+            src_s=1.0000004, initialized=False, channels=["q_dps", "nz_g"], flight={"nz_g": 1.0}
         )
     )
     assert set(sent) == FRAME_FIELDS
@@ -119,18 +116,18 @@ def test_a_telemetry_frame_has_no_predictions_and_no_bands() -> None:
 
 def test_a_model_tick_has_a_value_per_channel_for_each_source_and_band() -> None:
     channels = ["q_dps", "alpha_deg", "stick_pitch_in"]
+    tick = PairedFrame(
+        t_s=2.5,
+        maneuver=3,
+        flight={"q_dps": 1.5, "alpha_deg": -0.25},
+        predicted={"linear": {"q_dps": 1.25}, "nonlinear": {"q_dps": 1.0, "alpha_deg": 0.0}},
+        rates_dps={},
+        bridged=True,
+        bands={"q_dps": 2.0, "alpha_deg": 0.5},
+    )
+    row = {**tick.flight, "stick_pitch_in": 0.5}
     sent = json.loads(
-        messages.frame(
-            t_s=2.5,
-            src_s=2.51,
-            initialized=True,
-            channels=channels,
-            flight={"q_dps": 1.5, "alpha_deg": -0.25, "stick_pitch_in": 0.5},
-            maneuver=3,
-            bridged=True,
-            predicted={"linear": {"q_dps": 1.25}, "nonlinear": {"q_dps": 1.0, "alpha_deg": 0.0}},
-            bands={"q_dps": 2.0, "alpha_deg": 0.5},
-        )
+        messages.frame(src_s=2.51, initialized=True, channels=channels, flight=row, tick=tick)
     )
     assert set(sent) == FRAME_FIELDS
     assert (sent["t"], sent["src"], sent["init"], sent["m"], sent["b"]) == (

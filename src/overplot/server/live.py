@@ -303,45 +303,32 @@ class LiveSession:
         """The ``history`` message for a viewer that joins now."""
         return messages.history(list(self._ring))
 
-    def _send(self, data: bytes) -> None:
-        self._ring.append(data)
-        self.viewers.frame(data)
-
     def _send_raw(self, frame: Frame) -> None:
-        row = frame.as_dict()
         initialized = bool(self._display_trim)
-        if initialized:
-            trim = self._display_trim
-            row = {c: v - trim[c] for c, v in row.items() if c in trim}
-        self._send(
-            messages.frame(
-                t_s=frame.t_s,
-                src_s=frame.t_s,
-                initialized=initialized,
-                channels=self._channels,
-                flight=row,
-            )
-        )
+        row = frame.as_dict()
+        self._send(frame.t_s, self._less_trim(row) if initialized else row, initialized)
 
     def _send_paired(self, p: PairedFrame, frame: Frame) -> None:
         """``frame`` completed the tick ``p``: the channels without a prediction show the
         measured values at the tick, as the predicted ones do."""
+        self._send(frame.t_s, self._less_trim(p.measured) | p.flight, True, p)
+
+    def _less_trim(self, row: Mapping[str, float]) -> dict[str, float]:
         trim = self._display_trim
-        row = {c: v - trim[c] for c, v in p.measured.items() if c in trim}
-        row.update(p.flight)
-        self._send(
-            messages.frame(
-                t_s=p.t_s,
-                src_s=frame.t_s,
-                initialized=True,
-                channels=self._channels,
-                flight=row,
-                maneuver=p.maneuver,
-                bridged=p.bridged,
-                predicted=p.predicted,
-                bands=p.bands,
-            )
+        return {c: v - trim[c] for c, v in row.items() if c in trim}
+
+    def _send(
+        self,
+        src_s: float,
+        row: Mapping[str, float],
+        initialized: bool,
+        tick: PairedFrame | None = None,
+    ) -> None:
+        data = messages.frame(
+            src_s=src_s, initialized=initialized, channels=self._channels, flight=row, tick=tick
         )
+        self._ring.append(data)
+        self.viewers.frame(data)
 
     def _publish_events(self, events: list[Event], *, force: bool = False) -> None:
         closed = any(e.t_end is not None for e in self._open_events)

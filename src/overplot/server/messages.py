@@ -46,7 +46,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from overplot.compare.detectors import Event
-from overplot.compare.session import ComparisonSession
+from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.errors import OverplotError
 from overplot.lti.card import Tolerance
 from overplot.units import unit_of
@@ -173,30 +173,28 @@ def session(
 
 def frame(
     *,
-    t_s: float,
     src_s: float,
     initialized: bool,
     channels: Sequence[str],
     flight: Mapping[str, float],
-    maneuver: int = 0,
-    bridged: bool = False,
-    predicted: Mapping[str, Mapping[str, float]] | None = None,
-    bands: Mapping[str, float] | None = None,
+    tick: PairedFrame | None = None,
 ) -> bytes:
-    """One ``frame`` message: ``flight``, each source's ``predicted`` values and the tolerance
-    ``bands`` (half-widths) in ``channels`` order. Without ``bands`` (a telemetry frame, no
-    model tick) ``w`` is empty; without ``predicted``, ``pred`` is."""
+    """One ``frame`` message: ``flight`` in ``channels`` order, and with a model ``tick`` its
+    time, maneuver, bridging, each source's predictions and the tolerance bands (half-widths);
+    without one (a telemetry frame at ``src_s``) ``pred`` and ``w`` are empty."""
     return encode(
         {
             "type": "frame",
-            "t": round(t_s, 6),
+            "t": round(src_s if tick is None else tick.t_s, 6),
             "src": round(src_s, 6),
             "init": initialized,
-            "m": maneuver,
-            "b": bridged,
+            "m": 0 if tick is None else tick.maneuver,
+            "b": False if tick is None else tick.bridged,
             "flight": values(flight, channels),
-            "pred": {s: values(v, channels) for s, v in (predicted or {}).items()},
-            "w": [] if bands is None else values(bands, channels),
+            "pred": {}
+            if tick is None
+            else {s: values(v, channels) for s, v in tick.predicted.items()},
+            "w": [] if tick is None else values(tick.bands, channels),
         }
     )
 
