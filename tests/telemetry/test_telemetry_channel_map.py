@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from overplot.errors import ChannelMapError, DecodeError
-from overplot.telemetry.channel_map import ChannelMap
+from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, TimeParameter
 
 MAP = """\
 # ground station names to overplot channels
@@ -93,6 +93,23 @@ ERRORS = [
     ('[parameters.A]\nchannel = "my_deg"\ncustom = "yes"\n', "custom is 'yes'"),
     ("[parameters]\nA = 3\n", "m.toml:2: parameter 'A': expected a table"),
     ("[other]\n", "unknown top-level key 'other'"),
+    (
+        '[time]\nparam = "T"\n[parameters.A]\nchannel = "alpha_deg"\n',
+        "m.toml:2: [time]: unknown field 'param' (fields: parameter, unit)",
+    ),
+    (
+        '[time]\nparameter = "T"\nunit = "kt"\n[parameters.A]\nchannel = "alpha_deg"\n',
+        "m.toml:3: [time]: unit is 'kt', expected a unit of time (ms, s)",
+    ),
+    (
+        '[parameters.A]\nchannel = "alpha_deg"\n[time]\nparameter = 3\n',
+        "m.toml:4: [time]: parameter is 3, expected the name of the source's time parameter",
+    ),
+    ('time = 3\n[parameters.A]\nchannel = "alpha_deg"\n', "m.toml:1: [time]: expected a table"),
+    (
+        '[time]\nparameter = "T"\n[parameters.T]\nchannel = "alpha_deg"\n',
+        "m.toml:3: parameter 'T' is the time parameter ([time] line 2)",
+    ),
     ("", "no [parameters.NAME] tables"),
     ("[parameters.A\n", "m.toml: not valid TOML"),
 ]
@@ -130,3 +147,17 @@ def test_the_example_of_the_documentation_is_valid() -> None:
     )  # fmt: skip
     beta = cmap.entries[1]
     assert beta.bias == pytest.approx(math.degrees(-0.0035)) and beta.line == 7
+
+
+def test_the_time_parameter_and_its_unit() -> None:
+    assert ChannelMap.from_toml('[parameters.A]\nchannel = "alpha_deg"\n').time == DEFAULT_TIME
+    assert (DEFAULT_TIME.parameter, DEFAULT_TIME.unit) == ("t", "s")
+    text = '[time]\nparameter = "TIME"\nunit = "ms"\n\n[parameters.A]\nchannel = "alpha_deg"\n'
+    time = ChannelMap.from_toml(text).time
+    assert time == TimeParameter("TIME", "ms") and time.s_per_unit == 1e-3
+    raw = np.array([0.0, 25.0, 1250.0])
+    np.testing.assert_array_equal(time.to_s(raw), raw / 1000.0)
+    inline = ChannelMap.from_toml('time = { parameter = "T" }\n[parameters.A]\nchannel = "q_dps"\n')
+    assert inline.time == TimeParameter("T", "s")
+    seconds = np.array([0.1, 0.2])
+    assert DEFAULT_TIME.to_s(seconds) is seconds  # in seconds already: the very values

@@ -2,7 +2,7 @@
 
 The same run goes as overplot datagrams over UDP on 127.0.0.1, as a Chapter 10 file written
 and read back, as Chapter 10 over UDP on 127.0.0.1 (segmented setup records included), and
-as CSV and Parquet files replayed; every path must give back every frame with the same time,
+as CSV, Parquet and MATLAB files replayed; every path must give back every frame with the same time,
 channels and values, bit for bit.
 """
 
@@ -22,8 +22,8 @@ from overplot.telemetry.datagram_sender import DatagramSender
 from overplot.telemetry.datagram_stream import DatagramStream
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.receiver import StreamDecoder, open_udp_receiver
-from overplot.telemetry.replay import VirtualClock, replay_file
-from overplot.telemetry.tables import table_writer
+from overplot.telemetry.replay import VirtualClock, replay
+from overplot.telemetry.sources import open_frames, open_writer
 
 RATE_HZ = 40.0
 DAY = dt.date(2026, 12, 12)
@@ -68,12 +68,12 @@ async def _via_ch10_udp(run: list[Frame]) -> list[Frame]:
 
 
 async def _via_table(run: list[Frame], path: Path) -> list[Frame]:
-    writer = table_writer(path, run[0].schema)
+    writer = open_writer(path, run[0].schema, frame_rate_hz=RATE_HZ)
     for frame in run:
         writer.write(frame)
     writer.close()
     clock = VirtualClock()
-    frames = [frame async for frame in replay_file(path, speed=1.0, clock=clock)]
+    frames = [frame async for frame in replay(open_frames(path), speed=1.0, clock=clock)]
     assert clock.slept_s == pytest.approx(run[-1].t_s - run[0].t_s)  # paced at 1x
     return frames
 
@@ -93,6 +93,7 @@ def test_one_run_arrives_identical_by_every_path(run_generator, tmp_path: Path) 
         "Chapter 10 over UDP": asyncio.run(_via_ch10_udp(run)),
         "CSV replay": asyncio.run(_via_table(run, tmp_path / "run.csv")),
         "Parquet replay": asyncio.run(_via_table(run, tmp_path / "run.parquet")),
+        "MATLAB replay": asyncio.run(_via_table(run, tmp_path / "run.mat")),
     }
     for path, frames in received.items():
         assert len(frames) == len(run), path

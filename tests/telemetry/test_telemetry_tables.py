@@ -1,4 +1,5 @@
-"""CSV and Parquet files of frames: exact round trips and named refusals."""
+"""CSV and Parquet files of frames: exact round trips, channel maps and their time parameter,
+and named refusals."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ from overplot.channels import Schema
 from overplot.errors import DecodeError
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
-from overplot.telemetry.tables import CsvWriter, ParquetWriter, read_table, table_writer
+from overplot.telemetry.sources import open_writer, read_table
+from overplot.telemetry.tables import CsvWriter, ParquetWriter
 
 SCHEMA = Schema.of(["alpha_deg", "mach"])
 
@@ -30,9 +32,10 @@ def _frames() -> list[Frame]:
 def test_float64_round_trip_is_exact(tmp_path: Path, suffix: str) -> None:
     frames = _frames()
     path = tmp_path / f"run{suffix}"
-    with table_writer(path, SCHEMA) as writer:
-        for frame in frames:
-            writer.write(frame)
+    writer = open_writer(path, SCHEMA, frame_rate_hz=10.0)
+    for frame in frames:
+        writer.write(frame)
+    writer.close()
     table = read_table(path)
     assert table.schema == SCHEMA and len(table) == len(frames)
     for sent, got in zip(frames, table.frames(), strict=True):
@@ -75,11 +78,40 @@ def test_a_channel_map_selects_and_converts_columns(tmp_path: Path) -> None:
     np.testing.assert_allclose(table.values[:, 0], np.degrees([0.01, 0.02]), rtol=1e-15)
 
 
+def test_the_maps_time_parameter_names_the_time_and_its_unit(tmp_path: Path) -> None:
+    path = tmp_path / "export.csv"
+    path.write_text(
+        "# exported by the ground station\n# angles in radians, time in ms\n"
+        "TIME,AOA,NZ\n1000,0.01,1.0\n1025,0.02,\n1050,-0.01,1.5\n"
+    )
+    cmap = ChannelMap.from_toml(
+        '[time]\nparameter = "TIME"\nunit = "ms"\n'
+        '[parameters.AOA]\nchannel = "alpha_deg"\nfrom_unit = "rad"\n'
+        '[parameters.NZ]\nchannel = "nz_g"\nscale = -1.0\noffset = 0.25\n'
+    )
+    table = read_table(path, cmap)
+    np.testing.assert_allclose(table.t_s, [1.0, 1.025, 1.05], rtol=1e-15)
+    np.testing.assert_allclose(table.channel("alpha_deg"), np.degrees([0.01, 0.02, -0.01]))
+    nz = table.channel("nz_g")
+    assert nz[0] == -0.75 and np.isnan(nz[1]) and nz[2] == -1.25  # an empty cell is missing
+    (tmp_path / "no_time.csv").write_text("t,AOA,NZ\n0,1,2\n")
+    with pytest.raises(DecodeError) as info:
+        read_table(tmp_path / "no_time.csv", cmap)
+    message = str(info.value)
+    assert message == (
+        f"{tmp_path / 'no_time.csv'}: no time parameter 'TIME' (ms); the channel map "
+        "<string> names it in [time]"
+    )
+    path.write_text("TIME,AOA,NZ\n0,1,2\n25,1,2\n25,1,2\n")
+    with pytest.raises(DecodeError, match="data row 3 has TIME = 25.0 ms"):
+        read_table(path, cmap)
+
+
 REFUSED = [
-    ("x,alpha_deg\n0,1\n", "no 't' column"),
+    ("x,alpha_deg\n0,1\n", "no time parameter 't' (s); a channel map's [time] names another"),
     ("t,alpha\n0,1\n", "'alpha' carries no known unit suffix"),
-    ("t,alpha_deg\n0,1\n0,2\n", "data row 2 has t = 0.0"),
-    ("t,alpha_deg\n0,1\nnan,2\n", "data row 2 has t = nan"),
+    ("t,alpha_deg\n0,1\n0,2\n", "data row 2 has t = 0.0 s"),
+    ("t,alpha_deg\n0,1\nnan,2\n", "data row 2 has t = nan s"),
     ("t,alpha_deg\n0,one\n", "invalid value 'one'"),
     ("t,alpha_deg\n0,1,2\n", "Expected 2 columns, got 3"),
     ("t,alpha_deg,alpha_deg\n0,1,2\n", "appears twice"),
@@ -96,8 +128,12 @@ def test_bad_files_are_refused_by_name(tmp_path: Path, text: str, message: str) 
 
 
 def test_unknown_formats_and_non_numeric_parquet(tmp_path: Path) -> None:
-    with pytest.raises(DecodeError, match="unknown table format '.xlsx'"):
+    with pytest.raises(DecodeError) as info:
         read_table(tmp_path / "a.xlsx")
+    assert str(info.value) == (
+        f"{tmp_path / 'a.xlsx'}: unknown file kind '.xlsx'; the kinds known: CSV (.csv), "
+        "Parquet (.parquet, .pq), MATLAB (.mat), Chapter 10 (.ch10, .c10)"
+    )
     pq.write_table(pa.table({"t": [0.0], "alpha_deg": ["x"]}), tmp_path / "s.parquet")
     with pytest.raises(DecodeError, match="column 'alpha_deg' is string"):
         read_table(tmp_path / "s.parquet")

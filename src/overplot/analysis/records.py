@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike
 from overplot.channels import validate_name
 from overplot.errors import ModelError
 from overplot.lti.statespace import FloatArray
+from overplot.telemetry.tables import FrameTable
 
 TRIM_WINDOW_S = 0.5
 """Default length of the quiet stretch at a record's start whose mean is taken as its trim."""
@@ -163,6 +164,45 @@ def record_from_channels(
     u = np.column_stack([perturbation(c) for c in inputs])
     z = np.column_stack([perturbation(c) for c in outputs])
     return Record(t, tuple(inputs), tuple(outputs), u, z, name)
+
+
+def record_from_table(
+    table: FrameTable,
+    *,
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    start_s: float | None = None,
+    end_s: float | None = None,
+    trim: Mapping[str, float] | None = None,
+    name: str = "",
+) -> Record:
+    """The maneuver between ``start_s`` and ``end_s`` of flight data read by the telemetry
+    readers (``telemetry.sources.read_table``), as a record: perturbations from the trim
+    (given, or the mean of the window's first half second). ``name`` names the source; the
+    record's name adds the window.
+
+    Raises
+    ------
+    ModelError
+        For a window without samples, a channel the table lacks, or time that does not
+        increase uniformly (to ``SAMPLING_TOLERANCE``: resample a jittery recording first).
+    """
+    t = table.t_s
+    keep = (t >= (t[0] if start_s is None else start_s)) & (
+        t < (np.inf if end_s is None else end_s)
+    )
+    if not np.any(keep):
+        raise ModelError(f"{name}: no samples between {start_s} and {end_s} s")
+    missing = [c for c in (*inputs, *outputs) if c not in table.schema]
+    if missing:
+        raise ModelError(
+            f"{name}: no channel {missing[0]!r} (the data has {', '.join(table.schema.names)})"
+        )
+    window = {c: table.channel(c)[keep] for c in (*inputs, *outputs)}
+    label = f"{name} {t[keep][0]:g}-{t[keep][-1]:g} s".strip()
+    return record_from_channels(
+        t[keep], window, inputs=inputs, outputs=outputs, trim=trim, name=label
+    )
 
 
 def _index(names: tuple[str, ...], name: str, kind: str) -> int:

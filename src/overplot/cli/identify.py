@@ -13,7 +13,8 @@ from overplot.cli.app import JsonOpt, app, fail
 @app.command()
 def identify(
     recording: Annotated[
-        Path, typer.Argument(help="A recording folder, or flight data (.csv, .mat) with --map.")
+        Path,
+        typer.Argument(help="A recording folder, or flight data (.csv, .parquet, .mat, .ch10)."),
     ],
     maneuver: Annotated[int, typer.Option(help="The maneuver to identify from (1, 2, ...).")] = 1,
     params: Annotated[
@@ -37,7 +38,8 @@ def identify(
     """Which derivatives explain a mismatch: estimates, uncertainty, the updated card.
 
     The Klein & Morelli method (Gauss-Newton output error, Cramer-Rao bounds) on one maneuver
-    of a recording, or of flight data given as CSV or .mat with a channel map."""
+    of a recording, or of flight data (CSV, Parquet, MATLAB, Chapter 10; --map names its
+    parameters' channels)."""
     from overplot.analysis.from_recording import (
         maneuver_axis,
         maneuver_record,
@@ -56,28 +58,38 @@ def identify(
         except KeyError as exc:
             fail(str(exc.args[0]))
     else:
-        if models is None or testpoint is None or channel_map is None:
-            fail("flight data needs --models DIR, --testpoint NAME and --map MAP.toml")
-        from overplot.analysis.flight_data import load_channel_map, read_flight_data
+        if models is None or testpoint is None:
+            fail("flight data needs --models DIR and --testpoint NAME (and --map MAP.toml)")
+        from overplot.analysis.airframe import AXES
+        from overplot.analysis.identify import CARD_AXES
+        from overplot.analysis.records import record_from_table
         from overplot.analysis.windows import maneuver_windows
         from overplot.bank.bank import ModelBank
+        from overplot.telemetry.channel_map import ChannelMap
+        from overplot.telemetry.sources import read_table
 
-        data = read_flight_data(recording, load_channel_map(channel_map))
+        data = read_table(recording, ChannelMap.load(channel_map) if channel_map else None)
         chosen = axis or "lateral"
         try:
             card = ModelBank(models).cards(testpoint)[chosen]
         except KeyError as exc:
             fail(str(exc.args[0]))
-        from overplot.analysis.airframe import AXES
-        from overplot.analysis.identify import CARD_AXES
-
         form = AXES[CARD_AXES[chosen]]
-        movers = {c: data.channels[c] for c in form.inputs if c in data.channels}
+        movers = {c: data.channel(c) for c in form.inputs if c in data.schema}
         windows = maneuver_windows(data.t_s, movers) if movers else []
         if not 1 <= maneuver <= len(windows):
             fail(f"{recording}: no maneuver {maneuver}; found {len(windows)} in the inputs")
         start, end = windows[maneuver - 1]
-        records = [data.record(inputs=form.inputs, outputs=form.outputs, start_s=start, end_s=end)]
+        records = [
+            record_from_table(
+                data,
+                inputs=form.inputs,
+                outputs=form.outputs,
+                start_s=start,
+                end_s=end,
+                name=recording.name,
+            )
+        ]
     names = None if params is None else [p.strip() for p in params.split(",") if p.strip()]
     result = identify_card(card, records, params=names)
     if out is not None and result.card is not None:

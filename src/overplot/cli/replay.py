@@ -14,7 +14,9 @@ from overplot.cli.app import app, fail
 
 @app.command()
 def replay(
-    file: Annotated[Path, typer.Argument(help="Telemetry: .csv, .parquet, .ch10/.c10.")],
+    file: Annotated[
+        Path, typer.Argument(help="Telemetry: .csv, .parquet/.pq, .mat or .ch10/.c10.")
+    ],
     models: Annotated[Path, typer.Option(help="The model bank folder.")],
     testpoint: Annotated[str, typer.Option(help="The test point whose models to run.")],
     init_at: Annotated[
@@ -29,14 +31,17 @@ def replay(
     speed: Annotated[
         float, typer.Option(help="0 as fast as possible, 1 real time, X times real time.")
     ] = 0.0,
+    channel_map: Annotated[
+        Path | None, typer.Option("--map", help="The file's parameters -> channels, TOML.")
+    ] = None,
 ) -> None:
     """Run the comparison engine over a recorded flight, as it would have run live."""
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
     from overplot.compare.replay import replay as run_replay
     from overplot.record import Recorder
-    from overplot.telemetry.ch10_reader import Ch10Reader
-    from overplot.telemetry.tables import read_table
+    from overplot.telemetry.channel_map import ChannelMap
+    from overplot.telemetry.sources import open_frames
 
     if speed < 0:
         fail(f"--speed must be 0 or more, got {speed}")
@@ -44,9 +49,7 @@ def replay(
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:
         fail(str(exc.args[0]))
-    frames = (
-        Ch10Reader(file) if file.suffix.lower() in (".ch10", ".c10") else read_table(file).frames()
-    )
+    frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
     recorder = (
         Recorder(record, meta={"source": str(file), "testpoint": testpoint}) if record else None
     )

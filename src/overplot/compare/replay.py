@@ -7,7 +7,6 @@ differs (paced by source time at ``speed`` times real time, or as fast as possib
 from __future__ import annotations
 
 import math
-import time
 from collections import deque
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -21,6 +20,7 @@ from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
 from overplot.record import Recorder
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.replay import Clock, paced
 
 RATES = ("q_dps", "p_dps", "r_dps")
 PREROLL_S = 1.0  # a maneuver's hard copy starts this long before the first input
@@ -260,11 +260,13 @@ def replay(
     on_paired: Callable[[PairedFrame], None] | None = None,
     on_maneuver: Callable[[ManeuverResult], None] | None = None,
     nonlinear: bool = True,
+    clock: Clock | None = None,
 ) -> EngineRun:
     """Run the engine over ``frames``: initialize at ``init_at_s`` (source time), or as the
     engineer on console would (``wants_initialize``: once trimmed, and again after each
-    maneuver); ``speed`` 0 is as fast as possible, 1 real time; with
-    ``nonlinear`` the nonlinear prediction runs beside the linear one where it exists."""
+    maneuver); ``speed`` 0 is as fast as possible, 1 real time, paced on ``clock`` (default:
+    the monotonic clock; ``telemetry.replay.paced``); with ``nonlinear`` the nonlinear
+    prediction runs beside the linear one where it exists."""
     engine = Engine(
         make_session(cards, nonlinear=nonlinear),
         recorder=recorder,
@@ -272,14 +274,7 @@ def replay(
         on_maneuver=on_maneuver,
     )
     watcher = TrimWatcher()
-    started = time.monotonic()
-    t_first: float | None = None
-    for frame in frames:
-        if speed > 0:
-            t_first = frame.t_s if t_first is None else t_first
-            wait = started + (frame.t_s - t_first) / speed - time.monotonic()
-            if wait > 0:
-                time.sleep(wait)
+    for frame in paced(frames, speed=speed, clock=clock):
         trimmed = watcher.update(frame)
         engine.feed(frame)
         if init_at_s is not None:  # the engineer's call, once

@@ -1,12 +1,12 @@
-"""Where the simulator's telemetry goes: files (CSV, Parquet, Chapter 10) and live streams
-(overplot datagrams, Chapter 10 over UDP), all through the telemetry package's writers."""
+"""Where the simulator's telemetry goes: files (CSV, Parquet, MATLAB, Chapter 10) and live
+streams (overplot datagrams, Chapter 10 over UDP), all through the telemetry package's writers."""
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
@@ -16,13 +16,7 @@ from overplot.telemetry.ch10_udp import UdpSink
 from overplot.telemetry.ch10_writer import Ch10Writer
 from overplot.telemetry.datagram_sender import DatagramSender
 from overplot.telemetry.frame import Frame, float32_exact
-from overplot.telemetry.tables import table_writer
-
-
-class _Writer(Protocol):
-    def write(self, frame: Frame) -> None: ...
-
-    def close(self) -> None: ...
+from overplot.telemetry.sources import FrameWriter, open_writer
 
 
 class _Sender:
@@ -68,12 +62,9 @@ class TelemetrySinks:
         ch10_udp: str | None = None,
     ) -> None:
         self.schema = schema
-        self._writers: list[_Writer] = []
-        if out is not None:
-            if out.suffix.lower() in (".ch10", ".c10"):
-                self._writers.append(Ch10Writer(schema, out, frame_rate_hz))
-            else:
-                self._writers.append(table_writer(out, schema))
+        self._writers: list[FrameWriter] = []
+        if out is not None:  # a file of any kind sources.KINDS knows, by its suffix
+            self._writers.append(open_writer(out, schema, frame_rate_hz=frame_rate_hz))
         if udp is not None:
             self._writers.append(_Sender(DatagramSender(schema, *host_port(udp))))
         if ch10_udp is not None:

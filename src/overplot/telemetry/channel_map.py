@@ -7,6 +7,9 @@ per parameter, which channel it is and how its value becomes the channel's::
 
     channel value = convert(raw * scale + offset, from_unit -> the channel's unit)
 
+A map also names the source's time parameter and its unit (``[time]``; default a parameter
+``t`` in seconds), for the files that carry time as a column (CSV, Parquet, MATLAB).
+
 An unknown unit or channel is an error that names itself and its line in the file (tomllib
 gives no line numbers, so the line is found by searching the text for the key).
 """
@@ -28,6 +31,28 @@ from overplot.errors import ChannelMapError, ChannelNameError, DecodeError
 from overplot.units import UNITS, convert
 
 _FIELDS = {"channel", "from_unit", "scale", "offset", "custom"}
+_TIME_FIELDS = {"parameter", "unit"}
+_TIME_UNITS = tuple(sorted(u for u, unit in UNITS.items() if unit.quantity == "time"))
+
+
+@dataclass(frozen=True)
+class TimeParameter:
+    """The source's time parameter (a column, a MATLAB vector) and the unit it is in."""
+
+    parameter: str = "t"
+    unit: str = "s"
+
+    @property
+    def s_per_unit(self) -> float:
+        return convert(1.0, self.unit, "s")
+
+    def to_s(self, raw: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The time in seconds (in seconds already: the values keep their exact bits)."""
+        return raw if self.unit == "s" else raw * self.s_per_unit
+
+
+DEFAULT_TIME = TimeParameter()
+"""Without a map, or with a map that has no ``[time]``: a parameter ``t`` in seconds."""
 
 
 @dataclass(frozen=True)
@@ -84,11 +109,10 @@ class MapEntry:
     line: int
 
 
-def _line_of(lines: list[str], parameter: str, field: str | None) -> int:
-    """The 1-based line of ``field`` in the entry of ``parameter`` (or of the entry)."""
-    key = rf'(?:"{re.escape(parameter)}"|\'{re.escape(parameter)}\'|{re.escape(parameter)})'
-    header = re.compile(rf"^\s*\[\s*parameters\s*\.\s*{key}\s*\]")
-    inline = re.compile(rf"^\s*{key}\s*=")
+def _find_line(
+    lines: list[str], header: re.Pattern[str], inline: re.Pattern[str], field: str | None
+) -> int:
+    """The 1-based line of ``field`` in the table whose header (or inline key) matches."""
     field_re = re.compile(rf"(?:^|[{{,\s]){re.escape(field)}\s*=") if field else None
     for i, text in enumerate(lines):
         if header.match(text):
@@ -103,12 +127,32 @@ def _line_of(lines: list[str], parameter: str, field: str | None) -> int:
     return 1
 
 
-class ChannelMap:
-    """A validated channel map: entries in file order, one per parameter and per channel."""
+def _line_of(lines: list[str], parameter: str, field: str | None) -> int:
+    """The 1-based line of ``field`` in the entry of ``parameter`` (or of the entry)."""
+    key = rf'(?:"{re.escape(parameter)}"|\'{re.escape(parameter)}\'|{re.escape(parameter)})'
+    header = re.compile(rf"^\s*\[\s*parameters\s*\.\s*{key}\s*\]")
+    return _find_line(lines, header, re.compile(rf"^\s*{key}\s*="), field)
 
-    def __init__(self, entries: Sequence[MapEntry], *, source: str = "<string>") -> None:
+
+def _time_line(lines: list[str], field: str | None) -> int:
+    """The 1-based line of ``field`` in the ``[time]`` table (or of the table)."""
+    return _find_line(lines, re.compile(r"^\s*\[\s*time\s*\]"), re.compile(r"^\s*time\s*="), field)
+
+
+class ChannelMap:
+    """A validated channel map: entries in file order, one per parameter and per channel,
+    and the source's time parameter."""
+
+    def __init__(
+        self,
+        entries: Sequence[MapEntry],
+        *,
+        source: str = "<string>",
+        time: TimeParameter = DEFAULT_TIME,
+    ) -> None:
         self.entries = tuple(entries)
         self.source = source
+        self.time = time
         self.schema = Schema.of(e.channel for e in self.entries)
         self._by_parameter = {e.parameter: e for e in self.entries}
 
@@ -135,12 +179,13 @@ class ChannelMap:
         except tomllib.TOMLDecodeError as exc:
             raise ChannelMapError(f"{source}: not valid TOML: {exc}") from None
         lines = text.splitlines()
-        extra = sorted(set(doc) - {"parameters"})
+        extra = sorted(set(doc) - {"parameters", "time"})
         if extra:
             raise ChannelMapError(
                 f"{source}: unknown top-level key {extra[0]!r} "
-                "(a map has only [parameters.NAME] tables)"
+                "(a map has [parameters.NAME] tables and a [time] table)"
             )
+        time = _time(doc.get("time", {}), lines, source)
         table = doc.get("parameters")
         if not isinstance(table, dict) or not table:
             raise ChannelMapError(f"{source}: no [parameters.NAME] tables")
@@ -148,6 +193,11 @@ class ChannelMap:
         seen: dict[str, MapEntry] = {}
         for parameter, spec in table.items():
             entry = _entry(parameter, spec, lines, source)
+            if parameter == time.parameter:
+                raise ChannelMapError(
+                    f"{source}:{entry.line}: parameter {parameter!r} is the time parameter "
+                    f"([time] line {_time_line(lines, 'parameter')}); it cannot map to a channel"
+                )
             if entry.channel in seen:
                 first = seen[entry.channel]
                 raise ChannelMapError(
@@ -156,7 +206,7 @@ class ChannelMap:
                 )
             seen[entry.channel] = entry
             entries.append(entry)
-        return cls(entries, source=source)
+        return cls(entries, source=source, time=time)
 
     def bind(self, parameters: Sequence[str], *, what: str) -> Binding:
         """The binding of a source with columns ``parameters`` (``what`` names it).
@@ -184,6 +234,32 @@ def _number(value: object, where: str, field: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise ChannelMapError(f"{where}: {field} is {value!r}, expected a finite number")
     return float(value)
+
+
+def _time(spec: object, lines: list[str], source: str) -> TimeParameter:
+    def where(field: str | None) -> str:
+        return f"{source}:{_time_line(lines, field)}: [time]"
+
+    if not isinstance(spec, dict):
+        raise ChannelMapError(f'{where(None)}: expected a table with parameter = "..."')
+    unknown = sorted(set(spec) - _TIME_FIELDS)
+    if unknown:
+        raise ChannelMapError(
+            f"{where(unknown[0])}: unknown field {unknown[0]!r} "
+            f"(fields: {', '.join(sorted(_TIME_FIELDS))})"
+        )
+    parameter = spec.get("parameter", DEFAULT_TIME.parameter)
+    if not isinstance(parameter, str) or not parameter:
+        raise ChannelMapError(
+            f"{where('parameter')}: parameter is {parameter!r}, expected the name of the "
+            "source's time parameter"
+        )
+    unit = spec.get("unit", DEFAULT_TIME.unit)
+    if unit not in _TIME_UNITS:
+        raise ChannelMapError(
+            f"{where('unit')}: unit is {unit!r}, expected a unit of time ({', '.join(_TIME_UNITS)})"
+        )
+    return TimeParameter(parameter, unit)
 
 
 def _entry(parameter: str, spec: object, lines: list[str], source: str) -> MapEntry:

@@ -1,10 +1,12 @@
-"""CSV and Parquet files of frames: a ``t`` column (source time, s) and one column per channel.
+"""CSV and Parquet files of frames: a time column and one column per channel; and the
+``FrameTable`` every file reader gives (``mat`` reads MATLAB files into one too).
 
-Reading checks the names (channel names, or parameters mapped by a channel map) and the time
-(finite, strictly increasing), and gives a ``FrameTable``; writing takes frames one at a time
-(the simulator's ``--out FILE.csv``/``.parquet``). Values are written exactly: CSV holds each
-float64 as its shortest repr (which pyarrow reads back to the same bits), Parquet as float64
-(or float32, on request, for values that are float32 already, as telemetry is).
+Reading checks the names (channel names, or parameters mapped by a channel map), finds the
+time parameter (``t`` in seconds, or the map's ``[time]``) and checks the time (finite,
+strictly increasing). Writing takes frames one at a time (the simulator's ``--out``). Values
+are written exactly: CSV holds each float64 as its shortest repr (which pyarrow reads back to
+the same bits), Parquet as float64 (or float32, on request, for values that are float32
+already, as telemetry is). Which reader a file needs is ``sources``' business (by suffix).
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import csv
 import io
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal, TextIO
@@ -25,13 +27,12 @@ from numpy.typing import NDArray
 
 from overplot.channels import Schema
 from overplot.errors import DecodeError
-from overplot.telemetry.channel_map import ChannelMap, direct_binding
+from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, direct_binding
 from overplot.telemetry.closing import Closing
 from overplot.telemetry.frame import Frame
 
-TIME_COLUMN = "t"
-_CSV = (".csv",)
-_PARQUET = (".parquet", ".pq")
+TIME_COLUMN = DEFAULT_TIME.parameter
+"""The time column overplot writes (source time, s)."""
 
 
 @dataclass(frozen=True)
@@ -50,40 +51,92 @@ class FrameTable:
         for i in range(self.t_s.shape[0]):
             yield Frame(float(self.t_s[i]), self.schema, self.values[i].copy())
 
+    def channel(self, name: str) -> NDArray[np.float64]:
+        """One channel's values, in its unit (a view)."""
+        return self.values[:, self.schema.index(name)]
 
-def _kind(path: Path) -> str:
-    suffix = path.suffix.lower()
-    if suffix in _CSV:
-        return "csv"
-    if suffix in _PARQUET:
-        return "parquet"
-    raise DecodeError(
-        f"{path}: unknown table format {suffix!r} (.csv, .parquet or .pq)", reason="unsupported"
-    )
+    @classmethod
+    def of(cls, frames: Iterable[Frame], *, what: str) -> FrameTable:
+        """The table of frames of one schema (``what`` names their source in messages)."""
+        rows = list(frames)
+        if not rows:
+            raise DecodeError(f"{what}: no frames", reason="malformed")
+        schema = rows[0].schema
+        other = next((f for f in rows if f.schema != schema), None)
+        if other is not None:
+            raise DecodeError(
+                f"{what}: frames of two channel sets ({', '.join(schema.names)}; "
+                f"{', '.join(other.schema.names)}); a table holds one",
+                reason="unsupported",
+            )
+        t_s = np.array([f.t_s for f in rows], dtype=np.float64)
+        return cls(schema, t_s, np.array([f.values for f in rows], dtype=np.float64))
 
 
-def _names(path: Path) -> list[str]:
-    """The column names, from the CSV header row or the Parquet schema."""
-    try:
-        if _kind(path) == "parquet":
-            return list(pq.read_schema(path).names)
-        with open(path, newline="", encoding="utf-8") as text:
-            return next(csv.reader(text), [])
-    except (OSError, UnicodeDecodeError, csv.Error, pa.ArrowException) as exc:
-        raise DecodeError(f"{path}: {exc}", reason="malformed") from None
+ColumnReader = Callable[[list[str]], Mapping[str, NDArray[np.float64]]]
+"""Reads the named columns of a file, as float64 vectors of one length."""
 
 
-def _read_arrow(path: Path, columns: list[str]) -> pa.Table:
-    """Only ``columns``: what a channel map leaves out is neither read nor converted."""
-    try:
-        if _kind(path) == "parquet":
-            return pq.read_table(path, columns=columns)
-        options = pa_csv.ConvertOptions(
-            column_types={n: pa.float64() for n in columns}, include_columns=columns
+def frame_table(
+    what: str, names: Sequence[str], read: ColumnReader, channel_map: ChannelMap | None
+) -> FrameTable:
+    """The table of a file whose parameters are ``names`` (``what`` names the file).
+
+    Only the time and the mapped columns are read (``read``): what a channel map leaves out
+    is neither read nor converted. Without a map every parameter but ``t`` must be a channel.
+
+    Raises
+    ------
+    DecodeError
+        Naming the file and the parameter or row at fault.
+    """
+    time = channel_map.time if channel_map else DEFAULT_TIME
+    if time.parameter not in names:
+        hint = (
+            f"the channel map {channel_map.source} names it in [time]"
+            if channel_map
+            else "a channel map's [time] names another (docs/channel-maps.md)"
         )
-        return pa_csv.read_csv(path, convert_options=options)
-    except (OSError, UnicodeDecodeError, pa.ArrowException) as exc:
-        raise DecodeError(f"{path}: {exc}", reason="malformed") from None
+        raise DecodeError(
+            f"{what}: no time parameter {time.parameter!r} ({time.unit}); {hint}",
+            reason="malformed",
+        )
+    duplicated = sorted({n for n in names if list(names).count(n) > 1})
+    if duplicated:
+        raise DecodeError(f"{what}: column {duplicated[0]!r} appears twice", reason="malformed")
+    parameters = [n for n in names if n != time.parameter]
+    binding = (
+        channel_map.bind(parameters, what=what)
+        if channel_map
+        else direct_binding(parameters, what=what)
+    )
+    used = sorted(set(binding.columns.tolist()))
+    columns = read([time.parameter, *(parameters[j] for j in used)])
+    raw_t = columns[time.parameter]
+    bad = ~np.isfinite(raw_t)
+    bad[1:] |= np.diff(raw_t) <= 0
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise DecodeError(
+            f"{what}: data row {row + 1} has {time.parameter} = {float(raw_t[row])!r} "
+            f"{time.unit}; source time must be finite and increase from row to row",
+            reason="time_not_increasing",
+        )
+    raw = np.empty((raw_t.shape[0], len(parameters)), dtype=np.float64)
+    for j in used:
+        raw[:, j] = columns[parameters[j]]
+    return FrameTable(binding.schema, time.to_s(raw_t), binding.apply(raw))
+
+
+def _comment_lines(path: Path) -> int:
+    """How many lines starting with ``#`` come before a CSV file's header row."""
+    count = 0
+    with open(path, encoding="utf-8") as text:
+        for line in text:
+            if not line.lstrip().startswith("#"):
+                break
+            count += 1
+    return count
 
 
 def _column(table: pa.Table, name: str, path: Path) -> NDArray[np.float64]:
@@ -96,54 +149,63 @@ def _column(table: pa.Table, name: str, path: Path) -> NDArray[np.float64]:
     return np.asarray(values, dtype=np.float64)  # nulls (empty cells, "nan") become NaN
 
 
-def read_table(
+def _arrow_table(
+    path: Path,
+    names: Callable[[], list[str]],
+    read: Callable[[list[str]], pa.Table],
+    channel_map: ChannelMap | None,
+) -> FrameTable:
+    try:
+        header = names()
+    except (OSError, UnicodeDecodeError, csv.Error, pa.ArrowException) as exc:
+        raise DecodeError(f"{path}: {exc}", reason="malformed") from None
+
+    def columns(wanted: list[str]) -> dict[str, NDArray[np.float64]]:
+        try:
+            table = read(wanted)
+        except (OSError, UnicodeDecodeError, pa.ArrowException) as exc:
+            raise DecodeError(f"{path}: {exc}", reason="malformed") from None
+        return {name: _column(table, name, path) for name in wanted}
+
+    return frame_table(str(path), header, columns, channel_map)
+
+
+def read_csv(path: str | os.PathLike[str], *, channel_map: ChannelMap | None = None) -> FrameTable:
+    """A CSV file of frames: ``#`` comment lines, a header row of names, then numbers (an
+    empty cell or ``nan`` is a missing sample)."""
+    path = Path(path)
+
+    def names() -> list[str]:
+        skip = _comment_lines(path)
+        with open(path, newline="", encoding="utf-8") as text:
+            rows = csv.reader(text)
+            for _ in range(skip):
+                next(rows)
+            return next(rows, [])
+
+    def read(columns: list[str]) -> pa.Table:
+        return pa_csv.read_csv(
+            path,
+            read_options=pa_csv.ReadOptions(skip_rows=_comment_lines(path)),
+            convert_options=pa_csv.ConvertOptions(
+                column_types={n: pa.float64() for n in columns}, include_columns=columns
+            ),
+        )
+
+    return _arrow_table(path, names, read, channel_map)
+
+
+def read_parquet(
     path: str | os.PathLike[str], *, channel_map: ChannelMap | None = None
 ) -> FrameTable:
-    """Read a CSV or Parquet file of frames.
-
-    Parameters
-    ----------
-    path
-        ``.csv`` (a header row of names, then numbers) or ``.parquet``/``.pq``.
-    channel_map
-        Maps the file's parameter columns to channels (unmapped columns are left out);
-        without one every column but ``t`` must be a channel name.
-
-    Raises
-    ------
-    DecodeError
-        Naming the file and the column or row at fault.
-    """
+    """A Parquet file of frames, one column per parameter."""
     path = Path(path)
-    names = _names(path)
-    if TIME_COLUMN not in names:
-        raise DecodeError(f"{path}: no {TIME_COLUMN!r} column (source time, s)", reason="malformed")
-    duplicated = sorted({n for n in names if names.count(n) > 1})
-    if duplicated:
-        raise DecodeError(f"{path}: column {duplicated[0]!r} appears twice", reason="malformed")
-    parameters = [n for n in names if n != TIME_COLUMN]
-    what = str(path)
-    binding = (
-        channel_map.bind(parameters, what=what)
-        if channel_map
-        else direct_binding(parameters, what=what)
+    return _arrow_table(
+        path,
+        lambda: list(pq.read_schema(path).names),
+        lambda columns: pq.read_table(path, columns=columns),
+        channel_map,
     )
-    used = sorted(set(binding.columns.tolist()))
-    table = _read_arrow(path, [TIME_COLUMN, *(parameters[j] for j in used)])
-    t_s = _column(table, TIME_COLUMN, path)
-    bad = ~np.isfinite(t_s)
-    bad[1:] |= np.diff(t_s) <= 0
-    if bad.any():
-        row = int(np.argmax(bad))
-        raise DecodeError(
-            f"{path}: data row {row + 1} has t = {float(t_s[row])!r} s; source time must be finite "
-            "and increase from row to row",
-            reason="time_not_increasing",
-        )
-    raw = np.empty((t_s.shape[0], len(parameters)), dtype=np.float64)
-    for j in used:
-        raw[:, j] = _column(table, parameters[j], path)
-    return FrameTable(binding.schema, t_s, binding.apply(raw))
 
 
 class CsvWriter(Closing):
@@ -161,7 +223,7 @@ class CsvWriter(Closing):
         self._last_t: float | None = None
 
     def write(self, frame: Frame) -> None:
-        _check(frame, self.schema, self._last_t)
+        check_frame(frame, self.schema, self._last_t)
         self._last_t = frame.t_s
         self._stream.write(",".join(map(repr, (frame.t_s, *frame.values.tolist()))) + "\n")
 
@@ -199,7 +261,7 @@ class ParquetWriter(Closing):
         self._last_t: float | None = None
 
     def write(self, frame: Frame) -> None:
-        _check(frame, self.schema, self._last_t)
+        check_frame(frame, self.schema, self._last_t)
         self._last_t = frame.t_s
         self._t.append(frame.t_s)
         self._values.append(frame.values)
@@ -221,16 +283,11 @@ class ParquetWriter(Closing):
         self._writer.close()
 
 
-def _check(frame: Frame, schema: Schema, last_t: float | None) -> None:
+def check_frame(frame: Frame, schema: Schema, last_t: float | None) -> None:
+    """A writer's check: the frame is of its schema and later than the last."""
     if frame.schema.names != schema.names:
         raise ValueError(
             f"frame schema {list(frame.schema.names)} is not the writer's {list(schema.names)}"
         )
     if last_t is not None and not frame.t_s > last_t:
         raise ValueError(f"frame time {frame.t_s} s is not later than the last, {last_t} s")
-
-
-def table_writer(path: str | os.PathLike[str], schema: Schema) -> CsvWriter | ParquetWriter:
-    """A CSV or Parquet writer chosen by the file's suffix."""
-    kind = _kind(Path(path))
-    return CsvWriter(path, schema) if kind == "csv" else ParquetWriter(path, schema)
