@@ -1,54 +1,56 @@
-"""Bringing recorded flight data: a MATLAB .mat and a CSV file written from a simulator run
-with the recorder's own parameter names and units (radians, rad/s), a channel map, and the
-identification from them, which must be the identification from the flight itself."""
+"""Bringing recorded flight data: MATLAB, CSV and Parquet files written from a simulator run
+with a recorder's own parameter names, units (radians, rad/s, time in ms) and a sign of its
+own, read through the telemetry readers with the one channel map, and the identification
+from them, which must be the identification from the flight itself."""
 
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 import scipy.io
 
 from overplot.analysis.airframe import AXES
 from overplot.analysis.estimate import Estimate
-from overplot.analysis.flight_data import (
-    FlightDataError,
-    channel_map_from_dict,
-    load_channel_map,
-    read_flight_data,
-)
 from overplot.analysis.outliers import despike
 from overplot.analysis.output_error import estimate
-from overplot.analysis.records import Record
+from overplot.analysis.records import Record, record_from_table
+from overplot.channels import Schema
+from overplot.errors import ModelError
 from overplot.lti.statespace import StateSpace
 from overplot.sim.run import Flight
+from overplot.telemetry.channel_map import ChannelMap
+from overplot.telemetry.sources import read_table
+from overplot.telemetry.tables import FrameTable
 
 LATERAL = AXES["lateral"]
 RAD_PER_DEG = np.pi / 180.0
 
-# What a flight-test recorder might call the channels, and the units it keeps them in.
+# What a flight-test recorder might call the channels, and the factor to its units.
 RECORDER = {
     "beta_deg": ("BETA_VANE", RAD_PER_DEG),
     "p_dps": ("PRATE", RAD_PER_DEG),
     "r_dps": ("RRATE", RAD_PER_DEG),
     "phi_deg": ("PHI", RAD_PER_DEG),
-    "ny_g": ("NY", 1.0),
+    "ny_g": ("NY", -1.0),  # its lateral accelerometer reads positive left
     "aileron_deg": ("DA_POS", RAD_PER_DEG),
     "rudder_deg": ("DR_POS", RAD_PER_DEG),
 }
 MAP_TOML = """
 # time in milliseconds, angles and rates in radians
 [time]
-param = "TIME_MS"
-scale = 0.001
+parameter = "TIME_MS"
+unit = "ms"
 
-[map]
-BETA_VANE = { channel = "beta_deg", scale = 57.29577951308232 }
-PRATE = { channel = "p_dps", scale = 57.29577951308232, offset = 0.0 }
-RRATE = { channel = "r_dps", scale = 57.29577951308232 }
-PHI = { channel = "phi_deg", scale = 57.29577951308232 }
-NY = "ny_g"
-DA_POS = { channel = "aileron_deg", scale = 57.29577951308232 }
-DR_POS = { channel = "rudder_deg", scale = 57.29577951308232 }
+[parameters]
+BETA_VANE = { channel = "beta_deg", from_unit = "rad" }
+PRATE = { channel = "p_dps", from_unit = "radps" }
+RRATE = { channel = "r_dps", from_unit = "radps" }
+PHI = { channel = "phi_deg", from_unit = "rad" }
+NY = { channel = "ny_g", scale = -1.0 }
+DA_POS = { channel = "aileron_deg", from_unit = "rad" }
+DR_POS = { channel = "rudder_deg", from_unit = "rad" }
 """
 
 
@@ -60,90 +62,71 @@ def recorder_file(flight: Flight) -> dict[str, np.ndarray]:
     return data
 
 
-def identify(model: StateSpace, record: Record) -> Estimate:
-    record = despike(record).record
-    return estimate(model, LATERAL.params, [record], outputs=LATERAL.estimation_outputs)
-
-
-@pytest.fixture(scope="module")
-def direct(fig7_identified: Estimate) -> Estimate:
-    return fig7_identified
-
-
-@pytest.mark.parametrize("suffix", [".mat", ".csv"])
-def test_identification_from_a_recorder_file_is_the_flights(
-    suffix: str, tmp_path: Path, fig7_noisy: Flight, lateral_wrong: StateSpace, direct: Estimate
-) -> None:
-    data = recorder_file(fig7_noisy)
-    path = tmp_path / f"flight{suffix}"
-    if suffix == ".mat":
+def write(data: dict[str, np.ndarray], path: Path) -> None:
+    """The file as another tool would write it (scipy, pyarrow, text), not overplot's writers."""
+    if path.suffix == ".mat":
         scipy.io.savemat(path, data)
+    elif path.suffix == ".parquet":
+        pq.write_table(pa.table(data), path)
     else:
         names = list(data)
         rows = np.column_stack([data[n] for n in names])
         lines = ["# recorded by a test", ",".join(names)]
         lines += [",".join(repr(float(v)) for v in row) for row in rows]
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def identify(model: StateSpace, record: Record) -> Estimate:
+    record = despike(record).record
+    return estimate(model, LATERAL.params, [record], outputs=LATERAL.estimation_outputs)
+
+
+@pytest.mark.parametrize("suffix", [".mat", ".csv", ".parquet"])
+def test_identification_from_a_recorder_file_is_the_flights(
+    suffix: str,
+    tmp_path: Path,
+    fig7_noisy: Flight,
+    lateral_wrong: StateSpace,
+    fig7_identified: Estimate,
+) -> None:
+    path = tmp_path / f"flight{suffix}"
+    write(recorder_file(fig7_noisy), path)
     map_path = tmp_path / "map.toml"
     map_path.write_text(MAP_TOML, encoding="utf-8")
 
-    flight_data = read_flight_data(path, load_channel_map(map_path))
-    assert set(flight_data.channels) == set(RECORDER)
-    assert flight_data.t_s[1] - flight_data.t_s[0] == pytest.approx(0.025)
-    record = flight_data.record(inputs=LATERAL.inputs, outputs=LATERAL.outputs)
+    table = read_table(path, ChannelMap.load(map_path))
+    assert set(table.schema.names) == set(RECORDER)
+    assert table.t_s[1] - table.t_s[0] == pytest.approx(0.025)
+    flown = np.array([v["ny_g"] for _, v in fig7_noisy.frames])
+    np.testing.assert_array_equal(table.channel("ny_g"), flown)  # the sign undone exactly
+    record = record_from_table(table, inputs=LATERAL.inputs, outputs=LATERAL.outputs)
     result = identify(lateral_wrong, record)
+    direct = fig7_identified
     assert result.converged and result.excluded == direct.excluded
     for name in LATERAL.params:
         assert result.values[name] == pytest.approx(direct.values[name], rel=1e-6)
         assert result.std[name] == pytest.approx(direct.std[name], rel=1e-4)
-    window = flight_data.record(inputs=LATERAL.inputs, outputs=LATERAL.outputs, start_s=7.0)
+    window = record_from_table(
+        table, inputs=LATERAL.inputs, outputs=LATERAL.outputs, start_s=7.0, name="flight"
+    )
     assert window.t_s[0] == pytest.approx(7.0) and window.frames == 200
+    assert window.name == "flight 7-11.975 s"
 
 
-GOOD = {"time": {"param": "T"}, "map": {"P": {"channel": "p_dps"}}}
+def _table(t_s: np.ndarray) -> FrameTable:
+    schema = Schema.of(["aileron_deg", "p_dps"])
+    return FrameTable(schema, t_s, np.column_stack([np.zeros_like(t_s), np.sin(t_s)]))
 
 
-@pytest.mark.parametrize(
-    ("data", "message"),
-    [
-        ({"map": {}}, "[map] is missing or empty"),
-        ({"time": {}, "map": {"P": "p_dps"}}, "[time] needs param"),
-        ({"map": {"P": {"channel": "p_dps", "gain": 2}}}, "map.P: unknown fields ['gain']"),
-        (
-            {"map": {"P": {"channel": "p_dps", "scale": "2"}}},
-            "map.P.scale: expected a finite number",
-        ),
-        ({"map": {"P": {"channel": "Roll Rate"}}}, "map.P: channel name 'Roll Rate'"),
-        ({"map": {"P": "p_dps", "Q": "p_dps"}}, "map.Q: channel 'p_dps' is already map.P"),
-        ({"map": {"P": 3}}, "map.P: expected {channel"),
-    ],
-)
-def test_bad_channel_maps_are_refused(data: dict[str, object], message: str) -> None:
-    with pytest.raises(FlightDataError) as caught:
-        channel_map_from_dict(data)
-    assert message in str(caught.value)
-
-
-def test_bad_files_are_refused(tmp_path: Path) -> None:
-    channel_map = channel_map_from_dict(GOOD)
-    t = np.arange(10) * 0.025
-    scipy.io.savemat(tmp_path / "no_p.mat", {"T": t, "Q": t})
-    with pytest.raises(FlightDataError, match=r"no parameter \['P'\]"):
-        read_flight_data(tmp_path / "no_p.mat", channel_map)
+def test_records_refuse_what_identification_cannot_use() -> None:
+    t = np.arange(40) * 0.025
     jittery = t.copy()
     jittery[5] += 0.005
-    scipy.io.savemat(tmp_path / "jitter.mat", {"T": jittery, "P": t})
-    with pytest.raises(FlightDataError, match="time must increase uniformly"):
-        read_flight_data(tmp_path / "jitter.mat", channel_map)
-    scipy.io.savemat(tmp_path / "short.mat", {"T": t, "P": t[:5]})
-    with pytest.raises(FlightDataError, match="P has 5 samples, T 10"):
-        read_flight_data(tmp_path / "short.mat", channel_map)
-    (tmp_path / "bad.csv").write_text("T,P\n0,1\n0.025,x\n", encoding="utf-8")
-    with pytest.raises(FlightDataError, match="data row 3, P: expected a number, got 'x'"):
-        read_flight_data(tmp_path / "bad.csv", channel_map)
-    (tmp_path / "flight.parquet").write_text("", encoding="utf-8")
-    with pytest.raises(FlightDataError, match=r"expected a \.csv or \.mat file"):
-        read_flight_data(tmp_path / "flight.parquet", channel_map)
-    (tmp_path / "map.toml").write_text("[time\n", encoding="utf-8")
-    with pytest.raises(FlightDataError, match="not valid TOML"):
-        load_channel_map(tmp_path / "map.toml")
+    with pytest.raises(ModelError, match="samples must be uniformly spaced"):
+        record_from_table(_table(jittery), inputs=("aileron_deg",), outputs=("p_dps",))
+    with pytest.raises(ModelError, match=r"f.mat: no channel 'r_dps' \(the data has aileron_deg"):
+        record_from_table(_table(t), inputs=("aileron_deg",), outputs=("r_dps",), name="f.mat")
+    with pytest.raises(ModelError, match="no samples between 5.0 and 6.0 s"):
+        record_from_table(
+            _table(t), inputs=("aileron_deg",), outputs=("p_dps",), start_s=5.0, end_s=6.0
+        )

@@ -154,9 +154,9 @@ def test_the_time_parameter_and_its_unit() -> None:
     assert (DEFAULT_TIME.parameter, DEFAULT_TIME.unit) == ("t", "s")
     text = '[time]\nparameter = "TIME"\nunit = "ms"\n\n[parameters.A]\nchannel = "alpha_deg"\n'
     time = ChannelMap.from_toml(text).time
-    assert time == TimeParameter("TIME", "ms") and time.s_per_unit == 1e-3
-    raw = np.array([0.0, 25.0, 1250.0])
-    np.testing.assert_array_equal(time.to_s(raw), raw / 1000.0)
+    assert time == TimeParameter("TIME", "ms") and time.units_per_s == 1000.0
+    k = np.arange(4000.0)
+    np.testing.assert_array_equal(time.to_s(25.0 * k), k / 40.0)  # 40 Hz in whole ms, exactly
     inline = ChannelMap.from_toml('time = { parameter = "T" }\n[parameters.A]\nchannel = "q_dps"\n')
     assert inline.time == TimeParameter("T", "s")
     seconds = np.array([0.1, 0.2])

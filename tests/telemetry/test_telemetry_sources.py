@@ -147,9 +147,10 @@ def test_bad_matlab_files_are_refused_by_name(tmp_path: Path) -> None:
     assert "name 'P' is not lower snake case; give a channel map" in _mat_error(
         tmp_path, {"t": t, "P": t}, None
     )
-    (tmp_path / "junk.mat").write_bytes(b"not a mat file at all")
-    with pytest.raises(DecodeError, match="not a MATLAB file scipy can read"):
-        read_table(tmp_path / "junk.mat")
+    for junk in (b"", b"not a mat file at all", b"x" * 300):
+        (tmp_path / "junk.mat").write_bytes(junk)
+        with pytest.raises(DecodeError, match="not a MATLAB file scipy can read"):
+            read_table(tmp_path / "junk.mat")
 
 
 def test_a_table_holds_one_channel_set() -> None:

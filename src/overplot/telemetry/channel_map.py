@@ -43,12 +43,16 @@ class TimeParameter:
     unit: str = "s"
 
     @property
-    def s_per_unit(self) -> float:
-        return convert(1.0, self.unit, "s")
+    def units_per_s(self) -> float:
+        return convert(1.0, "s", self.unit)
 
     def to_s(self, raw: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The time in seconds (in seconds already: the values keep their exact bits)."""
-        return raw if self.unit == "s" else raw * self.s_per_unit
+        """The time in seconds (in seconds already: the values keep their exact bits).
+
+        Divided by the units in a second (1000 for ms, exact), not multiplied by 0.001
+        (inexact): whole milliseconds become the seconds nearest them, as ``k / 40`` does.
+        """
+        return raw if self.unit == "s" else raw / self.units_per_s
 
 
 DEFAULT_TIME = TimeParameter()

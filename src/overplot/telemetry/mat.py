@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 from numpy.typing import NDArray
+from scipy.io.matlab import MatReadError
 
 from overplot.channels import Schema
 from overplot.errors import DecodeError
@@ -35,7 +36,7 @@ def read_mat(path: str | os.PathLike[str], *, channel_map: ChannelMap | None = N
     path = Path(path)
     try:
         raw = scipy.io.loadmat(str(path), squeeze_me=True)
-    except (ValueError, OSError, NotImplementedError) as exc:
+    except (ValueError, OSError, NotImplementedError, IndexError, MatReadError) as exc:
         raise DecodeError(f"{path}: not a MATLAB file scipy can read: {exc}") from None
     vectors = {name: value for name, value in raw.items() if not name.startswith("__")}
 
