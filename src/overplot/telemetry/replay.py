@@ -132,4 +132,3 @@ async def replay(
         elif speed == 0 and k % _YIELD_EVERY == _YIELD_EVERY - 1:
             await asyncio.sleep(0)
         yield frame
-
