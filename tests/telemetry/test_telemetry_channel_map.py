@@ -146,7 +146,8 @@ def test_the_example_of_the_documentation_is_valid() -> None:
         "alpha_deg", "beta_deg", "q_dps", "nz_g", "vt_fps", "egt2_deg", "alt_ft", "qbar_psf",
     )  # fmt: skip
     beta = cmap.entries[1]
-    assert beta.bias == pytest.approx(math.degrees(-0.0035)) and beta.line == 7
+    assert beta.bias == pytest.approx(math.degrees(-0.0035)) and beta.line == 11
+    assert cmap.time == TimeParameter("IRIG_MS", "ms")
 
 
 def test_the_time_parameter_and_its_unit() -> None:
