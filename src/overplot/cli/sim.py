@@ -22,7 +22,9 @@ def sim(
     ] = None,
     out: Annotated[
         Path | None,
-        typer.Option(help="Write the telemetry: .csv, .parquet or .ch10; the truth beside it."),
+        typer.Option(
+            help="Write the telemetry: .csv, .parquet, .mat or .ch10; the truth beside it."
+        ),
     ] = None,
     fast: Annotated[
         bool, typer.Option(help="As fast as possible, not paced in real time.")
