@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from overplot.errors import ChannelMapError, DecodeError
-from overplot.telemetry.channel_map import ChannelMap
+from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, TimeParameter
 
 MAP = """\
 # ground station names to overplot channels
@@ -93,6 +93,23 @@ ERRORS = [
     ('[parameters.A]\nchannel = "my_deg"\ncustom = "yes"\n', "custom is 'yes'"),
     ("[parameters]\nA = 3\n", "m.toml:2: parameter 'A': expected a table"),
     ("[other]\n", "unknown top-level key 'other'"),
+    (
+        '[time]\nparam = "T"\n[parameters.A]\nchannel = "alpha_deg"\n',
+        "m.toml:2: [time]: unknown field 'param' (fields: parameter, unit)",
+    ),
+    (
+        '[time]\nparameter = "T"\nunit = "kt"\n[parameters.A]\nchannel = "alpha_deg"\n',
+        "m.toml:3: [time]: unit is 'kt', expected a unit of time (ms, s)",
+    ),
+    (
+        '[parameters.A]\nchannel = "alpha_deg"\n[time]\nparameter = 3\n',
+        "m.toml:4: [time]: parameter is 3, expected the name of the source's time parameter",
+    ),
+    ('time = 3\n[parameters.A]\nchannel = "alpha_deg"\n', "m.toml:1: [time]: expected a table"),
+    (
+        '[time]\nparameter = "T"\n[parameters.T]\nchannel = "alpha_deg"\n',
+        "m.toml:3: parameter 'T' is the time parameter ([time] line 2)",
+    ),
     ("", "no [parameters.NAME] tables"),
     ("[parameters.A\n", "m.toml: not valid TOML"),
 ]
@@ -129,4 +146,19 @@ def test_the_example_of_the_documentation_is_valid() -> None:
         "alpha_deg", "beta_deg", "q_dps", "nz_g", "vt_fps", "egt2_deg", "alt_ft", "qbar_psf",
     )  # fmt: skip
     beta = cmap.entries[1]
-    assert beta.bias == pytest.approx(math.degrees(-0.0035)) and beta.line == 7
+    assert beta.bias == pytest.approx(math.degrees(-0.0035)) and beta.line == 11
+    assert cmap.time == TimeParameter("IRIG_MS", "ms")
+
+
+def test_the_time_parameter_and_its_unit() -> None:
+    assert ChannelMap.from_toml('[parameters.A]\nchannel = "alpha_deg"\n').time == DEFAULT_TIME
+    assert (DEFAULT_TIME.parameter, DEFAULT_TIME.unit) == ("t", "s")
+    text = '[time]\nparameter = "TIME"\nunit = "ms"\n\n[parameters.A]\nchannel = "alpha_deg"\n'
+    time = ChannelMap.from_toml(text).time
+    assert time == TimeParameter("TIME", "ms") and time.units_per_s == 1000.0
+    k = np.arange(4000.0)
+    np.testing.assert_array_equal(time.to_s(25.0 * k), k / 40.0)  # 40 Hz in whole ms, exactly
+    inline = ChannelMap.from_toml('time = { parameter = "T" }\n[parameters.A]\nchannel = "q_dps"\n')
+    assert inline.time == TimeParameter("T", "s")
+    seconds = np.array([0.1, 0.2])
+    assert DEFAULT_TIME.to_s(seconds) is seconds  # in seconds already: the very values
