@@ -243,7 +243,7 @@ class F16(
     def limits(self) -> Mapping[str, SurfaceLimits]:
         """Control position limits (AeroBench ``CtrlLimits``) and actuator rate limits
         (60, 80, 120 deg/s: Stevens, Lewis & Johnson Appendix A.4, via archimedes)."""
-        return _LIMITS
+        return SURFACE_LIMITS
 
     @property
     def valid_ranges(self) -> Mapping[str, tuple[float, float]]:
@@ -340,7 +340,8 @@ def _limits() -> Mapping[str, SurfaceLimits]:
     )
 
 
-_LIMITS = _limits()
+# The F-16's control limits, for every model and flight-control system that flies its surfaces.
+SURFACE_LIMITS = _limits()
 _VALID_RANGES: Mapping[str, tuple[float, float]] = MappingProxyType(
     {
         name.replace("_percent", "_pct"): (float(bounds[0]), float(bounds[1]))

@@ -14,6 +14,8 @@ transport delay; a sharp 3-inch stick rap then asks the elevator for about 90 de
 
 from __future__ import annotations
 
+from overplot.aircraft.f16 import SURFACE_LIMITS as F16_SURFACE_LIMITS
+from overplot.channels import PRIMARY_SURFACES
 from overplot.fcs.description import (
     Actuator,
     FlightControlSystem,
@@ -22,6 +24,22 @@ from overplot.fcs.description import (
     PitchLaw,
     Sensor,
 )
+
+
+def _actuator(surface: str) -> Actuator:
+    """The F-16's actuator of ``surface``: its position and rate limits are the F-16 model's
+    own (``aircraft.f16.SURFACE_LIMITS``), the dynamics second order at 40 rad/s."""
+    limits = F16_SURFACE_LIMITS[surface]
+    if limits.rate_dps is None:
+        raise ValueError(f"the F-16 data give {surface} no rate limit")
+    return Actuator(
+        wn_radps=40.0,
+        zeta=0.7,
+        rate_limit_dps=limits.rate_dps,
+        min_deg=limits.min,
+        max_deg=limits.max,
+    )
+
 
 _RATE_SENSOR = Sensor(tau_s=0.005, antialias_order=2, antialias_cutoff_hz=10.0)
 
@@ -46,19 +64,7 @@ DEMO_FCS = FlightControlSystem(
         washout_tau_s=1.0,
         pedal_gain_deg_per_in=6.0,
     ),
-    actuators={
-        # Position limits of the F-16 model's surfaces; rate limits of its actuators
-        # (Stevens, Lewis & Johnson, Appendix A.4).
-        "elevator_deg": Actuator(
-            wn_radps=40.0, zeta=0.7, rate_limit_dps=60.0, min_deg=-25.0, max_deg=25.0
-        ),
-        "aileron_deg": Actuator(
-            wn_radps=40.0, zeta=0.7, rate_limit_dps=80.0, min_deg=-21.5, max_deg=21.5
-        ),
-        "rudder_deg": Actuator(
-            wn_radps=40.0, zeta=0.7, rate_limit_dps=120.0, min_deg=-30.0, max_deg=30.0
-        ),
-    },
+    actuators={s: _actuator(s) for s in PRIMARY_SURFACES},
     sensors={
         "q_dps": _RATE_SENSOR,
         "p_dps": _RATE_SENSOR,
