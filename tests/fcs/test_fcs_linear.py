@@ -147,15 +147,14 @@ def test_other_outputs_are_rows_of_the_same_system(pitch_airframe: StateSpace) -
     full = augmented_pitch_model(
         pitch_airframe, DEMO_FCS, outputs=(*STICK_DRIVEN_OUTPUTS, "vt_fps")
     )
-    # (The actuator's rate must be among them: linear.py discards only unused airframe
-    # outputs.)
-    names = ("vt_fps", "q_dps", "elevator_rate_dps")
-    few = augmented_pitch_model(pitch_airframe, DEMO_FCS, outputs=names)
-    assert few.outputs == names and few.states == full.states
-    np.testing.assert_array_equal(few.A, full.A)
-    np.testing.assert_array_equal(few.B, full.B)
-    rows = [full.output_index(name) for name in names]
-    np.testing.assert_array_equal(few.C, full.C[rows])
+    # With and without the actuator's rate: an unused rate output is discarded, not an error.
+    for names in (("vt_fps", "q_dps", "elevator_rate_dps"), ("q_dps", "elevator_deg")):
+        few = augmented_pitch_model(pitch_airframe, DEMO_FCS, outputs=names)
+        assert few.outputs == names and few.states == full.states
+        np.testing.assert_array_equal(few.A, full.A)
+        np.testing.assert_array_equal(few.B, full.B)
+        rows = [full.output_index(name) for name in names]
+        np.testing.assert_array_equal(few.C, full.C[rows])
 
 
 def test_the_demo_card_holds_this_model_and_the_laws_deadband(
