@@ -151,6 +151,9 @@ def wait_for_frames(url: str, frames: int, timeout_s: float = 60.0) -> None:
 
 
 # -- the viewers -------------------------------------------------------------------------
+# The page loads its instrumentation (js/bench_probe.js: counters, latencies and pings on
+# ``window.overplot``) only when its address asks for it.
+PROBE = "?probe"
 ROLLING = (
     "() => { const t = overplot.store.t; return t.length > 0 && t[t.length - 1] - t[0] > 21; }"
 )
@@ -164,7 +167,7 @@ def measure(browser: Any, url: str, pid: int, viewers: int) -> dict[str, Any]:
     contexts = [browser.new_context(viewport=viewport) for _ in range(viewers)]
     pages = [c.new_page() for c in contexts]
     for page in pages:
-        page.goto(url)
+        page.goto(url + PROBE)
     for page in pages:
         page.wait_for_function("() => window.overplot && overplot.stats.draws > 20")
         page.wait_for_function(ROLLING, timeout=40_000)

@@ -14,6 +14,7 @@ from overplot.errors import ChannelNameError
 from overplot.units import Unit, unit_of
 
 _NAME = re.compile(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$")
+NAME_PATTERN = _NAME.pattern  # the rule as a regular expression (the page checks names with it)
 
 # The standard channels of DESIGN.md, in display order.
 STANDARD_CHANNELS: tuple[str, ...] = (

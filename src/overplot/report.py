@@ -30,17 +30,11 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
 from overplot.compare.replay import PREROLL_S, ManeuverResult
+from overplot.palette import EVENT_COLOURS
+from overplot.palette import TRACE_COLOURS as COLOURS
 from overplot.quicklook_page import draw_quick_look
 from overplot.record import Recording
 
-COLOURS = {"flight": "#111111", "linear": "#1f5fbf", "nonlinear": "#e07b00"}
-EVENT_COLOURS = {
-    "rate_saturation": "#d62728",
-    "position_limit": "#9467bd",
-    "divergence": "#ff9896",
-    "dropout": "#bbbbbb",
-    "stale": "#bbbbbb",
-}
 STYLES = {"linear": "-", "nonlinear": "--"}  # dashed: the flight shows through where they agree
 PAGE_SIZE_IN = (11.69, 8.27)  # A4 landscape
 CHANNELS_PER_PAGE = 4

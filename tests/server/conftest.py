@@ -12,6 +12,7 @@ import json
 import threading
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import AbstractContextManager, contextmanager
@@ -283,7 +284,14 @@ def browser() -> Iterator[Browser]:
 
 
 class PageProbe:
-    """What the browser tests read off a page: its frame rate and what its panels drew."""
+    """What the browser tests read off a page: its frame rate and what its panels drew, from
+    the page's probe (js/bench_probe.js: its counters on ``window.overplot``)."""
+
+    @staticmethod
+    def goto(page: Page, url: str, **params: str) -> None:
+        """Open the display at ``url`` with its probe: ``?probe`` in the address has the page
+        load js/bench_probe.js (as the benchmark does); ``params`` go in the address too."""
+        page.goto(f"{url}?{urllib.parse.urlencode({'probe': '', **params})}")
 
     @staticmethod
     def frame_rate(page: Page, seconds: float = 3.0) -> float:

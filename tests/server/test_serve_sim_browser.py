@@ -149,7 +149,7 @@ class Live:
 
 @contextlib.contextmanager
 def live(
-    transport: Transport, *, bank: ModelBank, browser: Browser, tmp_path: Path
+    transport: Transport, *, bank: ModelBank, browser: Browser, tmp_path: Path, probe: Any
 ) -> Iterator[Live]:
     """``overplot serve`` receiving on ``transport``, a page open on it (before any data), then
     ``overplot sim`` streaming x29-fig6 into it, paced in real time. Yields once the page has
@@ -178,7 +178,7 @@ def live(
                 errors.append(f"console: {message.text}")
 
         page.on("console", console)
-        page.goto(url)
+        probe.goto(page, url)
         page.wait_for_function("() => window.overplot !== undefined", timeout=10_000)
 
         sim = Command(  # seed 0: fly()'s default, as conftest's ``flown`` flies it
@@ -254,7 +254,7 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
 ) -> None:
     started = time.monotonic()
     flight = {round(t, 6): values for t, values in flown}  # the same flight, flown here
-    with live(CH10, bank=bank, browser=browser, tmp_path=tmp_path) as run:
+    with live(CH10, bank=bank, browser=browser, tmp_path=tmp_path, probe=probe) as run:
         page = run.page
         assert "NOT INITIALIZED" in page.inner_text("#init-banner")
         # the pilot holds trim until the first doublet at 5 s: the operator signs in through
@@ -371,7 +371,7 @@ def test_datagrams_from_sim_draw_live_in_the_browser(
     bank: ModelBank, browser: Browser, tmp_path: Path, probe: Any
 ) -> None:
     started = time.monotonic()
-    with live(DATAGRAM, bank=bank, browser=browser, tmp_path=tmp_path) as run:
+    with live(DATAGRAM, bank=bank, browser=browser, tmp_path=tmp_path, probe=probe) as run:
         rate = assert_live_display(run.page, probe)
         telemetry = run.status()["telemetry"]
         assert telemetry["rejected_total"] == 0, telemetry

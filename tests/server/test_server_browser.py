@@ -16,6 +16,10 @@ from typing import Any
 import pytest
 from playwright.sync_api import Browser, Page, ViewportSize
 
+from overplot import palette
+from overplot.channels import validate_name
+from overplot.errors import ChannelNameError
+
 ARTIFACTS = Path(__file__).parent / "artifacts"
 VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
 DEFAULT_CHANNELS = [
@@ -41,9 +45,10 @@ class Viewers:
     """The pages opened by a test, each in a browser context of its own (its own storage),
     with the errors its scripts raised."""
 
-    def __init__(self, browser: Browser, running: Any) -> None:
+    def __init__(self, browser: Browser, running: Any, probe: Any) -> None:
         self.browser = browser
         self.running = running
+        self.probe = probe
         self.contexts: list[Any] = []
         self.errors: list[str] = []
 
@@ -54,7 +59,7 @@ class Viewers:
         page = context.new_page()
         page.on("pageerror", lambda err: self.errors.append(f"page error: {err}"))
         page.on("console", lambda m: m.type == "error" and self.errors.append(f"console: {m.text}"))
-        page.goto(self.running.url + (f"?token={token}" if token else ""))
+        self.probe.goto(page, self.running.url, **({"token": token} if token else {}))
         page.wait_for_function(
             "() => window.overplot && overplot.stats.frames > 5 && overplot.stats.draws > 2"
         )
@@ -66,8 +71,8 @@ class Viewers:
 
 
 @pytest.fixture
-def viewers(browser: Browser, running: Any) -> Iterator[Viewers]:
-    opened = Viewers(browser, running)
+def viewers(browser: Browser, running: Any, probe: Any) -> Iterator[Viewers]:
+    opened = Viewers(browser, running, probe)
     yield opened
     opened.close()
     assert opened.errors == []
@@ -245,23 +250,47 @@ def test_screenshots_of_the_overplot_after_the_maneuvers(viewers: Viewers, runni
 # pixels of one the other darkened: uPlot rounds every vertex to the pixel grid (half a pixel
 # either way, in x and in y; on this line, as steep as three pixels a pixel, that is up to two
 # pixels) and the lines are antialiased; the pen's vertices are not rounded.
-PEN_VERSUS_CHART = """async () => {
+# A panel of the page's own modules (its palette and channel catalog as the page has them) in
+# a box over the page, 700 x 300 px, for a made-up session of one channel, q_dps, predicted by
+# ``sources``: ``await testPanel(sources)`` gives {panel, store, box}; ``painted()`` waits for
+# the drawing to reach the canvas.
+TEST_PANEL = """
   const { Panel } = await import('/static/js/panel.js');
   const { Store } = await import('/static/js/store.js');
-  const box = document.createElement('div');
-  box.style.cssText = 'position: fixed; left: 0; top: 0; width: 700px; height: 300px; display: grid; background: #fff; z-index: 9';
-  document.body.appendChild(box);
-  const store = new Store();
-  store.setSession({
-    epoch: 'pen-test', initialized: true, sources: [], trim: {},
-    channels: [{ name: 'q_dps', title: 'q', unit: 'deg/s', predicted: [], tolerance: null }],
-  });
-  const panel = new Panel(99, box, { onChannel: () => {}, onFixed: () => {} });
-  panel.configure(store, 'q_dps');
+  const { Palette } = await import('/static/js/palette.js');
+  const { ChannelCatalog } = await import('/static/js/channels.js');
+  const testPanel = async (sources) => {
+    const palette = new Palette(document.documentElement);
+    const catalog = new ChannelCatalog(await (await fetch('/api/channels')).json());
+    const box = document.createElement('div');
+    box.style.cssText = 'position: fixed; left: 0; top: 0; width: 700px; height: 300px; display: grid; background: #fff; z-index: 9';
+    document.body.appendChild(box);
+    const store = new Store();
+    store.setSession({
+      epoch: `test-${sources.join('-')}`, initialized: true, sources, trim: {},
+      channels: [{ name: 'q_dps', title: 'q', unit: 'deg/s', predicted: sources, tolerance: null }],
+    });
+    const panel = new Panel(99, box, { palette, catalog, onChannel: () => {}, onFixed: () => {} });
+    panel.configure(store, 'q_dps');
+    return { panel, store, box };
+  };
+  const painted = () => new Promise((done) => requestAnimationFrame(() => setTimeout(done, 0)));
+"""
+
+# The pen (js/ink.js) against the chart's own drawing: a panel of the page's modules, fed a
+# made-up flight, charted whole, then given more samples that only the pen draws; the same
+# samples charted whole by uPlot afterwards must darken the same pixels, each within two
+# pixels of one the other darkened: uPlot rounds every vertex to the pixel grid (half a pixel
+# either way, in x and in y; on this line, as steep as three pixels a pixel, that is up to two
+# pixels) and the lines are antialiased; the pen's vertices are not rounded.
+PEN_VERSUS_CHART = (
+    "async () => {"
+    + TEST_PANEL
+    + """
+  const { panel, store, box } = await testPanel([]);
   const layout = { window_s: 20, scale: 'fixed', fixed: { q_dps: 10 } };
   const q = (t) => 8 * Math.sin(2 * t);  // a made-up pitch rate, deg/s
   const add = (k) => store.add({ t: k * 0.025, src: 0, m: 0, flight: [q(k * 0.025)], w: [null], pred: {} });
-  const painted = () => new Promise((done) => requestAnimationFrame(() => setTimeout(done, 0)));
   for (let k = 0; k < 200; k++) add(k);   // 5 s: the window has room ahead (20 s)
   panel.update(layout);
   await painted();
@@ -297,6 +326,7 @@ PEN_VERSUS_CHART = """async () => {
   box.remove();
   return { byPen, byChart, penCleared, spanPx: x1 - x0 };
 }"""
+)
 
 
 def farthest_px(points: list[list[float]], others: list[list[float]]) -> float:
@@ -312,3 +342,91 @@ def test_the_pen_draws_new_samples_where_the_chart_puts_them(viewers: Viewers) -
     assert farthest_px(by_pen, by_chart) <= 2.0
     assert farthest_px(by_chart, by_pen) <= 2.0
     assert result["penCleared"], "a whole redraw leaves the pen's strip blank"
+
+
+# The palette on the page: each source's trace drawn level across the panel (flight at +5,
+# linear at -5, nonlinear at 0 deg/s on a fixed +-10 scale, no tolerance band, no events),
+# and the chart's opaque pixels counted by colour, inside the plot area.
+LEVEL_TRACES = (
+    "async () => {"
+    + TEST_PANEL
+    + """
+  const { panel, store, box } = await testPanel(['linear', 'nonlinear']);
+  for (let k = 0; k < 500; k++) {
+    store.add({ t: k * 0.025, src: 0, m: 0, flight: [5], w: [null], pred: { linear: [-5], nonlinear: [0] } });
+  }
+  panel.update({ window_s: 20, scale: 'fixed', fixed: { q_dps: 10 } });
+  await painted();
+  const u = panel.plot;
+  const chart = u.root.querySelector('.u-wrap > canvas');
+  const { left, top, width, height } = u.bbox;
+  const d = chart.getContext('2d').getImageData(left, top, width, height).data;
+  const counts = {};
+  const hex = (v) => v.toString(16).padStart(2, '0');
+  for (let i = 0; i < d.length; i += 4) {
+    if (d[i + 3] !== 255) continue;
+    const colour = `#${hex(d[i])}${hex(d[i + 1])}${hex(d[i + 2])}`;
+    counts[colour] = (counts[colour] ?? 0) + 1;
+  }
+  const spanPx = u.valToPos(store.newestTime(), 'x', true) - u.valToPos(0, 'x', true);
+  box.remove();
+  return { counts, spanPx };
+}"""
+)
+
+
+def drawn_in(colour: str, pixel: str, *, coverage: float = 0.6, slack: int = 8) -> bool:
+    """Whether ``pixel`` (``#rrggbb``) is ``colour`` laid on white at ``coverage`` or more:
+    an antialiased one-pixel line covers a row of pixels only partly, each channel then
+    is 255 - a (255 - c) for the one coverage a (to a few levels: the canvas rounds)."""
+    c = [int(colour[i : i + 2], 16) for i in (1, 3, 5)]
+    p = [int(pixel[i : i + 2], 16) for i in (1, 3, 5)]
+    k = max(range(3), key=lambda i: 255 - c[i])  # the channel the colour darkens most
+    a = (255 - p[k]) / (255 - c[k])
+    return a >= coverage and all(abs(p[i] - (255 - a * (255 - c[i]))) <= slack for i in range(3))
+
+
+def test_the_traces_are_drawn_in_the_palette_the_server_serves(viewers: Viewers) -> None:
+    page = viewers.open()
+    result = page.evaluate(LEVEL_TRACES)
+    counts, span_px = result["counts"], result["spanPx"]
+    assert span_px > 300, span_px
+    # each solid trace darkens a row of pixels across its span in its own colour; the dashed
+    # one, 6 pixels of every 9 less the dashes' blurred ends; no pixel passes for two colours
+    for source, share in (("flight", 0.95), ("linear", 0.95), ("nonlinear", 0.5)):
+        colour = palette.TRACES[source].colour
+        drawn = sum(n for pixel, n in counts.items() if drawn_in(colour, pixel))
+        assert share * span_px <= drawn <= 1.1 * span_px, (source, colour, drawn, counts)
+    colours = [swatch.colour for swatch in palette.TRACES.values()]
+    assert all(sum(drawn_in(c, pixel) for c in colours) <= 1 for pixel in counts)
+
+
+# Names as channels.validate_name judges them: the page's rule (js/channels.js, from
+# GET /api/channels) must agree on each.
+NAMES = [
+    "q_dps", "alpha_deg", "stick_pitch_in", "mach", "throttle", "t", "x_radps2", "qbar_psf",
+    "Q_dps", "q_DPS", "q", "foo_bar", "alpha_deg_", "a__b_deg", "1a_deg", "_q_dps", "q-dps",
+    "mach_deg", "vt_kt", "q dps",
+]  # fmt: skip
+
+
+def python_accepts(name: str) -> bool:
+    try:
+        validate_name(name)
+    except ChannelNameError:
+        return False
+    return True
+
+
+def test_the_page_checks_channel_names_by_the_servers_rule(viewers: Viewers) -> None:
+    page = viewers.open()
+    judged = page.evaluate(
+        """async (names) => {
+            const { ChannelCatalog } = await import('/static/js/channels.js');
+            const catalog = new ChannelCatalog(await (await fetch('/api/channels')).json());
+            return names.map((n) => catalog.isName(n));
+        }""",
+        NAMES,
+    )
+    assert judged == [python_accepts(n) for n in NAMES]
+    assert any(judged) and not all(judged)

@@ -49,6 +49,7 @@ from overplot.server import messages
 from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveSession, SessionFactory
 from overplot.server.messages import RequestError
+from overplot.server.page_routes import ROUTES as PAGE_ROUTES
 from overplot.server.reports import list_reports, report_path
 from overplot.server.telemetry_stats import Source, TelemetryStats
 from overplot.server.viewer_socket import viewer_socket
@@ -217,6 +218,7 @@ def create_app(
         Route("/api/testpoint", select_testpoint, methods=["POST"]),
         Route("/reports/{name}", hard_copy),
         WebSocketRoute("/ws", viewer_socket),
+        *PAGE_ROUTES,
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]
 

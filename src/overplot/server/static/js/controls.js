@@ -5,31 +5,43 @@
 
 const TOKEN_KEY = "overplot.token";
 const REPORTS_EVERY_MS = 5000;
+const MESSAGE_FOR_MS = 8000;
 
-const $ = (id) => document.getElementById(id);
+// The page's one-line messages (a refusal, a layout loaded), in ``element``, for 8 s each.
+export class MessageLine {
+  constructor(element) {
+    this.element = element;
+    this.timer = null;
+  }
 
-export function showMessage(text, ok = false) {
-  const line = $("message");
-  line.textContent = text;
-  line.classList.toggle("ok", ok);
-  clearTimeout(showMessage.timer);
-  showMessage.timer = setTimeout(() => { line.textContent = ""; }, 8000);
+  show(text, ok = false) {
+    this.element.textContent = text;
+    this.element.classList.toggle("ok", ok);
+    clearTimeout(this.timer);
+    this.timer = setTimeout(() => { this.element.textContent = ""; }, MESSAGE_FOR_MS);
+  }
 }
 
+// ``elements``: the test-point picker ``testpoint``, the buttons ``initialize`` and ``halt``,
+// the ``role`` badge, the ``tokenForm`` and its ``token`` field, the ``reports`` list, and
+// the ``body`` (its class "operator" hides the token form); ``messages``, a MessageLine.
 export class Controls {
-  constructor() {
+  constructor(elements, messages) {
+    this.el = elements;
+    this.messages = messages;
     this.token = null;
     this.operator = false;
     this.session = null;
     this.takeTokenFromUrl();
-    $("token-form").addEventListener("submit", (event) => {
+    const el = this.el;
+    el.tokenForm.addEventListener("submit", (event) => {
       event.preventDefault();
-      this.check($("token").value.trim(), true);
+      this.check(el.token.value.trim(), true);
     });
-    $("initialize").addEventListener("click", () => this.post("/api/initialize", {}, "initialized"));
-    $("halt").addEventListener("click", () => this.post("/api/halt", {}, "halted"));
-    $("testpoint").addEventListener("change", () =>
-      this.post("/api/testpoint", { name: $("testpoint").value }, `test point ${$("testpoint").value} selected: initialize when trimmed`));
+    el.initialize.addEventListener("click", () => this.post("/api/initialize", {}, "initialized"));
+    el.halt.addEventListener("click", () => this.post("/api/halt", {}, "halted"));
+    el.testpoint.addEventListener("change", () =>
+      this.post("/api/testpoint", { name: el.testpoint.value }, `test point ${el.testpoint.value} selected: initialize when trimmed`));
     this.check(sessionStorage.getItem(TOKEN_KEY), false);
     this.refreshReports();
     setInterval(() => this.refreshReports(), REPORTS_EVERY_MS);
@@ -58,26 +70,27 @@ export class Controls {
         sessionStorage.setItem(TOKEN_KEY, token);
       } else {
         sessionStorage.removeItem(TOKEN_KEY);
-        if (said) showMessage("that is not the operator token: watching only");
+        if (said) this.messages.show("that is not the operator token: watching only");
       }
       this.setOperator(ok);
     } catch (err) {
-      showMessage(`could not check the token: ${err.message}`);
+      this.messages.show(`could not check the token: ${err.message}`);
     }
   }
 
   setOperator(operator) {
     this.operator = operator;
-    document.body.classList.toggle("operator", operator);
-    $("role").textContent = operator ? "Operator" : "Watching";
-    $("role").classList.toggle("operator", operator);
-    $("role").title = operator ? "You may initialize, halt and select the test point" : "Controls need the operator token";
+    const role = this.el.role;
+    this.el.body.classList.toggle("operator", operator);
+    role.textContent = operator ? "Operator" : "Watching";
+    role.classList.toggle("operator", operator);
+    role.title = operator ? "You may initialize, halt and select the test point" : "Controls need the operator token";
     this.refreshButtons();
   }
 
   setSession(session) {
     this.session = session;
-    const select = $("testpoint");
+    const select = this.el.testpoint;
     const options = session.testpoint ? [] : [new Option("— select —", "", true, true)];
     for (const name of session.testpoints) options.push(new Option(name, name, false, name === session.testpoint));
     select.replaceChildren(...options);
@@ -86,9 +99,9 @@ export class Controls {
 
   refreshButtons() {
     const selected = Boolean(this.session && this.session.testpoint);
-    $("testpoint").disabled = !this.operator;
-    $("initialize").disabled = !this.operator || !selected;
-    $("halt").disabled = !this.operator || !selected || !this.session.initialized;
+    this.el.testpoint.disabled = !this.operator;
+    this.el.initialize.disabled = !this.operator || !selected;
+    this.el.halt.disabled = !this.operator || !selected || !this.session.initialized;
   }
 
   async post(path, body, done) {
@@ -100,10 +113,10 @@ export class Controls {
         body: JSON.stringify(body),
       });
       const reply = await answer.json();
-      if (!answer.ok) showMessage(reply.error ?? `refused (${answer.status})`);
-      else showMessage(done, true);
+      if (!answer.ok) this.messages.show(reply.error ?? `refused (${answer.status})`);
+      else this.messages.show(done, true);
     } catch (err) {
-      showMessage(`the server did not answer: ${err.message}`);
+      this.messages.show(`the server did not answer: ${err.message}`);
     }
   }
 
@@ -112,7 +125,7 @@ export class Controls {
       const answer = await fetch("/api/reports");
       if (!answer.ok) return;
       const { reports } = await answer.json();
-      const list = $("reports");
+      const list = this.el.reports;
       if (!reports.length) {
         list.textContent = "none yet (each maneuver's hard copy appears here once it is halted)";
         return;

@@ -17,17 +17,15 @@ export function defaultLayout() {
   return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scale: "auto", fixed: {} };
 }
 
-const CHANNEL = /^[a-z][a-z0-9]*(_[a-z0-9]+)*$/;
-
-// Check a layout read from storage or a file; returns it cleaned, or throws an Error that
-// says what is wrong.
-export function checkLayout(raw) {
+// Check a layout read from storage or a file, its channel names by the server's rule
+// (``catalog``, js/channels.js); returns it cleaned, or throws an Error that says what is wrong.
+export function checkLayout(raw, catalog) {
   if (typeof raw !== "object" || raw === null || Array.isArray(raw)) {
     throw new Error("a layout is a JSON object");
   }
   if (raw.version !== VERSION) throw new Error(`layout version ${raw.version}, expected ${VERSION}`);
   const panels = raw.panels;
-  if (!Array.isArray(panels) || panels.length !== PANELS || !panels.every((c) => typeof c === "string" && CHANNEL.test(c))) {
+  if (!Array.isArray(panels) || panels.length !== PANELS || !panels.every((c) => catalog.isName(c))) {
     throw new Error(`'panels' must be ${PANELS} channel names`);
   }
   if (!WINDOWS_S.includes(raw.window_s)) {
@@ -38,7 +36,7 @@ export function checkLayout(raw) {
   }
   const fixed = {};
   for (const [name, value] of Object.entries(raw.fixed ?? {})) {
-    if (!CHANNEL.test(name) || typeof value !== "number" || !(value > 0) || !Number.isFinite(value)) {
+    if (!catalog.isName(name) || typeof value !== "number" || !(value > 0) || !Number.isFinite(value)) {
       throw new Error(`'fixed' must map channel names to positive numbers (${name})`);
     }
     fixed[name] = value;
@@ -46,10 +44,10 @@ export function checkLayout(raw) {
   return { version: VERSION, panels: [...panels], window_s: raw.window_s, scale: raw.scale, fixed };
 }
 
-export function loadStored() {
+export function loadStored(catalog) {
   try {
     const text = localStorage.getItem(STORAGE_KEY);
-    return text ? checkLayout(JSON.parse(text)) : defaultLayout();
+    return text ? checkLayout(JSON.parse(text), catalog) : defaultLayout();
   } catch {
     return defaultLayout();
   }
@@ -63,18 +61,19 @@ export function store(layout) {
   }
 }
 
-export function saveToFile(layout) {
+// Offer the layout as a download, through a link put in ``parent`` for the moment.
+export function saveToFile(layout, parent) {
   const blob = new Blob([JSON.stringify(layout, null, 1) + "\n"], { type: "application/json" });
   const link = document.createElement("a");
   link.href = URL.createObjectURL(blob);
   link.download = "overplot-layout.json";
-  document.body.appendChild(link);
+  parent.appendChild(link);
   link.click();
   link.remove();
   setTimeout(() => URL.revokeObjectURL(link.href), 1000);
 }
 
-export async function loadFromFile(file) {
+export async function loadFromFile(file, catalog) {
   if (file.size > 64 * 1024) throw new Error(`${file.name} is too large for a layout`);
   let parsed;
   try {
@@ -82,5 +81,5 @@ export async function loadFromFile(file) {
   } catch (err) {
     throw new Error(`${file.name} is not JSON: ${err.message}`);
   }
-  return checkLayout(parsed);
+  return checkLayout(parsed, catalog);
 }

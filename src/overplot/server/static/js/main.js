@@ -11,39 +11,40 @@
 import { Store } from "./store.js";
 import { Panel } from "./panel.js";
 import { StatusBar } from "./statusbar.js";
-import { Controls, showMessage } from "./controls.js";
+import { Controls, MessageLine } from "./controls.js";
 import * as layouts from "./layout.js";
 import { connect } from "./connection.js";
-import { FIXED_DEFAULTS } from "./scales.js";
+import { ChannelCatalog } from "./channels.js";
+import { Palette } from "./palette.js";
 
-const MAX_SAMPLES = 5000;
 const REDRAW_PERIOD_MS = 400;
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
+// The composition root: the one module that looks elements up in the document; the others
+// are handed the elements they work on.
 const $ = (id) => document.getElementById(id);
-const wallMs = () => performance.timeOrigin + performance.now();
+const body = document.body;
 
-// What the tests and the benchmark read: counts, and latencies from the source time stamp
-// (meaningful when the source stamps frames with the wall clock, as the benchmark does).
-// Every frame's draw latency is counted, up to the first draw that shows it: a draw that
-// coalesces several frames must not hide how long the older ones waited.
-const stats = {
-  messages: 0, frames: 0, draws: 0, lastFrame: null,
-  receiveLatencyMs: [], drawLatencyMs: [], pingMs: [],
-};
-
-function keep(samples, value) {
-  samples.push(value);
-  if (samples.length > MAX_SAMPLES) samples.splice(0, samples.length - MAX_SAMPLES);
-}
-
-let layout = layouts.loadStored();
+const messages = new MessageLine($("message"));
+const catalog = await ChannelCatalog.fetch((why) => messages.show(why));
+const palette = new Palette(document.documentElement);
+let layout = layouts.loadStored(catalog);
 const store = new Store();
-const statusBar = new StatusBar();
-const controls = new Controls();
+const statusBar = new StatusBar({
+  rate: $("st-rate"), age: $("st-age"), stale: $("st-stale"), link: $("st-link"),
+  dropped: $("st-dropped"), rejected: $("st-rejected"), testpoint: $("st-testpoint"),
+  models: $("st-models"), maneuver: $("st-maneuver"), viewers: $("st-viewers"), body,
+});
+const controls = new Controls({
+  testpoint: $("testpoint"), initialize: $("initialize"), halt: $("halt"), role: $("role"),
+  tokenForm: $("token-form"), token: $("token"), reports: $("reports"), body,
+}, messages);
 const panels = [];
 for (let i = 0; i < layouts.PANELS; i++) {
-  panels.push(new Panel(i, $("panels"), { onChannel: chooseChannel, onFixed: chooseFixed }));
+  panels.push(new Panel(i, $("panels"), { palette, catalog, onChannel: chooseChannel, onFixed: chooseFixed }));
 }
+// Told of each message handled and of each drawing: js/bench_probe.js, which the benchmark
+// and the browser tests load (?probe); the page itself keeps no record.
+const watchers = [];
 
 // -- layout --------------------------------------------------------------------------------
 function applyLayout(next) {
@@ -52,7 +53,7 @@ function applyLayout(next) {
   layouts.store(layout);
   $("window").value = String(layout.window_s);
   $("scale").value = layout.scale;
-  document.body.classList.toggle("fixed-scale", layout.scale === "fixed");
+  body.classList.toggle("fixed-scale", layout.scale === "fixed");
   configurePanels();
   scheduleDraw();
 }
@@ -71,7 +72,7 @@ function configurePanels() {
   if (!store.session || !store.session.channels.length) return;
   panelChannels().forEach((name, i) => {
     panels[i].configure(store, name);
-    panels[i].setFixed(layout.fixed[name] ?? FIXED_DEFAULTS[name] ?? 1);
+    panels[i].setFixed(layout.fixed[name] ?? catalog.fixedHalfRange(name));
   });
 }
 
@@ -87,17 +88,17 @@ function chooseFixed(name, value) {
 
 $("window").addEventListener("change", () => applyLayout({ ...layout, window_s: Number($("window").value) }));
 $("scale").addEventListener("change", () => applyLayout({ ...layout, scale: $("scale").value }));
-$("layout-save").addEventListener("click", () => layouts.saveToFile(layout));
+$("layout-save").addEventListener("click", () => layouts.saveToFile(layout, body));
 $("layout-reset").addEventListener("click", () => applyLayout(layouts.defaultLayout()));
 $("layout-load").addEventListener("change", async (event) => {
   const file = event.target.files[0];
   event.target.value = "";
   if (!file) return;
   try {
-    applyLayout(await layouts.loadFromFile(file));
-    showMessage(`layout loaded from ${file.name}`, true);
+    applyLayout(await layouts.loadFromFile(file, catalog));
+    messages.show(`layout loaded from ${file.name}`, true);
   } catch (err) {
-    showMessage(`layout not loaded: ${err.message}`);
+    messages.show(`layout not loaded: ${err.message}`);
   }
 });
 
@@ -105,13 +106,6 @@ $("layout-load").addEventListener("change", async (event) => {
 let drawPending = false;
 let fallback = null;
 let readoutAtMs = -Infinity;
-let undrawnSrc = [];  // source stamps (s) of the frames received since the last draw
-const afterCommit = new MessageChannel();  // a task queued in a draw runs after its paint
-
-afterCommit.port1.onmessage = (event) => {
-  const now = wallMs();
-  for (const src of event.data) keep(stats.drawLatencyMs, now - src * 1000);
-};
 
 function scheduleDraw() {
   if (drawPending) return;
@@ -135,12 +129,7 @@ function draw() {
     readoutAtMs = now;
     for (const panel of panels) panel.refreshReadout();
   }
-  stats.draws++;
-  // Drawn means painted: uPlot draws in microtasks at the end of this animation frame, the
-  // canvases are rasterized as the frame is committed, and a message posted now is handled
-  // in a task after that.
-  afterCommit.port2.postMessage(undrawnSrc);
-  undrawnSrc = [];
+  for (const watcher of watchers) watcher.drew();
 }
 
 // -- messages ------------------------------------------------------------------------------
@@ -148,7 +137,7 @@ function applySession(session) {
   store.setSession(session);
   statusBar.setSession(session);
   controls.setSession(session);
-  document.body.classList.toggle("not-initialized", !session.initialized);
+  body.classList.toggle("not-initialized", !session.initialized);
   configurePanels();
   scheduleDraw();
 }
@@ -159,17 +148,12 @@ function addFrame(frame) {
 }
 
 function onMessage(message) {
-  stats.messages++;
+  let taken = false;  // a frame added to the store
   switch (message.type) {
     case "frame":
-      stats.frames++;
-      stats.lastFrame = message;
       statusBar.frameArrived();
-      if (addFrame(message)) {
-        keep(stats.receiveLatencyMs, wallMs() - message.src * 1000);
-        undrawnSrc.push(message.src);
-        scheduleDraw();
-      }
+      taken = addFrame(message);
+      if (taken) scheduleDraw();
       break;
     case "session":
       applySession(message);
@@ -190,32 +174,27 @@ function onMessage(message) {
       $("quicklook").textContent = message.lines.join("\n");
       $("quicklook-box").hidden = false;
       break;
-    case "pong":
-      if (pings.has(message.id)) {
-        keep(stats.pingMs, performance.now() - pings.get(message.id));
-        pings.delete(message.id);
-      }
+    case "pong":  // the answer to a watcher's ping
       break;
     case "error":
-      showMessage(`server: ${message.message}`);
+      messages.show(`server: ${message.message}`);
       break;
     default:
       console.warn("overplot: unknown message", message.type);
   }
+  for (const watcher of watchers) watcher.message(message, taken);
 }
 
-const pings = new Map();
 const link = connect({
   onMessage,
   onOpen: () => statusBar.setConnected(true),
   onClose: () => statusBar.setConnected(false),
 });
 
-function ping() {
-  const id = link.ping();
-  if (id !== null) pings.set(id, performance.now());
-  return id;
-}
-
 applyLayout(layout);
-window.overplot = { stats, store, panels, ping, layout: () => layout, send: (text) => link.send(text) };
+
+// What a watcher sees of the page; ``watch`` adds one ({message(message, taken), drew()}).
+const display = { store, panels, link, layout: () => layout, watch: (watcher) => watchers.push(watcher) };
+if (new URLSearchParams(location.search).has("probe")) {
+  import("./bench_probe.js").then(({ attach }) => attach(display));
+}

@@ -7,18 +7,15 @@
 // of ink.js. A rolling window therefore ends ``HEAD_S`` past the newest sample at each whole
 // redraw: the room where the pen writes until the next one.
 
-import { aroundZero, fixed, spanning, FIXED_DEFAULTS } from "./scales.js";
+import { aroundZero, fixed, spanning } from "./scales.js";
 import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
 import { Ink } from "./ink.js";
 
 const FONT = '"DejaVu Sans", Arial, sans-serif';
-export const COLOURS = { flight: "#000000", linear: "#0072b2", nonlinear: "#e69f00" };
-const BANDS = { linear: "rgba(0, 114, 178, 0.16)", nonlinear: "rgba(230, 159, 0, 0.18)" };  // fills
-const EVENTS = {
-  rate_saturation: { fill: "rgba(213, 94, 0, 0.22)", ink: "#a04000", name: "rate limit" },
-  position_limit: { fill: "rgba(0, 158, 115, 0.22)", ink: "#006d4f", name: "position limit" },
-  divergence: { fill: "rgba(204, 121, 167, 0.25)", ink: "#8a3f6a", name: "divergence" },
-  dropout: { fill: "rgba(120, 120, 120, 0.25)", ink: "#444444", name: "dropout" },
+// The events' labels (their colours are the palette's, js/palette.js); another kind is
+// labelled as a dropout.
+const EVENT_NAMES = {
+  rate_saturation: "rate limit", position_limit: "position limit", divergence: "divergence", dropout: "dropout",
 };
 const SURFACE_EVENTS = new Set(["rate_saturation", "position_limit"]);
 const SYNC_KEY = "overplot-time";
@@ -55,9 +52,14 @@ function axis(label, size) {
   };
 }
 
+// A panel in ``parent``, drawn in the colours of ``palette`` (js/palette.js), with the
+// default scales of ``catalog`` (js/channels.js); ``onChannel(index, name)`` and
+// ``onFixed(name, halfRange)`` are told of the user's choices.
 export class Panel {
-  constructor(index, parent, { onChannel, onFixed }) {
+  constructor(index, parent, { palette, catalog, onChannel, onFixed }) {
     this.index = index;
+    this.palette = palette;
+    this.catalog = catalog;
     this.root = document.createElement("section");
     this.root.className = "panel";
     this.root.dataset.index = String(index);
@@ -121,7 +123,7 @@ export class Panel {
     for (const source of sources) {
       series.push({
         label: source,
-        stroke: COLOURS[source] ?? "#56b4e9",
+        stroke: this.palette.trace(source).colour,
         width: TRACE_WIDTH_PX,
         dash: source === "nonlinear" ? [6, 3] : undefined,
         points: { show: false },
@@ -129,7 +131,7 @@ export class Panel {
     }
     // Measured on top: where a prediction agrees it hides under the black trace; where they
     // part, both are plain to see.
-    series.push({ label: "flight", stroke: COLOURS.flight, width: TRACE_WIDTH_PX, points: { show: false } });
+    series.push({ label: "flight", stroke: this.palette.trace("flight").colour, width: TRACE_WIDTH_PX, points: { show: false } });
     this.penStyles = series.slice(1).map(({ stroke, dash }) => ({ stroke, dash }));
     const { width, height } = this.size();
     this.plot = new uPlot(
@@ -201,13 +203,13 @@ export class Panel {
     this.widths = widths;
     const initialized = store.session.initialized;
     if (!initialized) {
-      this.yRange = spanning([data[1]], channel.unit);
+      this.yRange = spanning([data[1]], this.catalog.floor(channel.name));
     } else if (layout.scale === "fixed") {
-      this.yRange = fixed(layout.fixed[channel.name] ?? FIXED_DEFAULTS[channel.name] ?? 1);
+      this.yRange = fixed(layout.fixed[channel.name] ?? this.catalog.fixedHalfRange(channel.name));
     } else {
       // the band goes with the predictions: put them first so extent() widens them by it
       this.yRange = aroundZero(
-        [data[1], ...data.slice(2)], widths, channel.unit, this.yRange, channel.tolerance,
+        [data[1], ...data.slice(2)], widths, this.catalog.floor(channel.name), this.yRange, channel.tolerance,
       );
     }
     const trim = store.session.trim[channel.name];
@@ -298,14 +300,15 @@ export class Panel {
     ctx.clip();
     // The first source's band is shaded; the others' are outlined in their colour (two
     // translucent fills on top of each other would muddy both).
-    this.sources.forEach((source, s) =>
-      this.drawBand(u, u.data[1 + s], s === 0 ? BANDS[source] ?? BANDS.linear : null, COLOURS[source]),
-    );
+    this.sources.forEach((source, s) => {
+      const { colour, fill } = this.palette.trace(source);
+      this.drawBand(u, u.data[1 + s], s === 0 ? fill : null, colour);
+    });
     const newest = this.store.newestTime() ?? 0;
     for (const e of this.relevantEvents()) {
       const span = this.eventSpan(u, e, newest);
       if (!span) continue;
-      ctx.fillStyle = EVENTS[e.kind]?.fill ?? EVENTS.dropout.fill;
+      ctx.fillStyle = this.palette.event(e.kind).fill;
       const own = e.channel === this.channel || e.channel === "*";
       const h = own ? bbox.height : 8 * px(u);  // another surface's event: a strip on top
       ctx.fillRect(span[0], bbox.top, span[1] - span[0], h);
@@ -384,8 +387,8 @@ export class Panel {
       if (e.kind === "dropout" && e.detail === "bridged") continue;
       const span = this.eventSpan(u, e, newest);
       if (!span) continue;
-      const style = EVENTS[e.kind] ?? EVENTS.dropout;
-      const what = e.kind === "divergence" ? `${style.name} (${e.detail})` : style.name;
+      const name = EVENT_NAMES[e.kind] ?? EVENT_NAMES.dropout;
+      const what = e.kind === "divergence" ? `${name} (${e.detail})` : name;
       const width = ctx.measureText(what).width;
       const x = Math.max(bbox.left + 2, Math.min(span[0] + 3 * px(u), bbox.left + bbox.width - width - 2));
       let row = rightEnds.findIndex((end) => end < x);
@@ -393,7 +396,7 @@ export class Panel {
       rightEnds[row] = x + width + 4 * px(u);
       ctx.fillStyle = "rgba(255, 255, 255, 0.75)";
       ctx.fillRect(x - 1, bbox.top + 1 + row * line, width + 2, line);
-      ctx.fillStyle = style.ink;
+      ctx.fillStyle = this.palette.event(e.kind).text;
       ctx.fillText(what, x, bbox.top + 2 * px(u) + row * line);
     }
     ctx.restore();

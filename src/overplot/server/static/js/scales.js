@@ -4,16 +4,8 @@
 // narrower than a floor per unit, so sensor noise on a quiet channel does not fill the panel.
 // Before initialize the values are absolute and the scale spans them.
 
-// Smallest half-range shown around zero, per unit label.
-const FLOOR = { "deg": 1, "deg/s": 2, "g": 0.1, "in": 0.5, "ft/s": 5, "ft": 50, "lb/ft²": 5, "": 0.01 };
-
-// Fixed-scale half-ranges (about zero), per channel, where the layout gives none.
-export const FIXED_DEFAULTS = {
-  alpha_deg: 5, beta_deg: 2, q_dps: 20, p_dps: 60, r_dps: 10, theta_deg: 10, phi_deg: 30,
-  nz_g: 2, ny_g: 0.5, elevator_deg: 10, aileron_deg: 10, rudder_deg: 10, canard_deg: 10,
-  flap_deg: 10, strake_deg: 10, stick_pitch_in: 3, stick_roll_in: 3, pedal_in: 2,
-  vt_fps: 50, alt_ft: 500, mach: 0.05, qbar_psf: 50, throttle: 0.2,
-};
+// The floors (per unit) and the fixed-scale defaults (per channel) are the server's
+// (GET /api/channels, js/channels.js): the callers pass them in.
 
 // The next "nice" number (1, 2, 2.5, 5 times a power of ten) at or above x > 0.
 export function niceCeil(x) {
@@ -40,13 +32,13 @@ function extent(columns, widths) {
   return [lo, hi];
 }
 
-// Symmetric about zero: [-h, h] with h nice, at least the unit's floor; it shrinks only when
+// Symmetric about zero: [-h, h] with h nice, at least ``floor``; it shrinks only when
 // the data needs less than 40 % of it (so the scale does not flicker between two steps).
 // A channel with a tolerance band gets at least twice the band's absolute half-width, so the
 // band fills at most the middle half of a quiet panel.
-export function aroundZero(columns, widths, unit, previous, tolerance = null) {
+export function aroundZero(columns, widths, unitFloor, previous, tolerance = null) {
   const [lo, hi] = extent(columns, widths);
-  const floor = Math.max(FLOOR[unit] ?? 0.01, tolerance ? 2 * tolerance.abs : 0);
+  const floor = Math.max(unitFloor, tolerance ? 2 * tolerance.abs : 0);
   if (!Number.isFinite(lo)) return previous ?? [-floor, floor];  // nothing to show yet
   const need = Math.max(Math.abs(lo), Math.abs(hi));
   let half = niceCeil(Math.max(need * 1.08, floor));
@@ -59,10 +51,9 @@ export function aroundZero(columns, widths, unit, previous, tolerance = null) {
 }
 
 // Absolute values (before initialize): the data's span, padded, at least twice the floor.
-export function spanning(columns, unit) {
+export function spanning(columns, floor) {
   const [lo, hi] = extent(columns, []);
   if (!Number.isFinite(lo)) return [-1, 1];
-  const floor = FLOOR[unit] ?? 0.01;
   const mid = (lo + hi) / 2;
   const half = niceCeil(Math.max((hi - lo) / 2 * 1.1, floor));
   const step = half / 2;

@@ -6,10 +6,12 @@ const STALE_PERIODS = 3;
 const AGE_PERIOD_MS = 250;
 const AXIS = { longitudinal: "long.", lateral: "lat.-dir." };
 
-const $ = (id) => document.getElementById(id);
-
+// ``elements``: the fields ``rate``, ``age``, ``dropped``, ``rejected``, ``testpoint``,
+// ``models``, ``maneuver``, ``viewers``, the badges ``stale`` and ``link``, and the ``body``
+// (its classes "stale" and "lost" colour the page).
 export class StatusBar {
-  constructor() {
+  constructor(elements) {
+    this.el = elements;
     this.status = null;
     this.session = null;
     this.lastFrameAt = null;   // performance.now() of the last frame message
@@ -32,14 +34,14 @@ export class StatusBar {
 
   setConnected(connected) {
     this.connected = connected;
-    $("st-link").hidden = connected;
+    this.el.link.hidden = connected;
     this.tick();
   }
 
   setSession(session) {
     this.session = session;
-    $("st-testpoint").textContent = session.testpoint ?? "none selected";
-    $("st-models").textContent = session.models.length
+    this.el.testpoint.textContent = session.testpoint ?? "none selected";
+    this.el.models.textContent = session.models.length
       ? session.models.map((m) => `${AXIS[m.axis] ?? m.axis} ${m.order} states (${m.drive})`).join(" · ")
       : "—";
   }
@@ -47,16 +49,17 @@ export class StatusBar {
   setStatus(status) {
     this.status = status;
     const t = status.telemetry;
-    $("st-rate").textContent = t.frame_rate_hz > 0 ? `${t.frame_rate_hz.toFixed(1)} Hz` : "no frames";
-    $("st-dropped").textContent = String(t.dropped_total);
+    const el = this.el;
+    el.rate.textContent = t.frame_rate_hz > 0 ? `${t.frame_rate_hz.toFixed(1)} Hz` : "no frames";
+    el.dropped.textContent = String(t.dropped_total);
     const rejected = Object.entries(t.rejected).map(([k, v]) => `${k} ${v}`).join(", ");
-    $("st-rejected").textContent = String(t.rejected_total);
-    $("st-rejected").title = rejected || "none";
+    el.rejected.textContent = String(t.rejected_total);
+    el.rejected.title = rejected || "none";
     const m = status.maneuver;
     const state = m.state === "lost" ? "LOST — initialize again" : m.state;
-    $("st-maneuver").textContent = m.number ? `${m.number} · ${state}` : state;
-    $("st-viewers").textContent = String(status.viewers);
-    document.body.classList.toggle("lost", m.state === "lost");
+    el.maneuver.textContent = m.number ? `${m.number} · ${state}` : state;
+    el.viewers.textContent = String(status.viewers);
+    el.body.classList.toggle("lost", m.state === "lost");
   }
 
   // Staleness is checked every 50 ms, so the badge comes within a few frame periods; the age
@@ -67,12 +70,12 @@ export class StatusBar {
     const stale = !this.connected || ageS === null || ageS > STALE_PERIODS * this.framePeriodS();
     if (stale !== this.stale || now - this.ageWrittenAt >= AGE_PERIOD_MS) {
       this.ageWrittenAt = now;
-      $("st-age").textContent = ageS === null ? "no data" : ageS < 1 ? `${Math.round(ageS * 1000)} ms` : `${ageS.toFixed(1)} s`;
+      this.el.age.textContent = ageS === null ? "no data" : ageS < 1 ? `${Math.round(ageS * 1000)} ms` : `${ageS.toFixed(1)} s`;
     }
     if (stale !== this.stale) {
       this.stale = stale;
-      $("st-stale").hidden = !stale;
-      document.body.classList.toggle("stale", stale);
+      this.el.stale.hidden = !stale;
+      this.el.body.classList.toggle("stale", stale);
     }
   }
 }
