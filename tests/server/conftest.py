@@ -12,11 +12,11 @@ import json
 import threading
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -25,8 +25,6 @@ import pytest
 from playwright.sync_api import Browser, Page, sync_playwright
 
 from overplot.bank.bank import ModelBank
-from overplot.bank.build import build_bank
-from overplot.bank.testpoints import parse_cards
 from overplot.channels import Schema
 from overplot.pool import DataPool
 from overplot.server.app import create_app
@@ -58,14 +56,9 @@ Flown = list[tuple[float, dict[str, float]]]
 
 
 @pytest.fixture(scope="session")
-def bank(tmp_path_factory: pytest.TempPathFactory) -> ModelBank:
-    text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
-    points = [
-        p for p in parse_cards(text, source="demo.toml") if p.name in (TESTPOINT, OTHER_TESTPOINT)
-    ]
-    folder = tmp_path_factory.mktemp("bank")
-    build_bank(points, folder, workers=1)
-    return ModelBank(folder)
+def bank(demo_bank: ModelBank) -> ModelBank:
+    """The demo model bank of tests/conftest.py (TESTPOINT and OTHER_TESTPOINT)."""
+    return demo_bank
 
 
 @pytest.fixture(scope="session")
@@ -283,7 +276,14 @@ def browser() -> Iterator[Browser]:
 
 
 class PageProbe:
-    """What the browser tests read off a page: its frame rate and what its panels drew."""
+    """What the browser tests read off a page: its frame rate and what its panels drew, from
+    the page's probe (js/bench_probe.js: its counters on ``window.overplot``)."""
+
+    @staticmethod
+    def goto(page: Page, url: str, **params: str) -> None:
+        """Open the display at ``url`` with its probe: ``?probe`` in the address has the page
+        load js/bench_probe.js (as the benchmark does); ``params`` go in the address too."""
+        page.goto(f"{url}?{urllib.parse.urlencode({'probe': '', **params})}")
 
     @staticmethod
     def frame_rate(page: Page, seconds: float = 3.0) -> float:

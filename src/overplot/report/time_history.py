@@ -34,7 +34,7 @@ def draw_channels(fig: Figure, record: ManeuverRecord, channels: Sequence[str]) 
         ax.plot(record.t, measured, color=COLOURS["flight"], lw=1.0, label="flight")
         for source, values in record.predicted.items():
             if channel in values:
-                colour = COLOURS.get(source, "green")
+                colour = COLOURS.get(source, COLOURS["other"])
                 ax.plot(record.t, values[channel], color=colour, lw=1.0, label=source)
                 res.plot(record.t, measured - values[channel], color=colour, lw=0.8)
         band = record.tolerances.get(channel)

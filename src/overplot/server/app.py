@@ -9,7 +9,8 @@ refused request gets ``{"error": "<one line>"}``; the server goes on.
 
 Routes:
 
-- ``GET /`` the page; ``GET /static/...`` its scripts, styles and uPlot;
+- ``GET /`` the page; ``GET /static/...`` its scripts, styles and uPlot; ``GET /palette.css``
+  and ``GET /api/channels``, what the page reads besides the session (``page_routes``);
 - ``GET /api/status`` (DESIGN.md, "The server's status"), ``GET /api/session``,
   ``GET /api/testpoints``, ``GET /api/reports``, ``GET /api/operator`` (is my token valid?);
 - ``POST /api/initialize`` (``{"window_s": s}`` optional), ``POST /api/halt``,
@@ -44,6 +45,7 @@ from overplot.server.display import Display, display_of
 from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveOptions, LiveSession
 from overplot.server.messages import RequestError
+from overplot.server.page_routes import ROUTES as PAGE_ROUTES
 from overplot.server.reports import list_reports, report_path
 from overplot.server.telemetry_stats import TelemetryStats
 from overplot.server.viewer_socket import viewer_socket
@@ -162,6 +164,7 @@ def create_app(
         Route("/api/testpoint", select_testpoint, methods=["POST"]),
         Route("/reports/{name}", hard_copy),
         WebSocketRoute("/ws", viewer_socket),
+        *PAGE_ROUTES,
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]
 
