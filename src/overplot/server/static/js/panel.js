@@ -10,6 +10,7 @@
 import { aroundZero, fixed, spanning } from "./scales.js";
 import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
 import { Ink } from "./ink.js";
+import { channelLabel, formatValue } from "./format.js";
 
 const FONT = '"DejaVu Sans", Arial, sans-serif';
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
@@ -25,18 +26,6 @@ const TIME_LABEL = { seconds: "t, s (source time)", clock: "source time of day, 
 
 // Canvas pixels per CSS pixel (uPlot draws at the device's resolution).
 const px = (u) => u.pxRatio ?? window.devicePixelRatio ?? 1;
-
-export function formatValue(v, unit) {
-  if (v === null || v === undefined) return "—";
-  const a = Math.abs(v);
-  const digits = unit === "g" ? 3 : a < 10 ? 2 : a < 100 ? 1 : 0;
-  const text = v.toFixed(digits);
-  return Number(text) === 0 ? text.replace("-", "") : text;  // no "-0.00"
-}
-
-export function channelLabel(channel) {
-  return channel.unit ? `${channel.title}, ${channel.unit}` : channel.title;
-}
 
 function axis(label, size) {
   return {
