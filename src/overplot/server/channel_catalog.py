@@ -1,10 +1,11 @@
 """The channels as the page needs them (``GET /api/channels``): the channel-name rule of
 ``channels``, the unit suffixes of ``units``, the standard channels, and each channel's
-default display scales, which are the display's own and live here.
+title and default display scales, which are the display's own and live here.
 
 The page (``static/js/channels.js``) fetches this once at start and copies none of it.
 """
 
+# ruff: noqa: RUF001  (the channel titles use the Greek letters engineers write)
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -13,6 +14,35 @@ from typing import Any
 
 from overplot.channels import NAME_PATTERN, STANDARD_CHANNELS
 from overplot.units import DIMENSIONLESS, UNITS, unit_of
+
+# Titles of the standard channels, as an engineer names them (the unit comes from units.py).
+TITLES: Mapping[str, str] = MappingProxyType(
+    {
+        "alpha_deg": "Angle of attack α",
+        "beta_deg": "Sideslip β",
+        "q_dps": "Pitch rate q",
+        "p_dps": "Roll rate p",
+        "r_dps": "Yaw rate r",
+        "theta_deg": "Pitch attitude θ",
+        "phi_deg": "Bank angle φ",
+        "nz_g": "Normal load factor nz",
+        "ny_g": "Lateral load factor ny",
+        "vt_fps": "True airspeed",
+        "mach": "Mach number",
+        "alt_ft": "Altitude",
+        "qbar_psf": "Dynamic pressure",
+        "elevator_deg": "Elevator δe",
+        "aileron_deg": "Aileron δa",
+        "rudder_deg": "Rudder δr",
+        "canard_deg": "Canard δc",
+        "flap_deg": "Flaperon δf",
+        "strake_deg": "Strake flap δs",
+        "stick_pitch_in": "Pitch stick δp",
+        "stick_roll_in": "Roll stick",
+        "pedal_in": "Rudder pedal",
+        "throttle": "Throttle",
+    }
+)
 
 # Smallest half-range shown about zero on the automatic scale, per unit suffix (in that
 # unit): sensor noise on a quiet channel does not fill the panel.
@@ -43,6 +73,7 @@ def describe() -> dict[str, Any]:
         standard.append(
             {
                 "name": name,
+                "title": TITLES.get(name, name),
                 "unit": None if unit is None else unit.suffix,
                 "label": "" if unit is None else unit.label,
                 "fixed_half_range": FIXED_HALF_RANGE.get(name, FIXED_HALF_RANGE_DEFAULT),

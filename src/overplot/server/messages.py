@@ -37,7 +37,6 @@ Each message is built here, by the function of its name (``session``, ``frame``,
 ``quicklook``, ``status``, ``pong``, ``error``; ``history`` from frames already encoded).
 """
 
-# ruff: noqa: RUF001  (the channel titles use the Greek letters engineers write)
 from __future__ import annotations
 
 import json
@@ -49,38 +48,12 @@ from overplot.compare.detectors import Event
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.errors import OverplotError
 from overplot.lti.card import Tolerance
+from overplot.server.channel_catalog import TITLES
 from overplot.units import unit_of
 
 MAX_CLIENT_MESSAGE_BYTES = 1024
 MAX_BODY_BYTES = 4096
 DECIMALS = 5  # telemetry is float32 (about 7 significant digits); 5 decimals keep all that shows
-
-# Titles of the standard channels, as an engineer names them (the unit comes from units.py).
-CHANNEL_TITLES: dict[str, str] = {
-    "alpha_deg": "Angle of attack α",
-    "beta_deg": "Sideslip β",
-    "q_dps": "Pitch rate q",
-    "p_dps": "Roll rate p",
-    "r_dps": "Yaw rate r",
-    "theta_deg": "Pitch attitude θ",
-    "phi_deg": "Bank angle φ",
-    "nz_g": "Normal load factor nz",
-    "ny_g": "Lateral load factor ny",
-    "vt_fps": "True airspeed",
-    "mach": "Mach number",
-    "alt_ft": "Altitude",
-    "qbar_psf": "Dynamic pressure",
-    "elevator_deg": "Elevator δe",
-    "aileron_deg": "Aileron δa",
-    "rudder_deg": "Rudder δr",
-    "canard_deg": "Canard δc",
-    "flap_deg": "Flaperon δf",
-    "strake_deg": "Strake flap δs",
-    "stick_pitch_in": "Pitch stick δp",
-    "stick_roll_in": "Roll stick",
-    "pedal_in": "Rudder pedal",
-    "throttle": "Throttle",
-}
 
 
 class RequestError(OverplotError, ValueError):
@@ -148,7 +121,7 @@ def session(
         columns.append(
             {
                 "name": c,
-                "title": CHANNEL_TITLES.get(c, c),
+                "title": TITLES.get(c, c),
                 "unit": unit.label if unit is not None else "",
                 "predicted": list(dict.fromkeys(predicted.get(c, []))),
                 "tolerance": None if tol is None else {"abs": tol.abs, "rel": tol.rel},
