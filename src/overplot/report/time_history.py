@@ -93,5 +93,5 @@ def draw_surfaces(fig: Figure, record: ManeuverRecord, limits: Mapping[str, Surf
             pos.set_xlabel("source time (s)", fontsize=8)
             rate.set_xlabel("source time (s)", fontsize=8)
     fig.text(
-        0.07, 0.945, "Surfaces: measured positions and rates; dashed, the card's limits", fontsize=9
+        0.07, 0.927, "Surfaces: measured positions and rates; dashed, the card's limits", fontsize=9
     )
