@@ -3,11 +3,12 @@
 
 from __future__ import annotations
 
-from overplot.palette import EVENT_COLOURS
+from overplot.palette import EVENT_COLOURS, TRACES
 from overplot.palette import TRACE_COLOURS as COLOURS
 
-__all__ = ["COLOURS", "EVENT_COLOURS", "LIMIT_COLOUR", "PAGE_SIZE_IN", "STYLES"]
+__all__ = ["BAND", "COLOURS", "EVENT_COLOURS", "LIMIT_COLOUR", "PAGE_SIZE_IN", "STYLES"]
 
 STYLES = {"linear": "-", "nonlinear": "--"}  # dashed: the flight shows through where they agree
 PAGE_SIZE_IN = (11.69, 8.27)  # A4 landscape
+BAND = TRACES["linear"]  # the tolerance band, as the page shades it about the linear prediction
 LIMIT_COLOUR = EVENT_COLOURS["rate_saturation"]  # a card's limits, dashed

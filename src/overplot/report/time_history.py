@@ -12,10 +12,9 @@ from overplot.channels import PRIMARY_SURFACES
 from overplot.lti.card import SurfaceLimits
 from overplot.report.events import shade_events
 from overplot.report.maneuver import ManeuverRecord
-from overplot.report.style import COLOURS, LIMIT_COLOUR
+from overplot.report.style import BAND, COLOURS, LIMIT_COLOUR
 
 CHANNELS_PER_PAGE = 4
-BAND_COLOUR = "#2ca02c"
 
 
 def channel_pages(record: ManeuverRecord) -> list[list[str]]:
@@ -39,7 +38,7 @@ def draw_channels(fig: Figure, record: ManeuverRecord, channels: Sequence[str]) 
                 res.plot(record.t, measured - values[channel], color=colour, lw=0.8)
         band = record.tolerances.get(channel)
         if band is not None:
-            res.axhspan(-band, band, color=BAND_COLOUR, alpha=0.12, lw=0)
+            res.axhspan(-band, band, color=BAND.colour, alpha=BAND.fill_alpha, lw=0)
         shade_events(ax, record, channel)
         shade_events(res, record, channel)
         ax.set_ylabel(f"{channel}\n(Δ from trim)", fontsize=7.5)
