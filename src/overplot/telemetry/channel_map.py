@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -240,18 +240,26 @@ def _number(value: object, where: str, field: str) -> float:
     return float(value)
 
 
+def _table(
+    spec: object, fields: set[str], where: Callable[[str | None], str], *, expected: str
+) -> dict[str, object]:
+    """``spec`` as a TOML table of known ``fields``; ``where(field)`` names the place."""
+    if not isinstance(spec, dict):
+        raise ChannelMapError(f"{where(None)}: expected {expected}")
+    unknown = sorted(set(spec) - fields)
+    if unknown:
+        raise ChannelMapError(
+            f"{where(unknown[0])}: unknown field {unknown[0]!r} "
+            f"(fields: {', '.join(sorted(fields))})"
+        )
+    return spec
+
+
 def _time(spec: object, lines: list[str], source: str) -> TimeParameter:
     def where(field: str | None) -> str:
         return f"{source}:{_time_line(lines, field)}: [time]"
 
-    if not isinstance(spec, dict):
-        raise ChannelMapError(f'{where(None)}: expected a table with parameter = "..."')
-    unknown = sorted(set(spec) - _TIME_FIELDS)
-    if unknown:
-        raise ChannelMapError(
-            f"{where(unknown[0])}: unknown field {unknown[0]!r} "
-            f"(fields: {', '.join(sorted(_TIME_FIELDS))})"
-        )
+    spec = _table(spec, _TIME_FIELDS, where, expected='a table with parameter = "..."')
     parameter = spec.get("parameter", DEFAULT_TIME.parameter)
     if not isinstance(parameter, str) or not parameter:
         raise ChannelMapError(
@@ -270,14 +278,7 @@ def _entry(parameter: str, spec: object, lines: list[str], source: str) -> MapEn
     def where(field: str | None) -> str:
         return f"{source}:{_line_of(lines, parameter, field)}: parameter {parameter!r}"
 
-    if not isinstance(spec, dict):
-        raise ChannelMapError(f"{where(None)}: expected a table with channel = ...")
-    unknown = sorted(set(spec) - _FIELDS)
-    if unknown:
-        raise ChannelMapError(
-            f"{where(unknown[0])}: unknown field {unknown[0]!r} "
-            f"(fields: {', '.join(sorted(_FIELDS))})"
-        )
+    spec = _table(spec, _FIELDS, where, expected="a table with channel = ...")
     channel = spec.get("channel")
     if not isinstance(channel, str):
         raise ChannelMapError(
