@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from overplot.cli.app import JsonOpt, app, fail
+
+if TYPE_CHECKING:  # the commands import the models when they run, not when the CLI starts
+    from overplot.aircraft.model import AircraftModel, TrimPoint
 
 AircraftArg = Annotated[
     str, typer.Argument(help="f16 (Stevens & Lewis, built in), demo, or jsbsim:NAME.")
@@ -43,7 +46,7 @@ def _trimmed(
     weight: float | None,
     turn_rate: float,
     pull_up: float,
-) -> tuple[Any, Any]:
+) -> tuple[AircraftModel, TrimPoint]:
     from overplot.aircraft.model import FlightCondition
     from overplot.aircraft.registry import make_aircraft, trim_aircraft
 
@@ -64,7 +67,7 @@ def _trimmed(
     return aircraft, trim_aircraft(aircraft, condition)
 
 
-def _trim_json(point: Any) -> dict[str, Any]:
+def _trim_json(point: TrimPoint) -> dict[str, Any]:
     condition = {k: v for k, v in vars(point.condition).items() if v is not None}
     return {
         "aircraft": point.aircraft,
