@@ -171,6 +171,14 @@ def test_the_page_and_its_files_are_served(running: Any) -> None:
         ),
         (
             "/api/initialize",
+            b"[" * 2000 + b"]" * 2000,
+            "TOKEN",
+            "application/json",
+            400,
+            "body is nested too deeply",
+        ),
+        (
+            "/api/initialize",
             b"[" * 5000,
             "TOKEN",
             "application/json",

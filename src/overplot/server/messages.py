@@ -283,6 +283,8 @@ def _json_object(data: str | bytes, *, what: str) -> dict[str, Any]:
         parsed = json.loads(data)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise RequestError(f"{what} is not valid JSON: {exc}") from None
+    except RecursionError:  # the parser's own limit: a body of a few kB can nest 2,000 deep
+        raise RequestError(f"{what} is nested too deeply to be a request") from None
     if not isinstance(parsed, dict):
         raise RequestError(f"{what} must be a JSON object, got {type(parsed).__name__}")
     return parsed
