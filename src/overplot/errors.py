@@ -24,11 +24,15 @@ class CardError(OverplotError, ValueError):
     expected and what came."""
 
 
-class UnknownChannelError(OverplotError, KeyError):
-    """A channel name that is not known (or carries no known unit suffix)."""
+class UnknownNameError(OverplotError, KeyError):
+    """A name that is not among those known: a model's state, input or output, a channel."""
 
     def __str__(self) -> str:  # KeyError quotes its argument; a message reads better plain
         return str(self.args[0]) if self.args else ""
+
+
+class UnknownChannelError(UnknownNameError):
+    """A channel name that is not known (or carries no known unit suffix)."""
 
 
 class ChannelNameError(OverplotError, ValueError):

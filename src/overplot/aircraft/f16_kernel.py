@@ -28,8 +28,8 @@ from typing import NamedTuple
 import numpy as np
 
 from overplot.aircraft.compiled import compiled
-from overplot.aircraft.model import FloatArray
 from overplot.aircraft.tables import Axis, F16Tables
+from overplot.lti.statespace import FloatArray
 
 # -- the layouts ---------------------------------------------------------------------------
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from overplot.aircraft.model import AircraftModel, FloatArray, HasBreakpoints, TrimPoint
 from overplot.aircraft.trim import configured_aircraft
+from overplot.errors import UnknownNameError
 from overplot.lti.statespace import StateSpace
 
 LONGITUDINAL_STATES = ("vt_fps", "alpha_rad", "theta_rad", "q_radps")
@@ -96,13 +97,25 @@ def _derivative(
     return s * (-3.0 * f(value) + 4.0 * f(value + s * h) - f(value + 2.0 * s * h)) / (2.0 * h)
 
 
-def _checked(kind: str, requested: Sequence[str] | None, known: tuple[str, ...]) -> tuple[str, ...]:
+def selected(kind: str, requested: Sequence[str] | None, known: tuple[str, ...]) -> tuple[str, ...]:
+    """The names of a linearization's subset of ``kind`` (state, input, output): all
+    ``known`` when none are asked for.
+
+    Raises
+    ------
+    UnknownNameError
+        Naming those asked for that the model does not have, and those it has.
+    """
     if requested is None:
         return known
     names = tuple(requested)
     unknown = [n for n in names if n not in known]
     if unknown:
-        raise KeyError(f"no {kind} named {unknown}; the {kind}s are {list(known)}")
+        raise UnknownNameError(
+            f"no {kind} named {', '.join(unknown)}; the {kind}s are {', '.join(known)}"
+        )
+    if not names:
+        raise UnknownNameError(f"no {kind} asked for; the {kind}s are {', '.join(known)}")
     return names
 
 
@@ -145,9 +158,9 @@ def linearize(
     if not (math.isfinite(step_scale) and step_scale > 0):
         raise ValueError(f"step_scale must be a positive number, got {step_scale}")
     model = configured_aircraft(aircraft, trim_point.condition)
-    state_names = _checked("state", states, model.state_names)
-    input_names = _checked("input", inputs, model.control_names)
-    output_names = _checked("output", outputs, model.output_names)
+    state_names = selected("state", states, model.state_names)
+    input_names = selected("input", inputs, model.control_names)
+    output_names = selected("output", outputs, model.output_names)
     try:
         x0 = np.array([trim_point.state[n] for n in model.state_names], dtype=np.float64)
         u0 = np.array([trim_point.controls[n] for n in model.control_names], dtype=np.float64)

@@ -13,6 +13,7 @@ annotations, so that a dataclass aircraft does not take them for fields.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -20,10 +21,17 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from overplot.aircraft.atmosphere import STANDARD_ATMOSPHERE_RANGE_FT
+from overplot.errors import AircraftError
 from overplot.lti.card import SurfaceLimits
 from overplot.lti.statespace import StateSpace
 
 FloatArray = NDArray[np.float64]
+
+MAX_RATE_RADPS = math.pi
+"""The largest turn or pull-up rate a flight condition may ask for: half a turn a second,
+beyond any steady turn or pull-up an aircraft flies (a trim past what it can hold says so by
+its residual)."""
 
 
 @runtime_checkable
@@ -74,10 +82,24 @@ class FlightCondition:
     pull_up_radps: float = 0.0
 
     def __post_init__(self) -> None:
+        # The one check of a condition, whoever builds it (the command line, a card, the
+        # simulator): trim, linearization and the bank then see only conditions they can fly.
         if (self.vt_fps is None) == (self.mach is None):
-            raise ValueError("give exactly one of vt_fps and mach")
+            raise AircraftError("give exactly one of vt_fps and mach")
         if self.turn_rate_radps and self.pull_up_radps:
-            raise ValueError("a trim is either a turn or a pull-up, not both")
+            raise AircraftError("a trim is either a turn or a pull-up, not both")
+        low, high = STANDARD_ATMOSPHERE_RANGE_FT
+        _check("alt_ft", self.alt_ft, low, high, "the standard atmosphere's range")
+        for name in ("vt_fps", "mach", "weight_lb"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0.0):
+                raise AircraftError(f"{name} = {value!r}: must be a positive number")
+        if self.xcg is not None:
+            _check("xcg", self.xcg, 0.0, 1.0, "a fraction of the mean aerodynamic chord")
+        for name in ("turn_rate_radps", "pull_up_radps"):
+            _check(
+                name, getattr(self, name), -MAX_RATE_RADPS, MAX_RATE_RADPS, "half a turn a second"
+            )
 
     @property
     def kind(self) -> str:
@@ -86,6 +108,11 @@ class FlightCondition:
         if self.pull_up_radps:
             return "pull-up"
         return "level"
+
+
+def _check(name: str, value: float, low: float, high: float, what: str) -> None:
+    if not (math.isfinite(value) and low <= value <= high):
+        raise AircraftError(f"{name} = {value!r}: must be from {low:.6g} to {high:.6g} ({what})")
 
 
 @dataclass(frozen=True)

@@ -58,9 +58,18 @@ def linearize_aircraft(
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
 ) -> StateSpace:
-    """The continuous linear model about a trim, with the named subsets (all by default)."""
+    """The continuous linear model about a trim, with the named subsets (all by default).
+
+    Raises
+    ------
+    UnknownNameError
+        For a name the aircraft does not have (checked here, whichever linearization runs).
+    """
+    from overplot.aircraft.linearize import linearize, selected
+
+    states = selected("state", states, aircraft.state_names)
+    inputs = selected("input", inputs, aircraft.control_names)
+    outputs = selected("output", outputs, aircraft.output_names)
     if isinstance(aircraft, HasOwnLinearization):
         return aircraft.linearize(trim_point, states=states, inputs=inputs, outputs=outputs)
-    from overplot.aircraft.linearize import linearize
-
     return linearize(aircraft, trim_point, states=states, inputs=inputs, outputs=outputs)

@@ -41,7 +41,7 @@ from overplot.aircraft.model import (
     HasSurfaceLimits,
     TrimPoint,
 )
-from overplot.errors import TrimError
+from overplot.errors import AircraftError, TrimError
 from overplot.units import DEG_PER_RAD, RAD_PER_DEG
 
 RIGID_BODY_STATES = (
@@ -172,7 +172,7 @@ def _setup(aircraft: AircraftModel, condition: FlightCondition) -> _Problem:
         )
     vt = condition_vt_fps(condition)
     if not (math.isfinite(vt) and vt > 0.0):
-        raise ValueError(f"trim needs a positive airspeed, got vt_fps = {vt}")
+        raise AircraftError(f"trim needs a positive airspeed, got vt_fps = {vt}")
     g = aircraft.gravity_fps2 if isinstance(aircraft, HasGravity) else STANDARD_GRAVITY_FPS2
     index = {n: i for i, n in enumerate(names)}
     return _Problem(aircraft, condition, vt, g, index, extra)
@@ -250,16 +250,25 @@ def trim(
     lower, upper, alpha_range = _bounds(model)
     best: tuple[float, FloatArray] | None = None
     for alpha0 in _alpha_guesses_rad(problem, lower, upper):
-        result = least_squares(
-            problem.residual, _start(alpha0, lower, upper), bounds=(lower, upper), method="trf",
-            x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000,
-        )  # fmt: skip
+        try:
+            result = least_squares(
+                problem.residual, _start(alpha0, lower, upper), bounds=(lower, upper),
+                method="trf", x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000,
+            )  # fmt: skip
+        except ValueError:  # the derivatives are not finite at this start: try the next
+            continue
         residual = float(np.linalg.norm(result.fun))
+        if not math.isfinite(residual):
+            continue
         if best is None or residual < best[0]:
             best = (residual, np.asarray(result.x, dtype=np.float64))
         if residual <= tolerance:
             break
-    assert best is not None  # there is always at least one start
+    if best is None:
+        raise TrimError(
+            f"cannot trim {model.name} in {_describe(condition, problem.vt_fps)}: its "
+            "derivatives are not finite from any starting point (a condition beyond the model)"
+        )
     residual, z = best
     x, u = problem.state_and_controls(z)
     if residual > tolerance:

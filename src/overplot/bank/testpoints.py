@@ -31,7 +31,7 @@ from typing import Any
 from overplot.aircraft.derivatives import resolve
 from overplot.aircraft.model import FlightCondition
 from overplot.channels import validate_name
-from overplot.errors import CardError, ChannelNameError, ModelError
+from overplot.errors import AircraftError, CardError, ChannelNameError, ModelError
 from overplot.lti.card import AXES, DRIVES, SurfaceLimits, Tolerance
 
 _KNOWN_FIELDS = {
@@ -138,15 +138,18 @@ def _parse_testpoint(table: Mapping[str, Any], source: str, number: int) -> Test
     alt_ft = fields.number("alt_ft")
     if alt_ft is None:
         raise CardError(f"{where} field 'alt_ft': missing")
-    condition = FlightCondition(
-        alt_ft=alt_ft,
-        vt_fps=vt_fps,
-        mach=mach,
-        xcg=fields.number("xcg"),
-        weight_lb=fields.number("weight_lb", positive=True),
-        turn_rate_radps=fields.number("turn_rate_radps", default=0.0) or 0.0,
-        pull_up_radps=fields.number("pull_up_radps", default=0.0) or 0.0,
-    )
+    try:
+        condition = FlightCondition(
+            alt_ft=alt_ft,
+            vt_fps=vt_fps,
+            mach=mach,
+            xcg=fields.number("xcg"),
+            weight_lb=fields.number("weight_lb", positive=True),
+            turn_rate_radps=fields.number("turn_rate_radps", default=0.0) or 0.0,
+            pull_up_radps=fields.number("pull_up_radps", default=0.0) or 0.0,
+        )
+    except AircraftError as exc:  # the condition's own check (aircraft.model)
+        raise CardError(f"{where}: {exc}") from None
     tolerances = {}
     for channel, raw in fields.subtable("tolerances").items():
         fields.channel("tolerances", channel)
@@ -224,4 +227,8 @@ def parse_cards(text: str, *, source: str = "cards") -> list[TestPoint]:
 
 def load_cards(path: str | Path) -> list[TestPoint]:
     path = Path(path)
-    return parse_cards(path.read_text(encoding="utf-8"), source=str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise CardError(f"{path}: not UTF-8 text (byte {exc.start}); a card file is TOML") from None
+    return parse_cards(text, source=str(path))

@@ -2,8 +2,8 @@
 registering its commands on the one app of ``cli.app``.
 
 Errors a user can cause (``OverplotError``: a bad card, an untrimmable condition; a missing
-file) print one line on stderr and exit with status 1; nothing else is caught, so a bug still
-shows its traceback.
+file) print one line on stderr and exit with status 1, a bad option value (a usage error) one
+line and status 2; nothing else is caught, so a bug still shows its traceback.
 """
 
 from __future__ import annotations
@@ -11,6 +11,9 @@ from __future__ import annotations
 import sys
 
 import typer
+
+# Typer carries its own click; its usage errors are these (typer exports only their base).
+from typer._click.exceptions import ClickException, NoArgsIsHelpError
 
 # Imported for their commands, in the order ``overplot --help`` lists them.
 from overplot.cli import live, models, sim, replay, identify  # noqa: F401
@@ -22,7 +25,18 @@ __all__ = ["app", "main"]
 
 def main() -> None:
     try:
-        app()
+        code = app(standalone_mode=False)
+    except NoArgsIsHelpError as exc:  # ``overplot trim``: the help, as asked
+        exc.show()
+        sys.exit(exc.exit_code)
+    except ClickException as exc:  # a bad option or argument: one line too
+        where = f" (see '{exc.ctx.command_path} --help')" if getattr(exc, "ctx", None) else ""
+        typer.echo(f"overplot: {exc.format_message()}{where}", err=True)
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        typer.echo("overplot: aborted", err=True)
+        sys.exit(1)
     except (OverplotError, OSError) as exc:
         typer.echo(f"overplot: {exc}", err=True)
         sys.exit(1)
+    sys.exit(code if isinstance(code, int) else 0)

@@ -4,6 +4,7 @@ one way a command fails (DESIGN.md, "The command line").
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, NoReturn
 
 import typer
@@ -42,3 +43,31 @@ def _root(
 
 
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object, for scripts.")]
+
+
+# -- the checks of option values every command shares -------------------------------------
+# Typer's own ``min``/``max`` let NaN through (every comparison with it is false), so numbers
+# are checked here; a failed check is a usage error, which ``cli.main`` prints as one line.
+PORTS = (0, 65535)
+"""The ports a server may listen on (0: any free one)."""
+
+
+def finite(value: float | None) -> float | None:
+    """An option's callback: a number, not NaN nor infinite."""
+    if value is not None and not math.isfinite(value):
+        raise typer.BadParameter(f"{value!r} is not a finite number")
+    return value
+
+
+def non_negative(value: float | None) -> float | None:
+    """An option's callback: a finite number, 0 or more."""
+    if finite(value) is not None and value is not None and value < 0:
+        raise typer.BadParameter(f"{value!r} is below 0")
+    return value
+
+
+def valid_port(value: int | None) -> int | None:
+    """An option's callback: a port to listen on (``PORTS``)."""
+    if value is not None and not PORTS[0] <= value <= PORTS[1]:
+        raise typer.BadParameter(f"{value} is not a port ({PORTS[0]} to {PORTS[1]})")
+    return value

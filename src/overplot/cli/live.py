@@ -8,20 +8,25 @@ from typing import Annotated
 
 import typer
 
-from overplot.cli.app import app
+from overplot.cli.app import app, non_negative, valid_port
 
 
 @app.command()
 def demo(
     headless: bool = typer.Option(False, help="Run without the browser display."),
     duration: float | None = typer.Option(
-        None, "--duration", help="Seconds of flight (s): headless 60 by default; live until Ctrl-C."
+        None,
+        "--duration",
+        help="Seconds of flight (s): headless 60 by default; live until Ctrl-C.",
+        callback=non_negative,
     ),
     realtime: bool = typer.Option(
         False, help="Headless: pace the flight in real time (default: as fast as possible)."
     ),
     out: str = typer.Option("out/demo", help="Folder for recordings, hard copies and metrics."),
-    port: int = typer.Option(8040, help="Port of the web display on 127.0.0.1."),
+    port: int = typer.Option(
+        8040, help="Port of the web display on 127.0.0.1.", callback=valid_port
+    ),
 ) -> None:
     """Fly the demonstration aircraft and overplot prediction against flight, live or headless.
 
@@ -38,13 +43,17 @@ def serve(
         Path | None, typer.Option(help="The model bank (default: the demo's, built once).")
     ] = None,
     udp: Annotated[
-        int | None, typer.Option(help="Receive overplot datagrams on this port.")
+        int | None,
+        typer.Option(help="Receive overplot datagrams on this port.", callback=valid_port),
     ] = None,
     ch10_udp: Annotated[
-        int | None, typer.Option("--ch10-udp", help="Receive Chapter 10 over UDP on this port.")
+        int | None,
+        typer.Option(
+            "--ch10-udp", help="Receive Chapter 10 over UDP on this port.", callback=valid_port
+        ),
     ] = None,
     host: Annotated[str, typer.Option(help="Address to serve on.")] = "127.0.0.1",
-    port: Annotated[int, typer.Option(help="Port of the web display.")] = 8040,
+    port: Annotated[int, typer.Option(help="Port of the web display.", callback=valid_port)] = 8040,
     testpoint: Annotated[str | None, typer.Option(help="The test point selected at start.")] = None,
     reports: Annotated[Path, typer.Option(help="Folder of the hard copies.")] = Path("out/reports"),
     record: Annotated[Path | None, typer.Option(help="Record the sessions to this folder.")] = None,

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from overplot.cli.app import JsonOpt, app, fail
+from overplot.cli.app import JsonOpt, app, fail, finite
 
 if TYPE_CHECKING:  # the commands import the models when they run, not when the CLI starts
     from overplot.aircraft.model import AircraftModel, TrimPoint
@@ -17,22 +17,31 @@ if TYPE_CHECKING:  # the commands import the models when they run, not when the 
 AircraftArg = Annotated[
     str, typer.Argument(help="f16 (Stevens & Lewis, built in), demo, or jsbsim:NAME.")
 ]
-VtOpt = Annotated[float | None, typer.Option("--vt", help="True airspeed, ft/s.")]
-MachOpt = Annotated[float | None, typer.Option("--mach", help="Mach number (instead of --vt).")]
-AltOpt = Annotated[float, typer.Option("--alt", help="Altitude, ft.")]
+VtOpt = Annotated[float | None, typer.Option("--vt", help="True airspeed, ft/s.", callback=finite)]
+MachOpt = Annotated[
+    float | None, typer.Option("--mach", help="Mach number (instead of --vt).", callback=finite)
+]
+AltOpt = Annotated[float, typer.Option("--alt", help="Altitude, ft.", callback=finite)]
 XcgOpt = Annotated[
     float | None,
-    typer.Option("--xcg", help="Centre of gravity, fraction of the mean aerodynamic chord."),
+    typer.Option(
+        "--xcg", help="Centre of gravity, fraction of the mean aerodynamic chord.", callback=finite
+    ),
 ]
-WeightOpt = Annotated[float | None, typer.Option("--weight", help="Weight, lb.")]
+WeightOpt = Annotated[float | None, typer.Option("--weight", help="Weight, lb.", callback=finite)]
 TurnOpt = Annotated[
     float,
     typer.Option(
-        "--turn-rate", help="Steady coordinated turn: heading rate, rad/s, positive right."
+        "--turn-rate",
+        help="Steady coordinated turn: heading rate, rad/s, positive right.",
+        callback=finite,
     ),
 ]
 PullUpOpt = Annotated[
-    float, typer.Option("--pull-up", help="Symmetric pull-up at gamma = 0: pitch rate, rad/s.")
+    float,
+    typer.Option(
+        "--pull-up", help="Symmetric pull-up at gamma = 0: pitch rate, rad/s.", callback=finite
+    ),
 ]
 
 

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from overplot.cli.app import app, fail
+from overplot.cli.app import app, fail, finite, non_negative
 
 
 @app.command()
@@ -21,7 +21,10 @@ def replay(
     testpoint: Annotated[str, typer.Option(help="The test point whose models to run.")],
     init_at: Annotated[
         float | None,
-        typer.Option(help="Initialize at this source time, s (default: when first trimmed)."),
+        typer.Option(
+            help="Initialize at this source time, s (default: when first trimmed).",
+            callback=finite,
+        ),
     ] = None,
     report: Annotated[Path | None, typer.Option(help="Write the hard copy, PDF.")] = None,
     metrics_json: Annotated[
@@ -29,7 +32,10 @@ def replay(
     ] = None,
     record: Annotated[Path | None, typer.Option(help="Record the session to this folder.")] = None,
     speed: Annotated[
-        float, typer.Option(help="0 as fast as possible, 1 real time, X times real time.")
+        float,
+        typer.Option(
+            help="0 as fast as possible, 1 real time, X times real time.", callback=non_negative
+        ),
     ] = 0.0,
     channel_map: Annotated[
         Path | None, typer.Option("--map", help="The file's parameters -> channels, TOML.")
@@ -43,8 +49,6 @@ def replay(
     from overplot.telemetry.channel_map import ChannelMap
     from overplot.telemetry.sources import open_frames
 
-    if speed < 0:
-        fail(f"--speed must be 0 or more, got {speed}")
     try:
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:

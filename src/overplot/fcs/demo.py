@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from overplot.aircraft.f16 import SURFACE_LIMITS as F16_SURFACE_LIMITS
 from overplot.channels import PRIMARY_SURFACES
+from overplot.errors import UnknownNameError
 from overplot.fcs.description import (
     Actuator,
     FlightControlSystem,
@@ -84,7 +85,7 @@ def flight_control_system(aircraft: str) -> FlightControlSystem:
     try:
         return FLIGHT_CONTROL_SYSTEMS[aircraft]
     except KeyError:
-        raise KeyError(
+        raise UnknownNameError(
             f"aircraft {aircraft!r} has no flight-control system in overplot "
             f"(those that do: {sorted(FLIGHT_CONTROL_SYSTEMS)})"
         ) from None
