@@ -5,11 +5,16 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from overplot.cli.app import app, fail, finite, non_negative
+
+if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
+    from overplot.channels import Schema
+    from overplot.lti.card import ModelCard
 
 
 @app.command()
@@ -54,6 +59,7 @@ def replay(
     except KeyError as exc:
         fail(str(exc.args[0]))
     frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
+    _check_channels(file, frames.schema(), cards)
     recorder = (
         Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
     )
@@ -68,15 +74,34 @@ def replay(
         recorder=recorder,
         on_maneuver=(lambda result: printed.append(from_result(result))) if report else None,
     )
+    metrics = {**run.metrics, "input": frames.input.to_dict()}  # what the reader rejected
     if metrics_json is not None:
-        metrics_json.write_text(json.dumps(run.metrics, indent=1) + "\n", encoding="utf-8")
-    replay_summary(run.metrics)
+        metrics_json.write_text(json.dumps(metrics, indent=1) + "\n", encoding="utf-8")
+    replay_summary(metrics)
     if report is not None:
         from overplot.report import write_hard_copies
 
         if not printed:
             fail("--report: no maneuver in the data to print")
         typer.echo(f"hard copy of {len(printed)} maneuvers -> {write_hard_copies(printed, report)}")
+
+
+def _check_channels(file: Path, schema: Schema | None, cards: Mapping[str, ModelCard]) -> None:
+    """Refuse, before anything is written, a file without a channel the models take or
+    predict (estimated surface rates aside): it could only give empty figures."""
+    wanted = dict.fromkeys(
+        c
+        for card in cards.values()
+        for c in (*card.model.inputs, *card.model.outputs)
+        if not c.endswith("_rate_dps")
+    )
+    names = schema.names if schema is not None else ()
+    missing = [c for c in wanted if c not in names]
+    if missing:
+        fail(
+            f"{file}: no channel {', '.join(missing)}, which the test point's models take or "
+            f"predict (the file has {', '.join(names) or 'none'}; --map can name them)"
+        )
 
 
 # -- hard copies ---------------------------------------------------------------------------

@@ -198,6 +198,12 @@ def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
         f"[bold]{metrics['testpoint']}[/]: {metrics['frames']} paired frames, initialized at "
         + (f"{init:.3f} s" if init is not None else "never (no trimmed stretch found)")
     )
+    if "input" in metrics:  # what the file's reader rejected (telemetry.intake)
+        read, rejected = metrics["input"]["frames_read"], metrics["input"]["rejected"]
+        out.print(
+            f"input: {read} frames read, rejected: "
+            + (", ".join(f"{k} {v}" for k, v in rejected.items()) or "none")
+        )
     for source, channels in metrics["sources"].items():
         table = Table(title=f"agreement, {source} prediction, whole run", title_justify="left")
         for col in ("channel", "Theil U", "rms", "max |err|", "tolerance", "within"):

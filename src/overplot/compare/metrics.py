@@ -49,6 +49,10 @@ def theil(measured: FloatArray, predicted: FloatArray) -> tuple[float, float, fl
     ``U_M = (mean m - mean s)^2 / MSE``, ``U_S = (std m - std s)^2 / MSE``,
     ``U_C = 2 (1 - r) std m std s / MSE`` (population standard deviations).
     """
+    # U and its proportions do not change with the signals' scale: scaled to at most 1, a
+    # sample near the largest float (a telemetry spike of 1e155) cannot overflow a square.
+    scale = _scale(measured, predicted)
+    measured, predicted = measured / scale, predicted / scale
     error = measured - predicted
     mse = float(np.mean(error**2))
     denominator = math.sqrt(float(np.mean(measured**2))) + math.sqrt(float(np.mean(predicted**2)))
@@ -63,13 +67,20 @@ def theil(measured: FloatArray, predicted: FloatArray) -> tuple[float, float, fl
     return u, bias, variance, covariance
 
 
+def _scale(*signals: FloatArray) -> float:
+    """The largest magnitude among finite signals (1 for signals of zeros)."""
+    peak = max(float(np.max(np.abs(x))) if x.size else 0.0 for x in signals)
+    return peak if peak > 0.0 else 1.0
+
+
 def best_lag_s(
     measured: FloatArray, predicted: FloatArray, dt_s: float, *, max_lag_s: float = 0.5
 ) -> float:
     """The shift (s) of the prediction that best matches the flight, by cross-correlation of
     the mean-removed signals; positive when the flight lags the prediction."""
-    m = measured - np.mean(measured)
-    p = predicted - np.mean(predicted)
+    scale = _scale(measured, predicted)  # the lag does not depend on the scale
+    m = measured / scale - np.mean(measured / scale)
+    p = predicted / scale - np.mean(predicted / scale)
     if not np.any(m) or not np.any(p):
         return 0.0
     n = len(m)
@@ -119,21 +130,29 @@ def agreement(
     """
     measured = np.asarray(measured, dtype=np.float64)
     predicted = np.asarray(predicted, dtype=np.float64)
-    keep = np.isfinite(measured) & np.isfinite(predicted)
-    measured, predicted = measured[keep], predicted[keep]
-    if measured.size == 0:
+    flown = np.isfinite(measured)
+    # A prediction that is no number where the flight is one has diverged past the largest
+    # float (an unstable model): outside any band, never left out of the verdict.
+    diverged = flown & ~np.isfinite(predicted)
+    keep = flown & ~diverged
+    band = tolerance_band(tolerance, measured[keep] if keep.any() else measured[flown])
+    if not keep.any():
         nan = math.nan
-        return Agreement(nan, nan, nan, nan, nan, nan, nan, nan, False, nan, 0)
+        outside_s = longest_run(diverged) * dt_s if diverged.any() else nan
+        return Agreement(nan, nan, nan, nan, nan, nan, band, outside_s, False, nan, 0)
+    scale = _scale(measured[keep], predicted[keep])
+    with np.errstate(over="ignore"):  # a difference past the largest float is infinite
+        error = np.abs(measured - np.where(keep, predicted, 0.0))
+    outside = diverged | (keep & (error > band))
+    outside_s = longest_run(outside[flown]) * dt_s
+    measured, predicted, error = measured[keep], predicted[keep], error[keep]
     u, bias, variance, covariance = theil(measured, predicted)
-    error = np.abs(measured - predicted)
-    band = tolerance_band(tolerance, measured)
-    outside_s = longest_run(error > band) * dt_s
     return Agreement(
         tic=u,
         bias_proportion=bias,
         variance_proportion=variance,
         covariance_proportion=covariance,
-        rms=float(np.sqrt(np.mean(error**2))),
+        rms=scale * float(np.sqrt(np.mean((error / scale) ** 2))),
         max_abs=float(np.max(error)),
         tolerance=band,
         longest_outside_s=outside_s,

@@ -9,7 +9,8 @@ frames stamped with source time:
 
 so ``t_s`` is the IRIG time of day, s, on the day of the first time packet (exact in 100 ns
 ticks; ``ticks / 1e7`` is the one rounding). Frames of one channel must move forward in time;
-those that do not are dropped and counted ``time_not_increasing``.
+those that do not (a duplicate, a step back) are dropped and counted ``time_not_increasing``
+(``intake``: the reasons every file kind counts).
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from overplot.telemetry.ch10_packet import (
 )
 from overplot.telemetry.channel_map import Binding, ChannelMap, direct_binding
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.intake import TIME_NOT_INCREASING
 from overplot.telemetry.tmats import parse_tmats
 
 # Packets that carry no parameters and are skipped without a word: recording events and
@@ -224,7 +226,7 @@ class Ch10Decoder:
                 keep.append(i)
                 last = tick
         if len(keep) < len(stamps):
-            self.counters["time_not_increasing"] += len(stamps) - len(keep)
+            self.counters[TIME_NOT_INCREASING] += len(stamps) - len(keep)
             if not keep:
                 return []
             stamps, values = [stamps[i] for i in keep], values[keep]

@@ -2,7 +2,9 @@
 
 The packets are read one at a time (a recording may be gigabytes), checked, and decoded by
 ``Ch10Decoder``; a packet outside the supported subset stops the reading with a message
-naming what it met and where, unless ``skip_unsupported`` asks to count and skip it.
+naming what it met and where, unless ``skip_unsupported`` asks to count and skip it. Frames
+out of time order are dropped and counted, and a file mostly of them refused, as for every
+file kind (``intake``).
 """
 
 from __future__ import annotations
@@ -17,6 +19,10 @@ from overplot.telemetry.ch10_decoder import Ch10Decoder
 from overplot.telemetry.ch10_packet import read_packets
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.intake import TIME_NOT_INCREASING, InputReport
+
+REJECTED = (TIME_NOT_INCREASING, "pcm_sync_errors")
+"""The decoder's counters of frames it dropped: a file's rejected frames."""
 
 
 class Ch10Reader:
@@ -44,6 +50,8 @@ class Ch10Reader:
         skip_unsupported: bool = False,
     ) -> None:
         self._source = source
+        self._what = str(source) if isinstance(source, str | os.PathLike) else "the recording"
+        self._first: str | None = None
         self.decoder = Ch10Decoder(
             channel_map=channel_map, setup=setup, skip_unsupported=skip_unsupported
         )
@@ -53,19 +61,33 @@ class Ch10Reader:
         """Frames decoded and packets skipped or dropped, by reason."""
         return self.decoder.counters
 
+    @property
+    def input(self) -> InputReport:
+        """The frames read and those rejected so far, by reason (``intake``)."""
+        counters = self.decoder.counters
+        rejected = Counter({r: counters[r] for r in REJECTED if counters[r]})
+        return InputReport(counters["frames"] + sum(rejected.values()), rejected, self._first)
+
     def __iter__(self) -> Iterator[Frame]:
+        """The frames; at the end, the file is refused if it held none or most were rejected
+        (``InputReport.check``)."""
         if isinstance(self._source, str | os.PathLike):
             with open(self._source, "rb") as stream:
                 yield from self._frames(stream)
         else:
             yield from self._frames(self._source)
+        self.input.check(self._what)
 
     def _frames(self, stream: BinaryIO) -> Iterator[Frame]:
+        counters = self.decoder.counters
         for offset, packet in read_packets(stream):
+            before = sum(counters[r] for r in REJECTED) if self._first is None else 0
             try:
                 frames = self.decoder.decode(packet)
             except DecodeError as exc:
                 raise DecodeError(f"packet at byte {offset}: {exc}", reason=exc.reason) from None
+            if self._first is None and sum(counters[r] for r in REJECTED) > before:
+                self._first = f"in the packet at byte {offset}"
             yield from frames
 
 

@@ -9,7 +9,7 @@ gets its writer here. A new file format is one ``FileKind`` in ``KINDS``: its re
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -20,6 +20,7 @@ from overplot.telemetry.ch10_reader import Ch10Reader
 from overplot.telemetry.ch10_writer import Ch10Writer
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.intake import InputReport
 from overplot.telemetry.mat import MatWriter, read_mat
 from overplot.telemetry.tables import (
     CsvWriter,
@@ -50,11 +51,26 @@ class FileKind:
     suffixes: tuple[str, ...]
     table: Callable[[Path, ChannelMap | None], FrameTable]
     writer: Callable[[Path, Schema, float], FrameWriter]
-    stream: Callable[[Path, ChannelMap | None], Iterable[Frame]] | None = None
+    stream: Callable[[Path, ChannelMap | None], CountedFrames] | None = None
 
 
-def _ch10_frames(path: Path, channel_map: ChannelMap | None) -> Iterable[Frame]:
+class CountedFrames(Protocol):
+    """Frames read from a file one at a time, with what the reader rejected so far."""
+
+    def __iter__(self) -> Iterator[Frame]: ...
+
+    @property
+    def input(self) -> InputReport: ...
+
+
+def _ch10_frames(path: Path, channel_map: ChannelMap | None) -> CountedFrames:
     return Ch10Reader(path, channel_map=channel_map)
+
+
+def _ch10_table(path: Path, channel_map: ChannelMap | None) -> FrameTable:
+    reader = Ch10Reader(path, channel_map=channel_map)
+    frames = list(reader)  # checked at the end (intake)
+    return FrameTable.of(frames, what=str(path), report=reader.input)
 
 
 KINDS: tuple[FileKind, ...] = (
@@ -79,7 +95,7 @@ KINDS: tuple[FileKind, ...] = (
     FileKind(
         "Chapter 10",
         (".ch10", ".c10"),
-        lambda path, cmap: FrameTable.of(_ch10_frames(path, cmap), what=str(path)),
+        _ch10_table,
         lambda path, schema, rate_hz: Ch10Writer(schema, path, rate_hz),
         stream=_ch10_frames,
     ),
@@ -107,17 +123,52 @@ def file_kind(path: str | os.PathLike[str]) -> FileKind:
     )
 
 
-def open_frames(
-    path: str | os.PathLike[str], channel_map: ChannelMap | None = None
-) -> Iterable[Frame]:
-    """The frames of a CSV, Parquet, MATLAB or Chapter 10 file, in time order.
+class FileFrames:
+    """The frames of a file, in time order, with what its reader rejected (``input``).
 
-    A table is read (and checked) at once; a Chapter 10 file as it is iterated.
+    A table is read (and checked: ``intake``) at once; a stream as it is iterated, checked
+    at its end, its ``input`` growing as it goes.
     """
-    kind = file_kind(path)
-    if kind.stream is not None:
-        return kind.stream(Path(path), channel_map)
-    return kind.table(Path(path), channel_map).frames()
+
+    def __init__(self, path: Path, kind: FileKind, channel_map: ChannelMap | None) -> None:
+        self.path, self._kind, self._map = path, kind, channel_map
+        self._table = None if kind.stream is not None else kind.table(path, channel_map)
+        self._stream: CountedFrames | None = None
+
+    @property
+    def input(self) -> InputReport:
+        if self._table is not None:
+            return self._table.input
+        return self._stream.input if self._stream is not None else InputReport()
+
+    def schema(self) -> Schema | None:
+        """The channels of the file's first frame (None for a file without one)."""
+        if self._table is not None:
+            return self._table.schema
+        assert self._kind.stream is not None
+        first = next(iter(self._kind.stream(self.path, self._map)), None)
+        return first.schema if first is not None else None
+
+    def __iter__(self) -> Iterator[Frame]:
+        if self._table is not None:
+            yield from self._table.frames()
+            return
+        assert self._kind.stream is not None
+        self._stream = self._kind.stream(self.path, self._map)
+        yield from self._stream
+
+
+def open_frames(path: str | os.PathLike[str], channel_map: ChannelMap | None = None) -> FileFrames:
+    """The frames of a CSV, Parquet, MATLAB or Chapter 10 file, in time order, with what the
+    reader rejected (``FileFrames.input``).
+
+    Raises
+    ------
+    DecodeError
+        For a file of no frames, or mostly of frames out of time order (``intake``); a
+        streamed file when its iteration ends.
+    """
+    return FileFrames(Path(path), file_kind(path), channel_map)
 
 
 def read_table(path: str | os.PathLike[str], channel_map: ChannelMap | None = None) -> FrameTable:

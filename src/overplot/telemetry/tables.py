@@ -2,8 +2,9 @@
 ``FrameTable`` every file reader gives (``mat`` reads MATLAB files into one too).
 
 Reading checks the names (channel names, or parameters mapped by a channel map), finds the
-time parameter (``t`` in seconds, or the map's ``[time]``) and checks the time (finite,
-strictly increasing). Writing takes frames one at a time (the simulator's ``--out``). Values
+time parameter (``t`` in seconds, or the map's ``[time]``) and keeps the rows whose time is
+finite and later than the last kept, counting the others (``intake``: the one policy of
+every file kind). Writing takes frames one at a time (the simulator's ``--out``). Values
 are written exactly: CSV holds each float64 as its shortest repr (which pyarrow reads back to
 the same bits), Parquet as float64 (or float32, on request, for values that are float32
 already, as telemetry is). Which reader a file needs is ``sources``' business (by suffix).
@@ -15,7 +16,7 @@ import csv
 import io
 import os
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, TextIO
 
@@ -30,6 +31,7 @@ from overplot.errors import DecodeError
 from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, direct_binding
 from overplot.telemetry.closing import Closing
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.intake import InputReport, in_time_order
 
 TIME_COLUMN = DEFAULT_TIME.parameter
 """The time column overplot writes (source time, s)."""
@@ -42,6 +44,8 @@ class FrameTable:
     schema: Schema
     t_s: NDArray[np.float64]
     values: NDArray[np.float64]
+    input: InputReport = field(default_factory=InputReport, compare=False)
+    """What the reader kept and rejected (``intake``)."""
 
     def __len__(self) -> int:
         return int(self.t_s.shape[0])
@@ -56,8 +60,11 @@ class FrameTable:
         return self.values[:, self.schema.index(name)]
 
     @classmethod
-    def of(cls, frames: Iterable[Frame], *, what: str) -> FrameTable:
-        """The table of frames of one schema (``what`` names their source in messages)."""
+    def of(
+        cls, frames: Iterable[Frame], *, what: str, report: InputReport | None = None
+    ) -> FrameTable:
+        """The table of frames of one schema (``what`` names their source in messages;
+        ``report``, what their reader rejected)."""
         rows = list(frames)
         if not rows:
             raise DecodeError(f"{what}: no frames", reason="malformed")
@@ -70,7 +77,8 @@ class FrameTable:
                 reason="unsupported",
             )
         t_s = np.array([f.t_s for f in rows], dtype=np.float64)
-        return cls(schema, t_s, np.array([f.values for f in rows], dtype=np.float64))
+        values = np.array([f.values for f in rows], dtype=np.float64)
+        return cls(schema, t_s, values, report or InputReport(len(rows)))
 
 
 ColumnReader = Callable[[list[str]], Mapping[str, NDArray[np.float64]]]
@@ -113,19 +121,16 @@ def frame_table(
     used = sorted(set(binding.columns.tolist()))
     columns = read([time.parameter, *(parameters[j] for j in used)])
     raw_t = columns[time.parameter]
-    bad = ~np.isfinite(raw_t)
-    bad[1:] |= np.diff(raw_t) <= 0
-    if bad.any():
-        row = int(np.argmax(bad))
-        raise DecodeError(
-            f"{what}: data row {row + 1} has {time.parameter} = {float(raw_t[row])!r} "
-            f"{time.unit}; source time must be finite and increase from row to row",
-            reason="time_not_increasing",
-        )
-    raw = np.empty((raw_t.shape[0], len(parameters)), dtype=np.float64)
+    keep, rejected = in_time_order(raw_t)  # the one policy of every file kind (intake)
+    report = InputReport(int(raw_t.shape[0]), rejected)
+    if rejected:
+        row = int(np.argmin(keep))
+        report.first = f"data row {row + 1}, {time.parameter} = {float(raw_t[row])!r} {time.unit}"
+    report.check(what)
+    raw = np.empty((int(keep.sum()), len(parameters)), dtype=np.float64)
     for j in used:
-        raw[:, j] = columns[parameters[j]]
-    return FrameTable(binding.schema, time.to_s(raw_t), binding.apply(raw))
+        raw[:, j] = columns[parameters[j]][keep]
+    return FrameTable(binding.schema, time.to_s(raw_t[keep]), binding.apply(raw), report)
 
 
 def _comment_lines(path: Path) -> int:
