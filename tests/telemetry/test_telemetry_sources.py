@@ -142,8 +142,9 @@ def test_bad_matlab_files_are_refused_by_name(tmp_path: Path) -> None:
     assert "bad.mat: P has 5 samples, T 10" in _mat_error(tmp_path, {"T": t, "P": t[:5]}, cmap)
     assert "no time parameter 'T' (s)" in _mat_error(tmp_path, {"t": t, "P": t}, cmap)
     assert "P is <U3 of shape" in _mat_error(tmp_path, {"T": t, "P": "abc"}, cmap)
-    repeated = {"T": t[[0, 1, 2, 2]], "P": t[:4]}
-    assert "data row 4 has T = 0.05 s" in _mat_error(tmp_path, repeated, cmap)
+    repeated = {"T": t[[0, 1, 1, 1, 1]], "P": t[:5]}  # the policy of every kind (intake)
+    assert "data row 3, T = 0.025 s): more than 50%" in _mat_error(tmp_path, repeated, cmap)
+    assert "bad.mat: no frames in the file" in _mat_error(tmp_path, {"T": t[:0], "P": t[:0]}, cmap)
     assert "name 'P' is not lower snake case; give a channel map" in _mat_error(
         tmp_path, {"t": t, "P": t}, None
     )

@@ -102,16 +102,21 @@ def test_the_maps_time_parameter_names_the_time_and_its_unit(tmp_path: Path) -> 
         f"{tmp_path / 'no_time.csv'}: no time parameter 'TIME' (ms); the channel map "
         "<string> names it in [time]"
     )
-    path.write_text("TIME,AOA,NZ\n0,1,2\n25,1,2\n25,1,2\n")
-    with pytest.raises(DecodeError, match="data row 3 has TIME = 25.0 ms"):
-        read_table(path, cmap)
+    path.write_text("TIME,AOA,NZ\n0,1,2\n25,1,2\n25,1,2\n")  # a duplicate: dropped, counted
+    table = read_table(path, cmap)
+    assert table.t_s.tolist() == [0.0, 0.025]
+    assert table.input.to_dict() == {"frames_read": 3, "rejected": {"time_not_increasing": 1}}
+    assert table.input.first == "data row 3, TIME = 25.0 ms"
 
 
 REFUSED = [
     ("x,alpha_deg\n0,1\n", "no time parameter 't' (s); a channel map's [time] names another"),
     ("t,alpha\n0,1\n", "'alpha' carries no known unit suffix"),
-    ("t,alpha_deg\n0,1\n0,2\n", "data row 2 has t = 0.0 s"),
-    ("t,alpha_deg\n0,1\nnan,2\n", "data row 2 has t = nan s"),
+    ("t,alpha_deg\n", "no frames in the file"),
+    ("t,alpha_deg\n0,1\n0,2\n-1,3\n", "3 frames read, 2 rejected (time_not_increasing 2; the "
+     "first data row 2, t = 0.0 s): more than 50% of the file is unusable"),
+    ("t,alpha_deg\nnan,1\nnan,2\n0,3\n", "3 frames read, 2 rejected (bad_time 2; the first "
+     "data row 1, t = nan s)"),
     ("t,alpha_deg\n0,one\n", "invalid value 'one'"),
     ("t,alpha_deg\n0,1,2\n", "Expected 2 columns, got 3"),
     ("t,alpha_deg,alpha_deg\n0,1,2\n", "appears twice"),
