@@ -47,6 +47,10 @@ def sim(
         plan = named_script(script)
     except KeyError as exc:
         fail(str(exc.args[0]))
+    if not aircraft.startswith("jsbsim:"):  # known before a file is opened (JSBSim flies its own)
+        from overplot.fcs.demo import flight_control_system
+
+        flight_control_system(aircraft)
     try:
         sinks = TelemetrySinks(
             Schema.of(TELEMETRY_CHANNELS), frame_rate_hz=40.0, out=out, udp=udp, ch10_udp=ch10_udp
