@@ -34,7 +34,7 @@ from overplot.aircraft.registry import (
     make_aircraft,
     trim_aircraft,
 )
-from overplot.errors import AircraftError
+from overplot.errors import AircraftError, OverplotError, TrimError, UnknownNameError
 from overplot.lti.statespace import StateSpace
 
 SEA_LEVEL_502 = FlightCondition(alt_ft=0.0, vt_fps=502.0)
@@ -167,3 +167,41 @@ def test_a_jsbsim_aircraft_gets_jsbsims_own_trim() -> None:
     elevator_deg = math.degrees(fdm["fcs/elevator-pos-rad"])
     assert point.controls["elevator_deg"] == pytest.approx(elevator_deg, abs=1e-4)
     assert "pow_pct" not in point.state  # no engine state: not the generic trim's F-16 states
+
+
+@pytest.mark.parametrize(
+    ("fields", "said"),
+    [
+        ({"alt_ft": 200_000.0, "vt_fps": 502.0}, "alt_ft = 200000.0: must be from -16404.2"),
+        ({"alt_ft": -100_000.0, "vt_fps": 502.0}, "alt_ft = -100000.0"),
+        ({"alt_ft": float("nan"), "vt_fps": 502.0}, "alt_ft = nan"),
+        ({"alt_ft": 0.0, "vt_fps": -502.0}, "vt_fps = -502.0: must be a positive number"),
+        ({"alt_ft": 0.0, "vt_fps": float("inf")}, "vt_fps = inf"),
+        ({"alt_ft": 0.0, "mach": float("nan")}, "mach = nan"),
+        ({"alt_ft": 0.0, "vt_fps": 502.0, "xcg": 2.0}, "xcg = 2.0"),
+        ({"alt_ft": 0.0, "vt_fps": 502.0, "weight_lb": 0.0}, "weight_lb = 0.0"),
+        ({"alt_ft": 0.0, "vt_fps": 502.0, "pull_up_radps": 1e308}, "pull_up_radps = 1e+308"),
+        ({"alt_ft": 0.0, "vt_fps": 502.0, "turn_rate_radps": float("nan")}, "turn_rate_radps"),
+    ],
+)
+def test_a_flight_condition_checks_itself(fields: dict[str, float], said: str) -> None:
+    """The one check of a condition, against the standard atmosphere's range (-5 km to
+    20 km geopotential), whoever builds it."""
+    with pytest.raises(AircraftError) as caught:
+        FlightCondition(**fields)  # type: ignore[arg-type]
+    assert said in str(caught.value) and isinstance(caught.value, OverplotError)
+
+
+@pytest.mark.parametrize("vt_fps", [5e-324, 1e300])
+def test_a_condition_beyond_the_models_arithmetic_is_a_trim_error(vt_fps: float) -> None:
+    with pytest.raises(TrimError, match="not finite from any starting point"):
+        trim_aircraft(make_aircraft("f16"), FlightCondition(alt_ft=0.0, vt_fps=vt_fps))
+
+
+def test_linearization_names_are_checked_whichever_linearizes() -> None:
+    model = make_aircraft("f16")
+    point = trim_aircraft(model, SEA_LEVEL_502)
+    with pytest.raises(UnknownNameError, match="no state named bogus_rad; the states are vt_fps"):
+        linearize_aircraft(model, point, states=["vt_fps", "bogus_rad"])
+    with pytest.raises(UnknownNameError, match="no output named bogus_deg"):
+        linearize_aircraft(model, point, outputs=["bogus_deg"])

@@ -113,10 +113,15 @@ REFUSED = [
     ("x,alpha_deg\n0,1\n", "no time parameter 't' (s); a channel map's [time] names another"),
     ("t,alpha\n0,1\n", "'alpha' carries no known unit suffix"),
     ("t,alpha_deg\n", "no frames in the file"),
-    ("t,alpha_deg\n0,1\n0,2\n-1,3\n", "3 frames read, 2 rejected (time_not_increasing 2; the "
-     "first data row 2, t = 0.0 s): more than 50% of the file is unusable"),
-    ("t,alpha_deg\nnan,1\nnan,2\n0,3\n", "3 frames read, 2 rejected (bad_time 2; the first "
-     "data row 1, t = nan s)"),
+    (
+        "t,alpha_deg\n0,1\n0,2\n-1,3\n",
+        "3 frames read, 2 rejected (time_not_increasing 2; the "
+        "first data row 2, t = 0.0 s): more than 50% of the file is unusable",
+    ),
+    (
+        "t,alpha_deg\nnan,1\nnan,2\n0,3\n",
+        "3 frames read, 2 rejected (bad_time 2; the first data row 1, t = nan s)",
+    ),
     ("t,alpha_deg\n0,one\n", "invalid value 'one'"),
     ("t,alpha_deg\n0,1,2\n", "Expected 2 columns, got 3"),
     ("t,alpha_deg,alpha_deg\n0,1,2\n", "appears twice"),

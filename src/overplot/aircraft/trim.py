@@ -154,9 +154,12 @@ class _Problem:
         return x, u
 
     def residual(self, z: FloatArray) -> FloatArray:
-        x, u = self.state_and_controls(z)
-        xdot = self.aircraft.derivatives(x, u)
         rows = [self.state_index[n] for n in (*TRIMMED_STATES, *self.extra_states)]
+        try:
+            x, u = self.state_and_controls(z)
+            xdot = self.aircraft.derivatives(x, u)
+        except ArithmeticError:  # a condition beyond the model's arithmetic (vt 1e-300)
+            return np.full(len(rows), np.nan)
         return np.asarray(xdot[rows], dtype=np.float64)
 
 
@@ -250,11 +253,13 @@ def trim(
     lower, upper, alpha_range = _bounds(model)
     best: tuple[float, FloatArray] | None = None
     for alpha0 in _alpha_guesses_rad(problem, lower, upper):
-        try:
-            result = least_squares(
-                problem.residual, _start(alpha0, lower, upper), bounds=(lower, upper),
-                method="trf", x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000,
-            )  # fmt: skip
+        try:  # a residual that is no number is judged below, not warned about
+            with np.errstate(over="ignore", invalid="ignore"):
+                result = least_squares(
+                    problem.residual, _start(alpha0, lower, upper), bounds=(lower, upper),
+                    method="trf", x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                    max_nfev=2000,
+                )  # fmt: skip
         except ValueError:  # the derivatives are not finite at this start: try the next
             continue
         residual = float(np.linalg.norm(result.fun))

@@ -4,8 +4,8 @@ engine, and hard copies of a recording's maneuvers."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
