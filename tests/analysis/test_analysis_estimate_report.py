@@ -38,3 +38,34 @@ def test_moved_needs_significance_and_size(fig7_identified: Estimate) -> None:
     }  # fmt: skip
     assert set(fig7_identified.moved(relative=0.0)) == significant
     assert fig7_identified.moved(relative=2.0) == ()
+
+
+def _estimate(
+    values: dict[str, float], initial: dict[str, float], std: dict[str, float]
+) -> Estimate:
+    names = tuple(values)
+    return Estimate(
+        names=names, values=values, initial=initial, std=std, cramer_rao=std,
+        correlation={a: {b: float(a == b) for b in names} for a in names},
+        converged=True, iterations=3, cost=1.0, outputs=("p_dps",), residual_rms={"p_dps": 0.1},
+        biases=[], initial_states=[], records=("r",), frames=100, excluded=0, stabilized=False,
+    )  # fmt: skip
+
+
+def test_a_poorly_determined_derivative_is_never_called_wrong() -> None:
+    # L_p: changed by 0.9 against a 2-sigma bound of 0.4, yet its standard error (0.2) is
+    # twice half its estimate (0.1): poorly determined. N_r: a change well determined.
+    estimate = _estimate(
+        values={"L_p": 0.1, "N_r": -2.0},
+        initial={"L_p": 1.0, "N_r": -1.0},
+        std={"L_p": 0.2, "N_r": 0.05},
+    )
+    assert 0.2 > 0.5 * 0.1  # the rule of the note (POORLY_DETERMINED = 0.5)
+    assert estimate.poorly_determined() == ("L_p",)
+    assert estimate.moved() == ("N_r",)
+    assert estimate.verdict() == (
+        "derivatives the flight says are wrong: N_r; poorly determined, not judged: L_p"
+    )
+    data = json.loads(estimate.to_json())
+    assert data["moved"] == ["N_r"] and data["poorly_determined"] == ["L_p"]
+    assert data["parameters"]["L_p"]["moved"] is False

@@ -24,6 +24,15 @@ from rich.table import Table
 MOVED_RELATIVE = 0.05
 """A derivative "moved" when its change exceeds its 2-sigma bound and this fraction of its
 initial value: statistically significant and large enough to matter to an overplot."""
+POORLY_DETERMINED = 0.5
+"""A parameter whose standard error exceeds this fraction of its estimate is reported as not
+determined by the data (and never as moved: the records cannot say it is wrong)."""
+
+
+def poorly_determined(value: float, std: float) -> bool:
+    """Whether an estimate's standard error exceeds ``POORLY_DETERMINED`` of its size (an
+    estimate the records cannot resolve, ``std`` infinite, is not judged here)."""
+    return math.isfinite(std) and std > POORLY_DETERMINED * abs(value)
 
 
 @dataclass(frozen=True)
@@ -82,15 +91,30 @@ class Estimate:
     def change(self, name: str) -> float:
         return self.values[name] - self.initial[name]
 
+    def poorly_determined(self) -> tuple[str, ...]:
+        """The derivatives these records determine poorly (``POORLY_DETERMINED``)."""
+        return tuple(n for n in self.names if poorly_determined(self.values[n], self.std[n]))
+
     def moved(self, *, relative: float = MOVED_RELATIVE) -> tuple[str, ...]:
         """The derivatives whose change exceeds both the 2-sigma bound and ``relative`` of
-        the initial value (``MOVED_RELATIVE``): the ones the model has wrong."""
+        the initial value (``MOVED_RELATIVE``), and that the records determine well: the
+        ones the model has wrong."""
+        poor = self.poorly_determined()
         return tuple(
             n
             for n in self.names
             if abs(self.change(n)) > self.bound_2sigma(n)
             and abs(self.change(n)) > relative * abs(self.initial[n])
+            and n not in poor
         )
+
+    def verdict(self) -> str:
+        """One line: which derivatives the flight says are wrong, and which it cannot say."""
+        moved, poor = self.moved(), self.poorly_determined()
+        line = "derivatives the flight says are wrong: " + (", ".join(moved) or "none")
+        if poor:
+            line += f"; poorly determined, not judged: {', '.join(poor)}"
+        return line
 
     # -- presentation ----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -112,6 +136,7 @@ class Estimate:
                 for n in self.names
             },
             "moved": list(self.moved()),
+            "poorly_determined": list(self.poorly_determined()),
             "correlation": self.correlation,
             "converged": self.converged,
             "iterations": self.iterations,

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import correlate, fftconvolve
 
-from overplot.analysis.estimate import Estimate
+from overplot.analysis.estimate import POORLY_DETERMINED, Estimate, poorly_determined
 from overplot.analysis.parameters import Parameterization
 from overplot.analysis.records import SAMPLING_TOLERANCE, Record
 from overplot.analysis.response import RecordResponse, stabilizing_gain
@@ -38,9 +38,6 @@ STEP_TOLERANCE = 0.01
 """Converged when the Gauss-Newton step of every parameter is below this fraction of its
 Cramér-Rao bound."""
 MAX_DAMPING_TRIES = 12
-POORLY_DETERMINED = 0.5
-"""A parameter whose standard error exceeds this fraction of its estimate is reported as not
-determined by the data."""
 SINGULAR_RATIO = 1e-12
 """Singular values of M below this fraction of the largest are dropped (a parameter the data
 cannot tell from the others gets no step instead of a wild one)."""
@@ -321,11 +318,7 @@ def _result(
             f"not identifiable from these records (no information, or not separable from "
             f"the others): {unresolved}; they were held"
         )
-    poor = [
-        names[k]
-        for k in range(n)
-        if np.isfinite(sd[k]) and sd[k] > POORLY_DETERMINED * abs(theta[k])
-    ]
+    poor = [names[k] for k in range(n) if poorly_determined(float(theta[k]), float(sd[k]))]
     if poor:
         notes.append(
             f"poorly determined by these records (standard error above {POORLY_DETERMINED:.0%} "

@@ -99,8 +99,7 @@ def identify(
         return
     typer.echo(f"{card.testpoint}, {chosen} axis, maneuver {maneuver}:")
     typer.echo(result.estimate.render())
-    moved = result.estimate.moved()
-    typer.echo("derivatives the flight says are wrong: " + (", ".join(moved) or "none"))
+    typer.echo(result.estimate.verdict())
     if out is not None:
         typer.echo(
             f"updated card -> {out}"
