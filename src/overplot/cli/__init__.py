@@ -30,7 +30,8 @@ def main() -> None:
         exc.show()
         sys.exit(exc.exit_code)
     except ClickException as exc:  # a bad option or argument: one line too
-        where = f" (see '{exc.ctx.command_path} --help')" if getattr(exc, "ctx", None) else ""
+        ctx = getattr(exc, "ctx", None)  # a usage error knows its command
+        where = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
         typer.echo(f"overplot: {exc.format_message()}{where}", err=True)
         sys.exit(exc.exit_code)
     except typer.Abort:
