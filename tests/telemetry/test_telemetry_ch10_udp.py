@@ -154,3 +154,24 @@ def test_a_late_joiner_starts_at_the_next_setup_record() -> None:
     assert stream.counters["no_setup"] > 0
     assert stream.feed(b"\x01\x00\x00\x00" + b"garbage" * 5, "a") == []
     assert stream.counters["bad_sync"] == 1
+
+
+def test_a_flood_of_scattered_sequence_numbers_counts_datagrams_not_distance() -> None:
+    # Issue 14: numbers half the 24-bit space apart each time made every datagram count as
+    # 8 million lost ones. A jump beyond the window is counted once, as a restart.
+    stream = Ch10UdpStream()
+    n = 1000
+    for k in range(n):
+        seq = (k % 2) * (2**23 - 1) + k // 2
+        stream.feed(struct.pack("<I", seq << 8 | 1), ("flood", 1))
+    counters = stream.counters
+    assert counters["missing"] == 0
+    assert counters["restarts"] == n - 1 and counters["datagrams"] == n
+
+
+def test_a_gap_within_the_window_counts_each_datagram_skipped() -> None:
+    stream = Ch10UdpStream(reorder_window=100)
+    for seq in (0, 1, 2, 10, 9, 11, 111, 300):  # 3..9 skipped (9 comes late), 12..110, a jump
+        stream.feed(struct.pack("<I", seq << 8 | 1), "a")
+    counters = stream.counters
+    assert counters["missing"] == 7 + 99 and counters["restarts"] == 1

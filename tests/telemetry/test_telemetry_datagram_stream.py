@@ -88,8 +88,12 @@ def test_senders_are_tracked_apart_and_memory_is_bounded() -> None:
     assert _accepted(stream, [_data(7, 1.0)], "b") == [7]  # the same numbers from another sender
     stream.feed(_data(0, 0.0), "c")
     assert stream.counters["senders_forgotten"] == 1
+    # "a" is forgotten: its new announcement is a stranger's and keeps the schema in use
     stream.feed(encode_schema(Schema.of(["beta_deg"])), "a")
-    assert stream.counters["schemas_forgotten"] == 1 and stream.schema(SID) is None
+    assert stream.counters["schemas_forgotten"] == 1 and stream.schema(SID) is not None
+    # "c" sends data (still remembered): its schema change replaces it
+    stream.feed(encode_schema(Schema.of(["beta_deg"])), "c")
+    assert stream.counters["schemas_forgotten"] == 2 and stream.schema(SID) is None
 
 
 def test_garbage_is_counted_never_raised() -> None:
@@ -98,3 +102,26 @@ def test_garbage_is_counted_never_raised() -> None:
         assert stream.feed(junk, "a") == []
     assert stream.counters["datagrams"] == 5
     assert sum(stream.counters[r] for r in ("truncated", "bad_version", "oversized")) == 4
+
+
+def test_a_jump_ahead_beyond_the_window_is_a_restart_not_a_loss() -> None:
+    stream = DatagramStream(reorder_window=100)
+    stream.feed(encode_schema(SCHEMA), "a")
+    sent = [_data(0, 0.0), _data(50, 0.1), _data(2**31, 0.2), _data(2**31 + 1, 0.3)]
+    got = _accepted(stream, sent)
+    assert got == [0, 50, 2**31, 2**31 + 1]
+    assert stream.counters["missing"] == 49 and stream.counters["restarts"] == 1
+
+
+def test_announcements_from_other_sockets_never_evict_the_live_schema() -> None:
+    # Issue 14: 100k announcements of other schemas from 100 sockets made the live sender's
+    # data unknown_schema. Data decoded with a schema keeps it remembered.
+    stream = _stream()
+    assert _accepted(stream, [_data(0, 0.0)]) == [0]
+    for k in range(100 * 200):
+        other = Schema.of([f"x{k}_deg"])
+        stream.feed(encode_schema(other), ("flood", k % 100))
+    assert stream.counters["schemas_forgotten"] > 0
+    assert _accepted(stream, [_data(1, 0.025)]) == [1]
+    assert stream.counters["unknown_schema"] == 0
+    assert len(stream._schemas) <= 64  # memory stays bounded

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from overplot.errors import DecodeError
 from overplot.telemetry.ch10_decoder import Ch10Decoder
 from overplot.telemetry.ch10_packet import MAX_PACKET_BYTES, parse_header, split_packets
+from overplot.telemetry.continuity import SeqStep, sequence_step
 from overplot.telemetry.frame import Frame
 
 FORMAT_1 = 1
@@ -177,6 +178,9 @@ class Ch10UdpStream:
         Makes the decoder of a new sender (e.g. with a channel map or a setup record).
     max_senders
         Senders remembered (least recently heard forgotten first).
+    reorder_window
+        A UDP sequence number up to this many ahead of the last counts those skipped as
+        ``missing``; further either way it is a jump (``restarts``, once), not a loss.
     """
 
     def __init__(
@@ -184,7 +188,9 @@ class Ch10UdpStream:
         make_decoder: Callable[[], Ch10Decoder] = Ch10Decoder,
         *,
         max_senders: int = 16,
+        reorder_window: int = 1024,
     ) -> None:
+        self._window = reorder_window
         self._own: Counter[str] = Counter()
         self._retired: Counter[str] = Counter()  # the decoders of forgotten senders
         self._make = make_decoder
@@ -220,14 +226,19 @@ class Ch10UdpStream:
             own[exc.reason] += 1
             return []
         state = self._sender(addr)
+        kind, missing = SeqStep.NEXT, 0
         if state.last_seq is not None:
-            step = (h.seq - state.last_seq) % UDP_SEQ_MODULUS
-            if step == 0:
+            kind, missing = sequence_step(
+                h.seq, state.last_seq, modulus=UDP_SEQ_MODULUS, window=self._window
+            )
+            if kind is SeqStep.DUPLICATE:
                 own["duplicate"] += 1
                 return []
-            if 1 < step < UDP_SEQ_MODULUS // 2:
-                own["missing"] += step - 1
-        state.last_seq = h.seq
+            own["missing"] += missing
+            if kind is SeqStep.JUMP:
+                own["restarts"] += 1
+        if kind is not SeqStep.LATE:  # a late segment is still used, and moves nothing on
+            state.last_seq = h.seq
         packets: Iterator[bytes] | list[bytes]
         if h.message_type == TYPE_SEGMENT:
             whole = state.reassembler.add(h)

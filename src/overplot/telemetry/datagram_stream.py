@@ -22,9 +22,8 @@ from overplot.telemetry.datagram import (
     DataDatagram,
     decode_datagram,
 )
+from overplot.telemetry.continuity import SeqStep, sequence_step
 from overplot.telemetry.frame import Frame
-
-_HALF_SEQ = SEQ_MODULUS // 2
 
 
 @dataclass
@@ -44,15 +43,19 @@ class DatagramStream:
         Longer datagrams are counted ``oversized`` and dropped.
     reorder_window
         A sequence number this many or fewer behind the last accepted one is a late datagram
-        (``out_of_order``, dropped); further behind, the sender restarted (``restarts``) and
-        its stream begins again.
+        (``out_of_order``, dropped); up to this many ahead, the numbers skipped are counted
+        ``missing``; further either way, the sender's numbering started again (``restarts``,
+        once: a jump is not millions of lost datagrams) and its stream goes on from there.
     resync_after
         After this many datagrams in a row from one sender are dropped as duplicate, out of
         order or going back in time, the stream accepts the sender's new numbering and time
         (``resyncs``) rather than drop it for ever.
     max_schemas, max_senders
         Bounds on what is remembered, so that a flood of announcements or of source
-        addresses cannot grow memory; the least recently used is forgotten first.
+        addresses cannot grow memory; the least recently used is forgotten first. A schema
+        that data has been decoded with (the live one) is forgotten only for an announcement
+        from a sender whose data is decoded, or when every schema remembered is in use: a
+        flood of announcements from other sockets cannot stop the live stream.
     """
 
     def __init__(
@@ -71,6 +74,7 @@ class DatagramStream:
         self._max_schemas = max_schemas
         self._max_senders = max_senders
         self._schemas: OrderedDict[int, Schema] = OrderedDict()
+        self._in_use: OrderedDict[int, None] = OrderedDict()  # ids data was decoded with
         self._senders: OrderedDict[Hashable, _Sender] = OrderedDict()
 
     def schema(self, sid: int) -> Schema | None:
@@ -105,13 +109,29 @@ class DatagramStream:
         self._schemas[sid] = decoded.schema
         self._schemas.move_to_end(sid)
         if len(self._schemas) > self._max_schemas:
-            self._schemas.popitem(last=False)
-            self.counters["schemas_forgotten"] += 1
+            self._forget_a_schema(live_sender=state.last_seq is not None)
         self.counters["announcements"] += 1
         if state.schema_id is not None and state.schema_id != sid:
             self.counters["schema_changes"] += 1
         state.schema_id = sid
         return []
+
+    def _forget_a_schema(self, *, live_sender: bool) -> None:
+        """The least recently announced schema; for a sender that has sent no data yet, the
+        least recently announced that no data was decoded with (its own new one when every
+        other is in use)."""
+        unused = next((sid for sid in self._schemas if sid not in self._in_use), None)
+        if live_sender or unused is None:
+            self._schemas.popitem(last=False)
+        else:
+            del self._schemas[unused]
+        self.counters["schemas_forgotten"] += 1
+
+    def _used(self, sid: int) -> None:
+        self._in_use[sid] = None
+        self._in_use.move_to_end(sid)
+        if len(self._in_use) > self._max_schemas:
+            self._in_use.popitem(last=False)
 
     def _reject(self, state: _Sender, reason: str) -> bool:
         """Count a rejection; True when the sender has earned a resync instead."""
@@ -134,19 +154,20 @@ class DatagramStream:
             self.counters["bad_time"] += 1
             return None
         if state.last_seq is not None:
-            step = (d.seq - state.last_seq) % SEQ_MODULUS
-            step = step - SEQ_MODULUS if step >= _HALF_SEQ else step
+            kind, missing = sequence_step(
+                d.seq, state.last_seq, modulus=SEQ_MODULUS, window=self._window
+            )
             reason = None
-            if step == 0:
+            if kind is SeqStep.DUPLICATE:
                 reason = "duplicate"
-            elif -self._window <= step < 0:
+            elif kind is SeqStep.LATE:
                 reason = "out_of_order"
-            elif step < 0:
+            elif kind is SeqStep.JUMP:
                 self.counters["restarts"] += 1
             elif d.t_s <= state.last_t_s:
                 reason = "time_not_increasing"
-            elif step > 1:
-                self.counters["missing"] += step - 1
+            else:
+                self.counters["missing"] += missing
             if reason is not None and not self._reject(state, reason):
                 return None
         state.last_seq, state.last_t_s, state.rejected_in_row = d.seq, d.t_s, 0
@@ -158,4 +179,5 @@ class DatagramStream:
             self.counters["inf_values"] += int((~finite & ~nan).sum())
             values[~finite] = np.nan  # infinity is never a measurement: mark it missing
         self.counters["frames"] += 1
+        self._used(d.schema_id)
         return Frame(d.t_s, schema, values, d.seq)
