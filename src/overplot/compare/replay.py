@@ -27,10 +27,12 @@ from overplot.record import (
     InitializeEntry,
     ManeuverEntry,
     MetricsEntry,
+    NewStreamEntry,
     Recorder,
     SessionEntry,
 )
 from overplot.record.log import scores_from_dicts
+from overplot.telemetry.continuity import Verdict
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.replay import Clock, paced
 
@@ -50,7 +52,8 @@ def wants_initialize(session: ComparisonSession) -> bool:
     before the first maneuver, after the data was lost, and again after each maneuver."""
     if session.t_init is None or session.maneuvers.state is ManeuverState.LOST:
         return True
-    last = session.finished[-1] if session.finished else None
+    finished = session.stream_finished  # an older stream's maneuvers are at other times
+    last = finished[-1] if finished else None
     return (
         last is not None
         and last.t_end is not None
@@ -75,7 +78,7 @@ class TrimWatcher:
         if not quiet:
             self._since = None
             return False
-        if self._since is None:
+        if self._since is None or frame.t_s < self._since:  # a new stream's time
             self._since = frame.t_s
         return frame.t_s - self._since >= self.quiet_s
 
@@ -163,6 +166,8 @@ class Engine:
     def feed(self, frame: Frame) -> list[PairedFrame]:
         session = self.session
         paired = session.process(frame)
+        if session.verdict is Verdict.NEW_STREAM:
+            self._new_stream()
         recorder = self.recorder
         if recorder is not None:
             recorder.frame(frame)
@@ -189,6 +194,15 @@ class Engine:
         if paired:
             self._settle()
         return paired
+
+    def _new_stream(self) -> None:
+        """The session ended the old stream: its maneuver and events are logged and handed
+        on first, then the new stream's entry."""
+        self._settle()
+        self._recent.clear()  # the old stream's ticks are no pre-roll of the new one's
+        where = self.session.continuity.last_break
+        if where is not None:
+            self._log(NewStreamEntry(t=where.t_s, previous_t=where.previous_t_s))
 
     def _log(self, entry: Entry) -> None:
         if self.recorder is not None:
@@ -287,8 +301,10 @@ def replay(
     )
     watcher = TrimWatcher()
     for frame in paced(frames, speed=speed, clock=clock):
-        trimmed = watcher.update(frame)
         engine.feed(frame)
+        if not engine.session.verdict.taken:
+            continue  # a refused frame tells nothing of the trim either
+        trimmed = watcher.update(frame)
         if init_at_s is not None:  # the engineer's call, once
             if engine.session.t_init is None and frame.t_s >= init_at_s - 1e-9:
                 engine.initialize(frame.t_s)

@@ -2,8 +2,13 @@
 
 Per frame received, in this order, and why:
 
-1. Refuse a frame whose source time does not advance (duplicate or out of order): the models
-   march forward in time and must never be stepped twice or backwards. It is counted.
+1. Judge the frame's source time (``telemetry.continuity``, the one judgment live and in
+   replay): a duplicate or a frame a little out of order is refused and counted (the models
+   march forward in time and must never be stepped twice or backwards); a frame that starts a
+   new stream (the time went back by more than a tolerance, for a few frames: a restarted
+   source, the next recording) ends the old one: its maneuver ends (``new stream``), its
+   events close, its trim and history are dropped, and the session waits for a new
+   initialize on the new stream's data.
 2. Keep it in the history, initialized or not: ``initialize`` takes its trim from there.
 3. Uninitialized or lost: nothing to predict; stop here.
 4. A gap longer than ``lost_after_s``: the session is lost and waits for a new initialize (a
@@ -45,6 +50,7 @@ from overplot.compare.maneuver import Maneuver, ManeuverState, ManeuverTracker
 from overplot.compare.predictors import LinearPredictor, Predictor
 from overplot.compare.rates import SlopeEstimator
 from overplot.lti.card import ModelCard, SurfaceLimits, Tolerance
+from overplot.telemetry.continuity import Continuity, Verdict
 from overplot.telemetry.frame import Frame
 
 
@@ -70,6 +76,7 @@ class PairedFrame:
 class SessionCounters:
     frames: int = 0
     paired: int = 0
+    new_streams: int = 0
     rejected: Counter[str] = field(default_factory=Counter)
 
 
@@ -101,6 +108,10 @@ class ComparisonSession:
         self.finished: list[Maneuver] = []
         self.events: list[Event] = []
         self.counters = SessionCounters()
+        self.continuity = Continuity()
+        self.verdict = Verdict.TAKEN  # on the last frame processed
+        # the first of ``events`` and of ``finished`` in the current stream
+        self._stream_events_from = self._stream_finished_from = 0
         self._divergence_hold_s = divergence_hold_s
         self._next_tick = 0
         self._last: Frame | None = None
@@ -167,10 +178,13 @@ class ComparisonSession:
     # -- per frame -------------------------------------------------------------------------
     def process(self, frame: Frame) -> list[PairedFrame]:
         """Take one frame; return the paired frames of the model ticks it completes."""
-        last = self._last
-        if last is not None and frame.t_s <= last.t_s:  # 1.
-            self.counters.rejected["duplicate" if frame.t_s == last.t_s else "out_of_order"] += 1
+        self.verdict = verdict = self.continuity.judge(frame.t_s)  # 1.
+        if not verdict.taken:
+            self.counters.rejected[verdict.value] += 1
             return []
+        if verdict is Verdict.NEW_STREAM:
+            self._new_stream()
+        last = self._last
         self.counters.frames += 1
         self.history.append(frame)  # 2.
         self._last = frame
@@ -203,6 +217,32 @@ class ComparisonSession:
             out.append(self._pair(tick, measured, bridged))
             self._next_tick += 1
         return out
+
+    def _new_stream(self) -> None:
+        """What was taken from the old stream is void (step 1)."""
+        if self._last is not None:
+            self._close_events()
+            self._finish(self.maneuvers.halt(self._last.t_s, "new stream"))
+        self.maneuvers.state = ManeuverState.IDLE
+        self.history.clear()
+        self.trim = {}
+        self.t_init = None
+        self._next_tick = 0
+        self._last = None
+        self._reset_detectors()
+        self._stream_events_from = len(self.events)
+        self._stream_finished_from = len(self.finished)
+        self.counters.new_streams += 1
+
+    @property
+    def stream_events(self) -> list[Event]:
+        """The events of the current stream (those before it are at another stream's times)."""
+        return self.events[self._stream_events_from :]
+
+    @property
+    def stream_finished(self) -> list[Maneuver]:
+        """The maneuvers finished in the current stream."""
+        return self.finished[self._stream_finished_from :]
 
     def _measured_at(self, tick: float, last: Frame | None, frame: Frame) -> dict[str, float]:
         if last is None or abs(frame.t_s - tick) < 1e-9 or frame.schema is not last.schema:
@@ -310,8 +350,7 @@ class ComparisonSession:
             self.finished.append(finished)
         return finished
 
-    def close(self) -> None:
-        """End of data: close open events and the maneuver in progress."""
+    def _close_events(self) -> None:
         detectors = [
             *self._rate_detectors.values(),
             *self._position_detectors.values(),
@@ -319,5 +358,9 @@ class ComparisonSession:
         ]
         for detector in detectors:
             detector.finish()
+
+    def close(self) -> None:
+        """End of data: close open events and the maneuver in progress."""
+        self._close_events()
         if self._last is not None:
             self._finish(self.maneuvers.halt(self._last.t_s, "end of data"))

@@ -10,6 +10,7 @@ from overplot.record.log import (
     ManeuverEntry,
     MetaEntry,
     MetricsEntry,
+    NewStreamEntry,
     Score,
     SessionEntry,
 )
@@ -25,6 +26,7 @@ __all__ = [
     "ManeuverEntry",
     "MetaEntry",
     "MetricsEntry",
+    "NewStreamEntry",
     "Recorder",
     "Recording",
     "Score",

@@ -7,6 +7,8 @@
 - ``action`` — an operator action: ``initialize`` (time, window, the trim captured) or
   ``halt`` (the maneuver it ended, if any);
 - ``event`` — a detector event (kind, channel, start, end, detail);
+- ``new_stream`` — the source's time went back (a restarted sender, the next recording):
+  the old stream's last source time and the new one's first; the trim before it is void;
 - ``maneuver`` — a maneuver as it ended: number, start, end, what ended it, and its
   agreement scores per source and channel;
 - ``metrics`` — the whole run's ``--metrics-json`` document, last.
@@ -77,6 +79,15 @@ class HaltEntry:
 
 
 @dataclass(frozen=True)
+class NewStreamEntry:
+    """A new stream began at source time ``t``: the source's time went back from
+    ``previous_t`` (``telemetry.continuity``). The session waits for a new initialize."""
+
+    t: float
+    previous_t: float
+
+
+@dataclass(frozen=True)
 class EventEntry:
     """A detector event; ``t_end`` None when it was still open as the recording ended."""
 
@@ -142,6 +153,7 @@ Entry: TypeAlias = (
     | SessionEntry
     | InitializeEntry
     | HaltEntry
+    | NewStreamEntry
     | EventEntry
     | ManeuverEntry
     | MetricsEntry
@@ -172,6 +184,8 @@ def entry_json(entry: Entry) -> dict[str, Any]:
             return {"type": "action", "action": "initialize", **asdict(entry)}
         case HaltEntry():
             return {"type": "action", "action": "halt", "maneuver": entry.maneuver}
+        case NewStreamEntry():
+            return {"type": "new_stream", **asdict(entry)}
         case EventEntry():
             return {"type": "event", **asdict(entry)}
         case ManeuverEntry():
@@ -217,6 +231,8 @@ def parse_entry(data: object) -> Entry:
         if action == "halt":
             return _build(HaltEntry, body, "halt")
         raise ValueError(f"action: expected 'initialize' or 'halt', got {action!r}")
+    if kind == "new_stream":
+        return _build(NewStreamEntry, body, "new_stream")
     if kind == "event":
         return _build(EventEntry, body, "event")
     if kind == "maneuver":

@@ -16,13 +16,13 @@ import numpy as np
 
 from overplot.channels import Schema
 from overplot.errors import DecodeError
+from overplot.telemetry.continuity import SeqStep, sequence_step
 from overplot.telemetry.datagram import (
     MAX_DATAGRAM_BYTES,
     SEQ_MODULUS,
     DataDatagram,
     decode_datagram,
 )
-from overplot.telemetry.continuity import SeqStep, sequence_step
 from overplot.telemetry.frame import Frame
 
 
