@@ -4,17 +4,21 @@ copies drawn by the ``printer``).
 
 Per frame taken from the pool, in this order, and why:
 
-1. Count its arrival (frame rate, data age: the status must see every frame, used or not).
-2. A new set of channels (the first frame, a schema change) is a new ``session`` message:
+1. Its source time is judged (``telemetry.continuity``, by the engine's session, or by the
+   display's own judge with no test point selected). A refused frame is counted and goes no
+   further: the status's rate and data age are of frames taken, never of frames refused.
+2. A new stream (the source's time went back: a restarted sender) is logged, counted in the
+   status and is a new ``session`` message (not initialized: the page's banner says so).
+3. A new set of channels (the first frame, a schema change) is a new ``session`` message:
    the viewers' columns change with it.
-3. Auto-initialize watches every frame (the aircraft must be seen quiet for a while).
-4. The engine takes the frame; each paired frame it completes becomes one ``frame``
-   message, encoded once, kept in the history ring and offered to every viewer. Before
-   initialize (or with no test point selected, or after the data was lost) the frame itself
-   is sent: absolute values before initialize, measured minus the old trim once lost. The
-   tolerance bands sent are the session's own (``PairedFrame.bands``), those it judged by.
-5. Events that opened or closed become one ``events`` message.
-6. Auto-initialize acts last, after the engine has the frame it initializes on.
+4. Auto-initialize watches every frame taken (the aircraft must be seen quiet for a while).
+5. Each paired frame the engine completed becomes one ``frame`` message, encoded once, kept
+   in the history ring and offered to every viewer. Before initialize (or with no test point
+   selected, or after the data was lost) the frame itself is sent: absolute values before
+   initialize, measured minus the old trim once lost. The tolerance bands sent are the
+   session's own (``PairedFrame.bands``), those it judged by.
+6. Events of the current stream that opened or closed become one ``events`` message.
+7. Auto-initialize acts last, after the engine has the frame it initializes on.
 
 An exception from one frame is logged and counted; the loop goes on with the next frame.
 """
@@ -46,6 +50,7 @@ from overplot.server.naming import hard_copy_path, recording_folder
 from overplot.server.printer import Printed, Printer
 from overplot.server.status import engine_status
 from overplot.server.telemetry_stats import TelemetryStats
+from overplot.telemetry.continuity import Continuity, StreamBreak, Verdict, current_stream
 from overplot.telemetry.frame import Frame
 
 log = logging.getLogger(__name__)
@@ -129,6 +134,7 @@ class LiveSession:
         self.internal_errors = 0
         self._subscription: Subscription[Frame] = frames.subscribe(topic=topic, maxsize=256)
         self._watcher = TrimWatcher()
+        self._continuity = Continuity()  # the judge while no test point is selected
         self._schema: Schema | None = None
         self._last: Frame | None = None
         self._channels: tuple[str, ...] = ()
@@ -175,27 +181,51 @@ class LiveSession:
         """One frame from the pool (the order is the module docstring's)."""
         for look in self._printer.quick_looks():  # the maneuvers the printer has finished
             self.viewers.state("quicklook", look)
-        self.stats.arrived()  # 1.
-        if frame.schema is not self._schema:  # 2.
+        engine = self.engine
+        if engine is None:  # 1.
+            paired: list[PairedFrame] = []
+            verdict = self._continuity.judge(frame.t_s)
+            where = self._continuity.last_break
+            if not verdict.taken:
+                self.stats.refused(verdict.value)
+        else:
+            paired = engine.feed(frame)
+            verdict = engine.session.verdict
+            where = engine.session.continuity.last_break
+        if not verdict.taken:
+            return
+        self.stats.arrived()
+        if verdict is Verdict.NEW_STREAM and where is not None:  # 2.
+            self._stream_began(where)
+        if frame.schema is not self._schema:  # 3.
             self._schema = frame.schema
             if self._display_channels() != self._channels:
                 self._new_epoch()
-        engine = self.engine
-        trimmed = self._watcher.update(frame)  # 3.
+        trimmed = self._watcher.update(frame)  # 4.
         self._last = frame
         if engine is None:
             self._send_raw(frame)
             return
-        paired = engine.feed(frame)  # 4.
-        for p in paired:
+        for p in paired:  # 5.
             self._send_paired(p, frame)
         session = engine.session
         if session.t_init is None or session.maneuvers.state is ManeuverState.LOST:
             self._send_raw(frame)
-        self._publish_events(session.events)  # 5.
+        self._publish_events(session.stream_events)  # 6.
         if self.auto_initialize and trimmed and wants_initialize(session):
             log.info("display: the aircraft is trimmed; initializing at t = %.3f s", frame.t_s)
-            self.initialize()  # 6.
+            self.initialize()  # 7.
+
+    def _stream_began(self, where: StreamBreak) -> None:
+        log.warning(
+            "telemetry: the source time went back from %.3f s to %.3f s: a new stream (a "
+            "restarted source?); the trim is void, initialize again",
+            where.previous_t_s,
+            where.t_s,
+        )
+        self.stats.new_stream(where)
+        self._display_trim = {}
+        self._new_epoch()
 
     def close(self) -> None:
         """Stop consuming, finish the engine (its recorder is closed, a maneuver in progress
@@ -242,8 +272,9 @@ class LiveSession:
             session, recorder=recorder, on_maneuver=self._maneuver_ended, keep_all=False
         )
         last = self._last
-        if last is not None:  # the recent past, so that initialize works at once
-            for old in self.pool.history(topic=self.topic, last=round(PRIME_S / session.dt_s)):
+        if last is not None:  # the recent past of this stream, so that initialize works at once
+            recent = self.pool.history(topic=self.topic, last=round(PRIME_S / session.dt_s))
+            for old in current_stream(recent):
                 if old.t_s <= last.t_s:
                     self.engine.feed(old)
         self._events_sent = 0
@@ -259,9 +290,18 @@ class LiveSession:
         Raises
         ------
         RequestError
-            409 when no test point is selected or no flight data has come yet.
+            409 when no test point is selected, no flight data has come yet, or none for
+            longer than the session's ``lost_after_s`` (the source stopped or is being
+            refused: a trim taken from a dead stream's last frames would be a lie).
         """
         engine = self._engine()
+        age_s = self.stats.data_age_s()
+        if age_s is not None and age_s > engine.session.lost_after_s:
+            raise RequestError(
+                f"no live flight data: the last frame was taken {age_s:.1f} s ago; "
+                "initialize once the telemetry flows",
+                status=409,
+            )
         try:
             trim = engine.initialize(None, window_s=window_s)
         except RuntimeError as exc:
@@ -298,7 +338,7 @@ class LiveSession:
         self._channels = self._display_channels()
         self._ring.clear()
         self.viewers.state("session", messages.encode(self.description()))
-        self._publish_events(self.engine.session.events if self.engine else [], force=True)
+        self._publish_events(self.engine.session.stream_events if self.engine else [], force=True)
 
     def history(self) -> bytes:
         """The ``history`` message for a viewer that joins now."""

@@ -7,6 +7,11 @@ reason: ``truncated``, ``unknown_schema``, ``out_of_order``, ``rate_limited``, .
 the network lost (``missing``: gaps in the sequence numbers). The status reports the
 refusals by reason and the losses as dropped, with the frames the display's own subscription
 to the data pool lost when the engine fell behind.
+
+The frame rate and the data age are of the frames the engine took (``arrived``), not of those
+it refused: a source whose every frame is refused is stale. A new stream (the source's time
+went back, ``telemetry.continuity``) is counted (``new_streams``) and the last one described
+(``stream``).
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ from collections import Counter, deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
+
+from overplot.telemetry.continuity import StreamBreak
 
 # Counters that are not refusals: activity, bookkeeping, or values marked missing in a
 # frame that was itself accepted.
@@ -71,6 +78,9 @@ class TelemetryStats:
         self.nominal_period_s = nominal_period_s
         self.sources: list[Source] = []
         self.accepted = 0
+        self.new_streams = 0
+        self.refusals: Counter[str] = Counter()  # judged by the display, no engine running
+        self._stream: tuple[StreamBreak, float] | None = None  # the last new stream, and when
         self._clock = clock
         self._arrivals: deque[float] = deque(maxlen=4096)
         self._last: float | None = None
@@ -79,11 +89,20 @@ class TelemetryStats:
         self.sources.append(source)
 
     def arrived(self) -> None:
-        """One frame reached the engine now."""
+        """One frame was taken now (by the engine, or by the display with no test point)."""
         now = self._clock()
         self.accepted += 1
         self._arrivals.append(now)
         self._last = now
+
+    def refused(self, reason: str) -> None:
+        """The display refused a frame (no engine to: ``display_<reason>`` in the status)."""
+        self.refusals[reason] += 1
+
+    def new_stream(self, where: StreamBreak) -> None:
+        """A new stream began now, at ``where``."""
+        self.new_streams += 1
+        self._stream = (where, self._clock())
 
     def frame_rate_hz(self) -> float:
         """Frames a second over the last ``RATE_WINDOW_S`` (0 when none came)."""
@@ -121,7 +140,16 @@ class TelemetryStats:
             missing += counters.get("missing", 0)
             refused.update({k: v for k, v in counters.items() if k not in NOT_REFUSALS and v})
         refused.update({f"engine_{k}": v for k, v in engine_rejected.items() if v})
+        refused.update({f"display_{k}": v for k, v in self.refusals.items() if v})
         dropped = {"network": missing, "display_behind": subscription_lost}
+        stream = None
+        if self._stream is not None:
+            where, at = self._stream
+            stream = {
+                "t_start_s": where.t_s,
+                "previous_t_end_s": where.previous_t_s,
+                "age_s": round(self._clock() - at, 3),
+            }
         return {
             "frames_accepted": self.accepted,
             "rejected": dict(sorted(refused.items())),
@@ -132,5 +160,7 @@ class TelemetryStats:
             "frame_period_s": round(period, 6),
             "data_age_s": None if age is None else round(age, 4),
             "stale": age is None or age > STALE_PERIODS * period,
+            "new_streams": self.new_streams,
+            "stream": stream,
             "sources": sources,
         }
