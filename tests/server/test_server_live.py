@@ -23,6 +23,7 @@ from overplot.server.messages import RequestError
 from overplot.server.telemetry_stats import TelemetryStats
 from overplot.sim.pilot import script
 from overplot.sim.run import fly
+from overplot.telemetry.continuity import CONFIRM_FRAMES
 from overplot.telemetry.frame import Frame
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
@@ -256,3 +257,71 @@ def test_the_bands_are_the_card_s_tolerances_about_each_maneuver_s_peak(
     assert relative > 0 and restarted > 0  # the relative band was the wider, and was restarted
     unbanded = [names.index(c) for c in names if c not in tolerances]
     assert all(f["w"][k] is None for f in paired for k in unbanded)
+
+
+def test_a_restarted_source_is_a_new_stream_that_one_initialize_recovers(
+    bank: ModelBank, flight_frames: list[Frame]
+) -> None:
+    # Issue 14: the engine refused every frame of a restarted sender while the status said
+    # 40 Hz and viewers got nothing. Now: a new stream, said, and recovered by one initialize.
+    now = [0.0]
+    hub = Broadcaster(max_frames=100_000)
+    viewer = hub.join(peer="test")
+    stats = TelemetryStats(clock=lambda: now[0])
+    live = LiveSession(bank=bank, frames=DataPool(), viewers=hub, stats=stats, testpoint=TESTPOINT)
+
+    def fly_(frames: list[Frame]) -> None:
+        for frame in frames:
+            now[0] += 0.025
+            live.process(frame)
+
+    fly_(flight_frames[:120])
+    live.initialize()
+    fly_(flight_frames[120:])
+    received(viewer)
+    assert live.status()["telemetry"]["new_streams"] == 0
+    now[0] += 5.0  # the first run has ended: its last data is no trim to initialize on
+    with pytest.raises(RequestError, match="no live flight data") as refused:
+        live.initialize()
+    assert refused.value.status == 409
+    fly_(flight_frames[:40])  # the same flight again, its time from zero
+    status = live.status()
+    telemetry = status["telemetry"]
+    assert telemetry["new_streams"] == 1
+    assert telemetry["stream"]["previous_t_end_s"] == flight_frames[-1].t_s
+    assert telemetry["stream"]["t_start_s"] == flight_frames[CONFIRM_FRAMES - 1].t_s
+    assert not telemetry["stale"] and telemetry["frame_rate_hz"] == pytest.approx(40.0)
+    assert telemetry["rejected"] == {"engine_out_of_order": CONFIRM_FRAMES - 1}
+    assert status["initialized"] is False and status["maneuver"]["state"] == "idle"
+    got = received(viewer)
+    assert of_type(got, "session")[-1]["initialized"] is False
+    frames = of_type(got, "frame")  # the new stream's frames go out, absolute
+    assert len(frames) == 40 - (CONFIRM_FRAMES - 1) and not any(f["init"] for f in frames)
+    assert frames[-1]["src"] == pytest.approx(flight_frames[39].t_s)
+    trim = live.initialize()  # on the new stream's last half second, not the old run's
+    t_init = flight_frames[39].t_s
+    window = [f.as_dict()["q_dps"] for f in flight_frames[:40] if f.t_s >= t_init - 0.5 - 1e-9]
+    assert trim["q_dps"] == pytest.approx(np.mean(window), rel=1e-12)
+    fly_(flight_frames[40:80])
+    frames = of_type(received(viewer), "frame")  # every model tick from t_init on, paired
+    ticks = round((flight_frames[79].t_s - t_init) / 0.025) + 1
+    assert len(frames) == ticks and all(f["init"] and f["pred"] for f in frames)
+
+
+def test_frames_the_engine_refuses_make_the_status_stale(
+    bank: ModelBank, flight_frames: list[Frame]
+) -> None:
+    now = [0.0]
+    stats = TelemetryStats(clock=lambda: now[0])
+    live = LiveSession(
+        bank=bank, frames=DataPool(), viewers=Broadcaster(), stats=stats, testpoint=TESTPOINT
+    )
+    for frame in flight_frames[:40]:
+        now[0] += 0.025
+        live.process(frame)
+    for _ in range(40):  # the last frame again and again: duplicates, refused
+        now[0] += 0.025
+        live.process(flight_frames[39])
+    telemetry = live.status()["telemetry"]
+    assert telemetry["frames_accepted"] == 40 and telemetry["stale"]
+    assert telemetry["rejected"] == {"engine_duplicate": 40}
