@@ -32,7 +32,8 @@ const store = new Store();
 const statusBar = new StatusBar({
   rate: $("st-rate"), age: $("st-age"), stale: $("st-stale"), link: $("st-link"),
   dropped: $("st-dropped"), rejected: $("st-rejected"), testpoint: $("st-testpoint"),
-  models: $("st-models"), maneuver: $("st-maneuver"), viewers: $("st-viewers"), body,
+  models: $("st-models"), maneuver: $("st-maneuver"), viewers: $("st-viewers"),
+  streamNote: $("stream-note"), body,
 });
 const controls = new Controls({
   testpoint: $("testpoint"), initialize: $("initialize"), halt: $("halt"), role: $("role"),

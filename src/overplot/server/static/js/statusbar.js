@@ -7,8 +7,9 @@ const AGE_PERIOD_MS = 250;
 const AXIS = { longitudinal: "long.", lateral: "lat.-dir." };
 
 // ``elements``: the fields ``rate``, ``age``, ``dropped``, ``rejected``, ``testpoint``,
-// ``models``, ``maneuver``, ``viewers``, the badges ``stale`` and ``link``, and the ``body``
-// (its classes "stale" and "lost" colour the page).
+// ``models``, ``maneuver``, ``viewers``, the badges ``stale`` and ``link``, the banner's
+// ``streamNote`` (a new telemetry stream, until initialized on it), and the ``body`` (its
+// classes "stale" and "lost" colour the page).
 export class StatusBar {
   constructor(elements) {
     this.el = elements;
@@ -60,6 +61,14 @@ export class StatusBar {
     el.maneuver.textContent = m.number ? `${m.number} · ${state}` : state;
     el.viewers.textContent = String(status.viewers);
     el.body.classList.toggle("lost", m.state === "lost");
+    // The source's time went back (a restarted sender): the old trim is void until the
+    // operator initializes on the new stream (status.telemetry.stream, docs/display.md).
+    const s = t.stream;
+    const fresh = Boolean(s) && !status.initialized;
+    el.streamNote.hidden = !fresh;
+    el.streamNote.textContent = fresh
+      ? `NEW STREAM (${t.new_streams}) — the telemetry time went back from ${s.previous_t_end_s.toFixed(2)} s to ${s.t_start_s.toFixed(2)} s (a restarted source): the old trim is void.`
+      : "";
   }
 
   // Staleness is checked every 50 ms, so the badge comes within a few frame periods; the age
