@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -99,7 +100,10 @@ def test_a_mostly_time_reversed_ch10_file_is_refused_in_one_line(flown: Path) ->
         "--metrics-json", "rev.json", cwd=flown,
     )  # fmt: skip
     _one_line_failure(run)
-    assert "880 frames read, 876 rejected (time_not_increasing 876" in run.stderr
+    # Most frames step back and are dropped; a few runs of a packet far enough behind start a
+    # short new stream each (telemetry/continuity.py), as a live source's would.
+    found = re.search(r"880 frames read, (\d+) rejected \(time_not_increasing \1", run.stderr)
+    assert found and int(found.group(1)) > 440, run.stderr
     assert not (flown / "rev.json").exists()
 
 

@@ -8,15 +8,16 @@ frames stamped with source time:
           + (the sample's relative time counter - that packet's counter) * 100 ns
 
 so ``t_s`` is the IRIG time of day, s, on the day of the first time packet (exact in 100 ns
-ticks; ``ticks / 1e7`` is the one rounding). Frames of one channel must move forward in time;
-those that do not (a duplicate, a step back) are dropped and counted ``time_not_increasing``
-(``intake``: the reasons every file kind counts).
+ticks; ``ticks / 1e7`` is the one rounding). Frames of one channel must continue its stream
+(``continuity``: later in time, or the start of a new stream); those that do not (a duplicate,
+a step back) are dropped and counted ``time_not_increasing`` (``intake``: the reasons every
+file kind counts).
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,6 +45,7 @@ from overplot.telemetry.ch10_packet import (
     type_name,
 )
 from overplot.telemetry.channel_map import Binding, ChannelMap, direct_binding
+from overplot.telemetry.continuity import Continuity
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.intake import TIME_NOT_INCREASING
 from overplot.telemetry.tmats import parse_tmats
@@ -57,7 +59,7 @@ _SKIPPED = {TYPE_EVENT: "events_skipped", TYPE_INDEX: "index_skipped"}
 class _Channel:
     plan: PcmPlan | AnalogLayout
     binding: Binding
-    last_ticks: int | None = None
+    continuity: Continuity = field(default_factory=Continuity)
     frames: int = 0
 
 
@@ -216,15 +218,12 @@ class Ch10Decoder:
     def _frames(
         self, channel: _Channel, ticks: NDArray[np.int64], values: NDArray[np.float64]
     ) -> list[Frame]:
-        # A frame must be later than every frame given before it on this channel. In plain
-        # Python: a packet holds a few frames, and numpy's call overhead would dominate.
+        # A frame must continue its channel's stream (later than the last, or the start of a
+        # new stream: a restarted sender, the next recording of a file), as the engine judges
+        # it. In plain Python: a packet holds a few frames, and numpy's overhead would dominate.
         stamps: list[int] = ticks.tolist()
-        last = channel.last_ticks
-        keep = []
-        for i, tick in enumerate(stamps):
-            if last is None or tick > last:
-                keep.append(i)
-                last = tick
+        judge = channel.continuity.judge
+        keep = [i for i, tick in enumerate(stamps) if judge(tick / RTC_HZ).taken]
         if len(keep) < len(stamps):
             self.counters[TIME_NOT_INCREASING] += len(stamps) - len(keep)
             if not keep:
@@ -241,7 +240,6 @@ class Ch10Decoder:
             self.counters["nan_values"] += int(nan.sum())
             self.counters["inf_values"] += int((~finite & ~nan).sum())
             values[~finite] = np.nan
-        channel.last_ticks = last
         schema, first = channel.binding.schema, channel.frames
         channel.frames += len(stamps)
         self.counters["frames"] += len(stamps)

@@ -10,6 +10,7 @@ frame at all, is refused with one line saying how many and why.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
@@ -18,9 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from overplot.errors import DecodeError
+from overplot.telemetry.continuity import Continuity
 
 TIME_NOT_INCREASING = "time_not_increasing"
-"""A frame whose source time is not later than the last kept: a duplicate, or a step back."""
+"""A frame whose source time is not later than the last kept (a duplicate, or a step back)
+and that does not start a new stream (``continuity``: far behind, confirmed by the next)."""
 BAD_TIME = "bad_time"
 """A frame whose source time is NaN or infinite."""
 MOSTLY_UNUSABLE = 0.5
@@ -72,16 +75,17 @@ class InputReport:
 
 
 def in_time_order(t: NDArray[np.float64]) -> tuple[NDArray[np.bool_], Counter[str]]:
-    """Which samples of a time column to keep: finite, and later than every sample before
-    (so later than the last kept); and the others counted by reason."""
-    finite = np.isfinite(t)
-    before = np.maximum.accumulate(np.where(finite, t, -np.inf))
-    later = np.ones(t.shape, dtype=bool)
-    later[1:] = t[1:] > before[:-1]
-    keep = finite & later
+    """Which samples of a time column to keep, as a live stream's would be kept
+    (``continuity.Continuity``): finite, and later than the last kept, or the start of a new
+    stream (a file of two recordings back to back); the others counted by reason."""
+    continuity = Continuity()
+    keep = np.zeros(t.shape, dtype=bool)
     counts: Counter[str] = Counter()
-    if not finite.all():
-        counts[BAD_TIME] = int((~finite).sum())
-    if not (later | ~finite).all():
-        counts[TIME_NOT_INCREASING] = int((finite & ~later).sum())
+    for i, t_s in enumerate(t.tolist()):
+        if not math.isfinite(t_s):
+            counts[BAD_TIME] += 1
+        elif continuity.judge(t_s).taken:
+            keep[i] = True
+        else:
+            counts[TIME_NOT_INCREASING] += 1
     return keep, counts
