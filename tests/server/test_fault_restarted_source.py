@@ -135,12 +135,18 @@ def until(what: Callable[[], Any], *, timeout_s: float, say: str) -> Any:
     raise AssertionError(f"{say} within {timeout_s} s")
 
 
+@pytest.fixture(params=["udp", "ch10-udp"])
+def link(request: pytest.FixtureRequest) -> str:
+    """The telemetry link: overplot datagrams, or Chapter 10 over UDP."""
+    return str(request.param)
+
+
 @pytest.fixture
-def served(bank: ModelBank, tmp_path: Path) -> Iterator[tuple[str, int, Process, Path]]:
+def served(bank: ModelBank, tmp_path: Path, link: str) -> Iterator[tuple[str, int, Process, Path]]:
     """``overplot serve`` on free ports, recording; (its URL, its UDP port, it, the folder)."""
     record = tmp_path / "recordings"
     serve = Process(
-        ["serve", "--models", str(bank.folder), "--udp", "0", "--port", "0", "--token", TOKEN,
+        ["serve", "--models", str(bank.folder), f"--{link}", "0", "--port", "0", "--token", TOKEN,
          "--testpoint", TESTPOINT, "--reports", str(tmp_path / "reports"),
          "--record", str(record)],
         tmp_path / "serve.stderr",
@@ -148,7 +154,7 @@ def served(bank: ModelBank, tmp_path: Path) -> Iterator[tuple[str, int, Process,
     try:
         url = serve.wait_line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", timeout_s=30)[1]
         port = int(
-            serve.wait_line(r"^telemetry udp: listening on 127\.0\.0\.1:(\d+)$", timeout_s=5)[1]
+            serve.wait_line(rf"^telemetry {link}: listening on 127\.0\.0\.1:(\d+)$", timeout_s=5)[1]
         )
         yield url, port, serve, record
     finally:
@@ -172,23 +178,23 @@ def _initialize(url: str) -> tuple[int, dict[str, Any]]:
         return refused.code, dict(json.loads(refused.read()))
 
 
-def _sim(port: int, log: Path, seed: int) -> Process:
+def _sim(link: str, port: int, log: Path, seed: int) -> Process:
     # paced in real time (the status's rate is measured against it), stopped by the test in
     # the quiet start, before the first doublet at 5 s
     return Process(
-        ["sim", "--script", "x29-fig6", "--seed", str(seed), "--udp", f"127.0.0.1:{port}"],
+        ["sim", "--script", "x29-fig6", "--seed", str(seed), f"--{link}", f"127.0.0.1:{port}"],
         log,
     )
 
 
 def test_a_restarted_sim_is_a_new_stream_that_one_initialize_recovers(
-    served: tuple[str, int, Process, Path], tmp_path: Path
+    served: tuple[str, int, Process, Path], tmp_path: Path, link: str
 ) -> None:
     url, port, serve, record = served
     with contextlib.ExitStack() as stack:
         viewer = Viewer(stack.enter_context(connect(url.replace("http", "ws") + "ws")))
         stack.callback(viewer.close)
-        first = _sim(port, tmp_path / "sim1.stderr", seed=1)
+        first = _sim(link, port, tmp_path / "sim1.stderr", seed=1)
         stack.callback(first.stop)
         until(lambda: _status(url)["telemetry"]["frames_accepted"] >= 60, timeout_s=30,
               say="the first run's frames reach the engine")  # fmt: skip
@@ -203,7 +209,7 @@ def test_a_restarted_sim_is_a_new_stream_that_one_initialize_recovers(
         assert code == 409 and "no live flight data" in answer["error"], answer
 
         mark = viewer.taken()
-        second = _sim(port, tmp_path / "sim2.stderr", seed=2)
+        second = _sim(link, port, tmp_path / "sim2.stderr", seed=2)
         stack.callback(second.stop)
         until(lambda: _status(url)["telemetry"]["new_streams"] == 1, timeout_s=30,
               say="the second run is a new stream")  # fmt: skip
