@@ -92,7 +92,7 @@ def test_tolerance_band_grows_with_the_maneuver_peak() -> None:
 def test_maneuver_lifecycle() -> None:
     tracker = ManeuverTracker(quiet_s=1.0)
     assert tracker.update(0.0, {"stick_pitch_in": 1.0}) == (None, None)  # not armed
-    tracker.arm()
+    assert tracker.arm(0.5) is None  # nothing was in progress
     assert tracker.state is ManeuverState.ARMED
     started, _ = tracker.update(1.0, {"stick_pitch_in": 0.5})
     assert started is not None and started.number == 1 and tracker.state is ManeuverState.ACTIVE

@@ -4,6 +4,7 @@ one way a command fails (DESIGN.md, "The command line").
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, NoReturn
 
 import typer
@@ -42,3 +43,18 @@ def _root(
 
 
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object, for scripts.")]
+MaxManeuverOpt = Annotated[
+    float,
+    typer.Option(
+        "--max-maneuver-s",
+        help="A maneuver still open after this many seconds (a held input) is closed as "
+        "'too long', scored and printed.",
+    ),
+]
+
+
+def max_maneuver_s(value: float) -> float:
+    """``--max-maneuver-s`` checked: a positive number of seconds, else one line and exit 1."""
+    if not (math.isfinite(value) and value > 0):
+        fail(f"--max-maneuver-s must be a positive number of seconds, got {value}")
+    return value

@@ -8,7 +8,8 @@ from typing import Annotated
 
 import typer
 
-from overplot.cli.app import app
+from overplot.cli.app import MaxManeuverOpt, app, max_maneuver_s
+from overplot.compare.maneuver import MAX_MANEUVER_S
 
 
 @app.command()
@@ -52,15 +53,20 @@ def serve(
         str | None,
         typer.Option(help="The operator token (else $OVERPLOT_OPERATOR_TOKEN, else generated)."),
     ] = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Serve the control-room display: telemetry in, live overplots in every browser.
 
     Anyone may watch; the operator (with the token) selects the test point, initializes and
     halts."""
+    from functools import partial
+
     from overplot.bank.bank import ModelBank
+    from overplot.compare.replay import make_session
     from overplot.server.run import demo_bank
     from overplot.server.run import serve as run_server
 
+    max_maneuver_s(max_maneuver)
     bank = ModelBank(models) if models is not None else demo_bank()
     run_server(
         bank=bank,
@@ -72,5 +78,6 @@ def serve(
         report_dir=reports,
         testpoint=testpoint,
         record_dir=record,
+        make_session=partial(make_session, max_maneuver_s=max_maneuver),
         announce=typer.echo,
     )

@@ -9,7 +9,8 @@ from typing import Annotated
 
 import typer
 
-from overplot.cli.app import app, fail
+from overplot.cli.app import MaxManeuverOpt, app, fail, max_maneuver_s
+from overplot.compare.maneuver import MAX_MANEUVER_S
 
 
 @app.command()
@@ -34,6 +35,7 @@ def replay(
     channel_map: Annotated[
         Path | None, typer.Option("--map", help="The file's parameters -> channels, TOML.")
     ] = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Run the comparison engine over a recorded flight, as it would have run live."""
     from overplot.bank.bank import ModelBank
@@ -45,6 +47,7 @@ def replay(
 
     if speed < 0:
         fail(f"--speed must be 0 or more, got {speed}")
+    max_maneuver_s(max_maneuver)
     try:
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:
@@ -62,6 +65,7 @@ def replay(
         init_at_s=init_at,
         speed=speed,
         recorder=recorder,
+        max_maneuver_s=max_maneuver,
         on_maneuver=(lambda result: printed.append(from_result(result))) if report else None,
     )
     if metrics_json is not None:

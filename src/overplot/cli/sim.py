@@ -14,7 +14,8 @@ from overplot.cli.app import app, fail
 def sim(
     aircraft: Annotated[str, typer.Option(help="The aircraft to fly (demo).")] = "demo",
     script: Annotated[
-        str, typer.Option(help="x29-fig6, x29-fig7, pitch-3211, pitch-sweep, x29-demo.")
+        str,
+        typer.Option(help="x29-fig6, x29-fig7, pitch-3211, pitch-sweep, held-pedal, x29-demo."),
     ] = "x29-fig6",
     udp: Annotated[str | None, typer.Option(help="Stream overplot datagrams to HOST:PORT.")] = None,
     ch10_udp: Annotated[

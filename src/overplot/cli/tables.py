@@ -20,6 +20,7 @@ from rich.measure import Measurement
 from rich.table import Table
 
 from overplot.aircraft.model import TrimPoint
+from overplot.compare.maneuver import CUT_SHORT, describe_ending
 from overplot.lti.statespace import StateSpace
 
 console = Console()
@@ -32,6 +33,8 @@ MATRIX_DIGITS = 5
 """Significant digits of a matrix entry."""
 MODE_DIGITS = 4
 """Significant digits of an eigenvalue and its frequency, damping and times."""
+MAX_INITIALIZATIONS_LISTED = 8
+"""More initializes than this: the summary gives the first and the last."""
 _UNBOUNDED = 10_000  # characters: wider than any table here
 
 
@@ -191,12 +194,42 @@ def linear_model_tables(model: StateSpace, point: TrimPoint, *, out: Console = c
     out.print(modes_table(model))
 
 
+def _initialized(times: Sequence[float]) -> str:
+    """When the run was initialized: every time, or the first and last of many (the metrics
+    JSON's ``initializations`` has them all)."""
+    if not times:
+        return "never (no trimmed stretch found)"
+    if len(times) == 1:
+        return f"at {times[0]:.3f} s"
+    if len(times) <= MAX_INITIALIZATIONS_LISTED:
+        return f"{len(times)} times, at " + ", ".join(f"{t:.3f}" for t in times) + " s"
+    return (
+        f"{len(times)} times, first at {times[0]:.3f} s, last at {times[-1]:.3f} s "
+        "(all of them: the metrics JSON's initializations)"
+    )
+
+
+def _verdict(maneuver: Mapping[str, Any]) -> str:
+    """A maneuver's verdict on its linear prediction, and what ended it when that cut it
+    short (its scores then cover only what was flown before)."""
+    linear = maneuver["sources"].get("linear", {})
+    failing = [c for c, v in linear.items() if not v["within_tolerance"]]
+    verdict = (
+        "[green]agrees[/]" if not failing else f"[red]outside tolerance: {', '.join(failing)}[/]"
+    )
+    halted_by = maneuver.get("halted_by", "")
+    if halted_by not in CUT_SHORT:
+        return verdict
+    return f"[yellow]{describe_ending(halted_by)}[/]; up to then {verdict}"
+
+
 def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
     """The agreement of each channel over the run, the events, and each maneuver's verdict."""
     init = metrics["init_t"]
+    times = metrics.get("initializations") or ([] if init is None else [init])
     out.print(
-        f"[bold]{metrics['testpoint']}[/]: {metrics['frames']} paired frames, initialized at "
-        + (f"{init:.3f} s" if init is not None else "never (no trimmed stretch found)")
+        f"[bold]{metrics['testpoint']}[/]: {metrics['frames']} paired frames, initialized "
+        + _initialized(times)
     )
     for source, channels in metrics["sources"].items():
         table = Table(title=f"agreement, {source} prediction, whole run", title_justify="left")
@@ -219,13 +252,6 @@ def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
         events.add_row(e["kind"], e["channel"], f"{e['t_start']:.3f}", end, e["detail"])
     out.print(events)
     for m in metrics["maneuvers"]:
-        linear = m["sources"].get("linear", {})
-        failing = [c for c, v in linear.items() if not v["within_tolerance"]]
-        verdict = (
-            "[green]agrees[/]"
-            if not failing
-            else f"[red]outside tolerance: {', '.join(failing)}[/]"
-        )
         start = f"{m['t_start']:.2f}"
         span = f"{start}-{m['t_end']:.2f} s" if m["t_end"] is not None else f"{start} s, open"
-        out.print(f"maneuver {m['number']}  {span}  {verdict}")
+        out.print(f"maneuver {m['number']}  {span}  {_verdict(m)}")

@@ -1,9 +1,16 @@
 """The maneuver lifecycle: armed after initialize, started by the first input beyond a
-threshold, halted after a quiet period or by the operator, numbered."""
+threshold, ended after a quiet period, by the operator, by a new initialize, by the data
+stopping, or when it has lasted ``max_s`` (a held input would keep it open for ever); numbered.
+
+Every ending goes through ``_halt``, so that a maneuver is never dropped without an end time
+and a reason (``halted_by``, one of ``ENDINGS``): the session keeps it, the engine scores,
+records and prints it whatever ended it.
+"""
 
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -16,6 +23,32 @@ DEFAULT_THRESHOLDS = {
     "aileron_deg": 0.5,
     "rudder_deg": 0.5,
 }
+MAX_MANEUVER_S = 120.0
+"""A maneuver's maximum length by default, s: longer than any of the paper's (a sweep is
+about 30 s), short enough that a held input does not keep frames for an hour."""
+
+# What ended a maneuver (``Maneuver.halted_by``), and how the summaries say it.
+QUIET = "quiet"
+OPERATOR = "operator"
+INITIALIZE = "initialize"
+TOO_LONG = "too long"
+LOST = "lost"
+END_OF_DATA = "end of data"
+ENDINGS = {
+    QUIET: "ended: the inputs went quiet",
+    OPERATOR: "halted by the operator",
+    INITIALIZE: "cut short: halted by an initialize",
+    TOO_LONG: "cut short: too long, closed at the maximum length",
+    LOST: "cut short: lost, the data stopped",
+    END_OF_DATA: "cut short: the data ended",
+}
+CUT_SHORT = frozenset({INITIALIZE, TOO_LONG, LOST, END_OF_DATA})
+"""The endings that leave a maneuver unfinished: its scores cover only what was flown."""
+
+
+def describe_ending(halted_by: str) -> str:
+    """How a summary says what ended a maneuver (``halted_by`` itself when unknown)."""
+    return ENDINGS.get(halted_by, halted_by or "open")
 
 
 class ManeuverState(enum.Enum):
@@ -30,26 +63,48 @@ class Maneuver:
     number: int
     t_start: float
     t_end: float | None = None
-    halted_by: str = ""  # "quiet" | "operator" | "end of data" | "lost"
+    halted_by: str = ""  # one of ENDINGS once it has ended
+
+    @property
+    def cut_short(self) -> bool:
+        return self.halted_by in CUT_SHORT
 
 
 @dataclass
 class ManeuverTracker:
-    """Decides, frame by frame, which maneuver a frame belongs to."""
+    """Decides, frame by frame, which maneuver a frame belongs to.
+
+    A maneuver closed as ``too long`` is not followed by another while the input that held
+    it stays: the next one starts with an input after the controls have come back inside
+    their thresholds (else a held pedal would make a maneuver every ``max_s``).
+    """
 
     quiet_s: float = 3.0
     thresholds: Mapping[str, float] = field(default_factory=lambda: dict(DEFAULT_THRESHOLDS))
+    max_s: float = MAX_MANEUVER_S
     state: ManeuverState = ManeuverState.IDLE
     current: Maneuver | None = None
     count: int = 0
     _last_input_t: float = 0.0
+    _held: bool = False  # closed as too long, the input still held
 
-    def arm(self) -> None:
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.max_s) and self.max_s > 0):
+            raise ValueError(
+                f"a maneuver's maximum length must be a positive number of seconds, "
+                f"got {self.max_s}"
+            )
+
+    def arm(self, t_s: float) -> Maneuver | None:
+        """Initialize: wait for the next input. A maneuver in progress ends here, halted by
+        the initialize, and is returned (None when none was active)."""
+        finished = self._halt(t_s, INITIALIZE)
         self.state = ManeuverState.ARMED
-        self.current = None
+        self._held = False
+        return finished
 
     def lose(self, t_s: float) -> Maneuver | None:
-        finished = self._halt(t_s, "lost")
+        finished = self._halt(t_s, LOST)
         self.state = ManeuverState.LOST
         return finished
 
@@ -63,7 +118,7 @@ class ManeuverTracker:
             self.state = ManeuverState.ARMED
         return finished
 
-    def halt(self, t_s: float, why: str = "operator") -> Maneuver | None:
+    def halt(self, t_s: float, why: str = OPERATOR) -> Maneuver | None:
         """End the maneuver now; returns it (None when none was active)."""
         return self._halt(t_s, why)
 
@@ -74,11 +129,17 @@ class ManeuverTracker:
         moving = any(abs(v) > self.thresholds.get(k, float("inf")) for k, v in inputs.items())
         if moving:
             self._last_input_t = t_s
-        if self.state is ManeuverState.ARMED and moving:
+        else:
+            self._held = False
+        if self.state is ManeuverState.ARMED and moving and not self._held:
             self.count += 1
             self.current = Maneuver(self.count, t_s)
             self.state = ManeuverState.ACTIVE
             return self.current, None
-        if self.state is ManeuverState.ACTIVE and t_s - self._last_input_t >= self.quiet_s:
-            return None, self._halt(t_s, "quiet")
+        if self.state is ManeuverState.ACTIVE and self.current is not None:
+            if t_s - self.current.t_start >= self.max_s - 1e-9:
+                self._held = moving
+                return None, self._halt(t_s, TOO_LONG)
+            if t_s - self._last_input_t >= self.quiet_s:
+                return None, self._halt(t_s, QUIET)
         return None, None

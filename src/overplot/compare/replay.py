@@ -14,7 +14,7 @@ from typing import Any
 
 from overplot.channels import PILOT_CONTROLS
 from overplot.compare.detectors import Event
-from overplot.compare.maneuver import Maneuver, ManeuverState
+from overplot.compare.maneuver import MAX_MANEUVER_S, Maneuver, ManeuverState
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.scoring import metrics_document, score
 from overplot.compare.session import ComparisonSession, PairedFrame
@@ -39,10 +39,20 @@ QUIET_RATE_DPS = 1.0
 QUIET_STICK_IN = 0.1
 
 
-def make_session(cards: Mapping[str, ModelCard], *, nonlinear: bool = True) -> ComparisonSession:
+def make_session(
+    cards: Mapping[str, ModelCard],
+    *,
+    nonlinear: bool = True,
+    max_maneuver_s: float = MAX_MANEUVER_S,
+) -> ComparisonSession:
     """A session of a test point's linear models, and its nonlinear prediction where the
-    aircraft has one (``nonlinear=False`` leaves it out: it costs about a millisecond a frame)."""
-    return ComparisonSession(cards, predictors=nonlinear_predictors(cards) if nonlinear else ())
+    aircraft has one (``nonlinear=False`` leaves it out: it costs about a millisecond a frame);
+    a maneuver longer than ``max_maneuver_s`` is closed as ``too long``."""
+    return ComparisonSession(
+        cards,
+        predictors=nonlinear_predictors(cards) if nonlinear else (),
+        max_maneuver_s=max_maneuver_s,
+    )
 
 
 def wants_initialize(session: ComparisonSession) -> bool:
@@ -98,21 +108,28 @@ class EngineRun:
 @dataclass(frozen=True)
 class ManeuverResult:
     """A maneuver as it ended: its paired frames, the events inside it, and its scores, with
-    the session it belongs to (its models, trim and channels)."""
+    the session it belongs to (its models and channels) and the trim it was flown from (the
+    session's may be a newer one already: an initialize ends the maneuver in progress)."""
 
     session: ComparisonSession
     maneuver: Maneuver
     paired: list[PairedFrame]
     events: list[Event]
     metrics: dict[str, Any]
+    trim: dict[str, float]
 
 
 class Engine:
     """A session with its recorder and subscribers: what ``replay`` and the server drive.
 
     With ``keep_all`` (a replay) every paired frame is kept for the whole-run metrics; live,
-    only the maneuver in progress is, and each maneuver's frames are let go once it has been
-    scored and handed to ``on_maneuver`` (a hard copy), so memory stays flat for hours.
+    only the maneuver in progress is (at most its pre-roll and the session's
+    ``max_maneuver_s``: a longer one is closed as ``too long``), and each maneuver's frames
+    are let go once it has been scored and handed to ``on_maneuver`` (a hard copy), so memory
+    stays flat for hours.
+
+    Every ending of a maneuver (quiet, halt, initialize, too long, lost, end of data) reaches
+    ``_settle``: it is scored, logged and handed to ``on_maneuver`` the same way.
     """
 
     def __init__(
@@ -150,8 +167,12 @@ class Engine:
             )
 
     def initialize(self, t_s: float | None = None, *, window_s: float = 0.5) -> dict[str, float]:
+        """Initialize the session; a maneuver it cut short is scored, logged and handed on
+        (with the trim it was flown from) before the initialize is logged."""
+        flown_from = dict(self.session.trim)
         trim = self.session.initialize(t_s, window_s=window_s)
         assert self.session.t_init is not None  # initialize sets it
+        self._settle(trim=flown_from)
         self._log(InitializeEntry(t=self.session.t_init, window_s=window_s, trim=dict(trim)))
         return trim
 
@@ -186,7 +207,7 @@ class Engine:
         if self.on_paired is not None:
             for p in paired:
                 self.on_paired(p)
-        if paired:
+        if paired or self._maneuvers_done < len(session.finished):  # a lost one, too
             self._settle()
         return paired
 
@@ -194,8 +215,9 @@ class Engine:
         if self.recorder is not None:
             self.recorder.write(entry)
 
-    def _settle(self) -> None:
-        """Log events that have closed; score and hand on maneuvers that have ended."""
+    def _settle(self, *, trim: Mapping[str, float] | None = None) -> None:
+        """Log events that have closed; score and hand on maneuvers that have ended (flown
+        from ``trim``: the session's own by default)."""
         for event in self.session.events:
             if event.t_end is not None and id(event) not in self._events_logged:
                 self._events_logged.add(id(event))
@@ -206,7 +228,7 @@ class Engine:
             self._maneuvers_done += 1
             frames = self._current if self._open == maneuver.number else []
             self._current, self._open = [], 0
-            result = self._score(maneuver, frames)
+            result = self._score(maneuver, frames, self.session.trim if trim is None else trim)
             assert maneuver.t_end is not None  # a finished maneuver has ended
             self._log(
                 ManeuverEntry(
@@ -220,7 +242,9 @@ class Engine:
             if self.on_maneuver is not None:
                 self.on_maneuver(result)
 
-    def _score(self, maneuver: Maneuver, frames: list[PairedFrame]) -> ManeuverResult:
+    def _score(
+        self, maneuver: Maneuver, frames: list[PairedFrame], trim: Mapping[str, float]
+    ) -> ManeuverResult:
         session = self.session
         scores = score(
             frames,
@@ -236,7 +260,7 @@ class Engine:
             if e.t_start <= t_end and (e.t_end is None or e.t_end >= maneuver.t_start)
         ]
         metrics = {s: {c: a.to_dict() for c, a in per.items()} for s, per in scores.items()}
-        return ManeuverResult(session, maneuver, frames, events, metrics)
+        return ManeuverResult(session, maneuver, frames, events, metrics, dict(trim))
 
     def finish(self) -> EngineRun:
         session = self.session
@@ -245,6 +269,7 @@ class Engine:
         self.run.metrics = metrics_document(
             testpoint=session.testpoint,
             init_t=session.t_init,
+            initializations=session.initializations,
             paired=self.run.paired,
             events=session.events,
             maneuvers=session.finished,
@@ -273,14 +298,16 @@ def replay(
     on_maneuver: Callable[[ManeuverResult], None] | None = None,
     nonlinear: bool = True,
     clock: Clock | None = None,
+    max_maneuver_s: float = MAX_MANEUVER_S,
 ) -> EngineRun:
     """Run the engine over ``frames``: initialize at ``init_at_s`` (source time), or as the
     engineer on console would (``wants_initialize``: once trimmed, and again after each
     maneuver); ``speed`` 0 is as fast as possible, 1 real time, paced on ``clock`` (default:
     the monotonic clock; ``telemetry.replay.paced``); with ``nonlinear`` the nonlinear
-    prediction runs beside the linear one where it exists."""
+    prediction runs beside the linear one where it exists; a maneuver longer than
+    ``max_maneuver_s`` is closed as ``too long``."""
     engine = Engine(
-        make_session(cards, nonlinear=nonlinear),
+        make_session(cards, nonlinear=nonlinear, max_maneuver_s=max_maneuver_s),
         recorder=recorder,
         on_paired=on_paired,
         on_maneuver=on_maneuver,

@@ -79,15 +79,20 @@ def metrics_document(
     sources: Sequence[str],
     tolerances: Mapping[str, Tolerance],
     dt_s: float,
+    initializations: Sequence[float] = (),
 ) -> dict[str, Any]:
-    """The ``--metrics-json`` object: ``testpoint``, ``init_t``, ``frames``, ``channels``
-    (the linear prediction over the whole run) and ``events`` as DESIGN.md fixes them; then
-    ``sources`` (every prediction) and ``maneuvers`` (each one scored on its own)."""
+    """The ``--metrics-json`` object: ``testpoint``, ``init_t`` (the last initialize),
+    ``frames``, ``channels`` (the linear prediction over the whole run) and ``events`` as
+    DESIGN.md fixes them; then ``initializations`` (the time of every initialize, in order),
+    ``sources`` (every prediction) and ``maneuvers`` (each one scored on its own, with what
+    ended it, ``halted_by``, and whether that cut it short, ``cut_short``: lost, too long,
+    halted by an initialize or by the end of the data)."""
     whole = score(paired, channels=channels, sources=sources, tolerances=tolerances, dt_s=dt_s)
     primary = whole.get("linear", next(iter(whole.values()), {}))
     return {
         "testpoint": testpoint,
         "init_t": init_t,
+        "initializations": list(initializations),
         "frames": len(paired),
         "channels": {c: _brief(a) for c, a in primary.items()},
         "events": [e.to_dict() for e in events],
@@ -98,6 +103,7 @@ def metrics_document(
                 "t_start": m.t_start,
                 "t_end": m.t_end,
                 "halted_by": m.halted_by,
+                "cut_short": m.cut_short,
                 "sources": {
                     s: {c: _brief(a) for c, a in per.items()}
                     for s, per in score(

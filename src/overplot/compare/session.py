@@ -14,10 +14,15 @@ Per frame received, in this order, and why:
    predictor; measured minus trim is paired with each prediction.
 6. Surface rates from the measured positions, then the rate saturation and position limit
    detectors.
-7. The maneuver lifecycle, so that the frame that starts a maneuver belongs to it.
+7. The maneuver lifecycle, so that the frame that starts a maneuver belongs to it; a
+   maneuver that has lasted ``max_maneuver_s`` is closed there as ``too long``.
 8. Divergence of each prediction against its tolerance band last, after the bands restart
    with a maneuver that starts, so that a maneuver's band is its own from its first tick (the
    paired frame carries the half-widths: what the display draws is what was judged).
+
+An initialize during a maneuver ends it first (``halted_by`` ``initialize``), its events
+closed, so that it is kept in ``finished`` like any other and scored on the models that
+flew it.
 """
 
 from __future__ import annotations
@@ -41,7 +46,13 @@ from overplot.compare.detectors import (
     position_limit,
     rate_saturation,
 )
-from overplot.compare.maneuver import Maneuver, ManeuverState, ManeuverTracker
+from overplot.compare.maneuver import (
+    END_OF_DATA,
+    MAX_MANEUVER_S,
+    Maneuver,
+    ManeuverState,
+    ManeuverTracker,
+)
 from overplot.compare.predictors import LinearPredictor, Predictor
 from overplot.compare.rates import SlopeEstimator
 from overplot.lti.card import ModelCard, SurfaceLimits, Tolerance
@@ -84,6 +95,7 @@ class ComparisonSession:
         history_s: float = 5.0,
         lost_after_s: float = 1.0,
         quiet_s: float = 3.0,
+        max_maneuver_s: float = MAX_MANEUVER_S,
         divergence_hold_s: float = DIVERGENCE_HOLD_S,
     ) -> None:
         if not cards:
@@ -97,8 +109,9 @@ class ComparisonSession:
         self.history: deque[Frame] = deque(maxlen=max(2, round(history_s / self.dt_s) * 2))
         self.trim: dict[str, float] = {}
         self.t_init: float | None = None
-        self.maneuvers = ManeuverTracker(quiet_s=quiet_s)
+        self.maneuvers = ManeuverTracker(quiet_s=quiet_s, max_s=max_maneuver_s)
         self.finished: list[Maneuver] = []
+        self.initializations: list[float] = []  # the source time of every initialize
         self.events: list[Event] = []
         self.counters = SessionCounters()
         self._divergence_hold_s = divergence_hold_s
@@ -131,9 +144,12 @@ class ComparisonSession:
     # -- the operator's actions ----------------------------------------------------------
     def initialize(self, t_s: float | None = None, *, window_s: float = 0.5) -> dict[str, float]:
         """Capture the trim (mean over ``window_s`` up to ``t_s``; 0 s: that frame alone)
-        and start the models from zero. Can be repeated any time. Returns the trim."""
+        and start the models from zero. Can be repeated any time: a maneuver in progress
+        ends first (``halted_by`` ``initialize``, at the last frame). Returns the trim."""
         if not self.history:
             raise RuntimeError("no flight data yet to initialize from")
+        self._close_detectors()  # the old models' comparisons end with them
+        self._finish(self.maneuvers.arm(self.history[-1].t_s))
         t_s = self.history[-1].t_s if t_s is None else t_s
         span = [f for f in self.history if t_s - window_s - 1e-9 <= f.t_s <= t_s + 1e-9]
         if not span:
@@ -155,7 +171,7 @@ class ComparisonSession:
         self.t_init = t_s
         self._next_tick = 0
         self._reset_detectors()
-        self.maneuvers.arm()
+        self.initializations.append(t_s)
         return dict(self.trim)
 
     def halt(self) -> Maneuver | None:
@@ -310,8 +326,7 @@ class ComparisonSession:
             self.finished.append(finished)
         return finished
 
-    def close(self) -> None:
-        """End of data: close open events and the maneuver in progress."""
+    def _close_detectors(self) -> None:
         detectors = [
             *self._rate_detectors.values(),
             *self._position_detectors.values(),
@@ -319,5 +334,9 @@ class ComparisonSession:
         ]
         for detector in detectors:
             detector.finish()
+
+    def close(self) -> None:
+        """End of data: close open events and the maneuver in progress."""
+        self._close_detectors()
         if self._last is not None:
-            self._finish(self.maneuvers.halt(self._last.t_s, "end of data"))
+            self._finish(self.maneuvers.halt(self._last.t_s, END_OF_DATA))

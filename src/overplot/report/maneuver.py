@@ -102,7 +102,7 @@ def from_result(result: ManeuverResult) -> ManeuverRecord:
         rate_delay_s=session.rate_delay_s,
         events=[event_entry(e) for e in result.events],
         metrics=scores_from_dicts(result.metrics),
-        trim=dict(session.trim),
+        trim=dict(result.trim),
         cards=dict(session.cards),
     )
 

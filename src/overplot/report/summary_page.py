@@ -7,6 +7,7 @@ import math
 
 from matplotlib.figure import Figure
 
+from overplot.compare.maneuver import describe_ending
 from overplot.report.events import event_lines
 from overplot.report.maneuver import ManeuverRecord
 
@@ -15,7 +16,7 @@ FAILED_FILL = "#f4c7c3"
 
 
 def summary_text(record: ManeuverRecord) -> list[str]:
-    lines = ["Models"]
+    lines = [f"Maneuver {record.number}: {describe_ending(record.halted_by)}", "", "Models"]
     for axis, card in record.cards.items():
         condition = ", ".join(f"{k} {v:.4g}" for k, v in card.condition.items())
         lines.append(

@@ -1,5 +1,6 @@
 """The scripted pilot: doublets, pulses, raps, 3-2-1-1 and frequency sweeps, with a little
-human shaping and tremor, and the named scripts that reproduce the paper's maneuvers.
+human shaping and tremor, and the named scripts that reproduce the paper's maneuvers (and one
+fault: ``held-pedal``, an input held longer than a maneuver may last).
 
 Stick convention: ``stick_pitch_in`` positive aft (pull, nose up), ``stick_roll_in`` positive
 right, ``pedal_in`` positive right (nose right).
@@ -115,6 +116,14 @@ def _pitch_sweep() -> Script:
                   (Input("sweep", "stick_pitch_in", 2.0, 0.3, 30.0),))  # fmt: skip
 
 
+def _held_pedal() -> Script:
+    # Not a test maneuver: a pedal held off centre for 12 s (a foot resting on it, a stuck
+    # control), so the maneuver it starts never goes quiet; the engine closes it as too long
+    # once it has lasted its maximum length (``--max-maneuver-s`` below 12 s).
+    return Script("held-pedal", "the pedal held right for 12 s from 2 s, then released", 20.0,
+                  (Input("pulse", "pedal_in", 2.0, 0.3, 12.0),))  # fmt: skip
+
+
 def demo_sequence(duration_s: float) -> Script:
     """``x29-fig6`` then ``x29-fig7``, repeating for ``duration_s``, flown without a new trim
     in between: the demo's flight."""
@@ -134,7 +143,14 @@ def demo_sequence(duration_s: float) -> Script:
 
 SCRIPTS: dict[str, Script] = {
     s.name: s
-    for s in (_x29_fig6(), _x29_fig7(), _pitch_3211(), _pitch_sweep(), demo_sequence(34.0))
+    for s in (
+        _x29_fig6(),
+        _x29_fig7(),
+        _pitch_3211(),
+        _pitch_sweep(),
+        _held_pedal(),
+        demo_sequence(34.0),
+    )
 }
 
 
