@@ -166,6 +166,13 @@ class Engine:
                 )
             )
 
+    @property
+    def retained_frames(self) -> int:
+        """The paired frames the engine holds now: the maneuver in progress with its
+        pre-roll and the pre-roll ring (and, with ``keep_all``, every one of the run)."""
+        kept = len(self.run.paired) if self.keep_all else 0
+        return kept + len(self._current) + len(self._recent)
+
     def initialize(self, t_s: float | None = None, *, window_s: float = 0.5) -> dict[str, float]:
         """Initialize the session; a maneuver it cut short is scored, logged and handed on
         (with the trim it was flown from) before the initialize is logged."""
