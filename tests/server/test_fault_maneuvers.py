@@ -29,7 +29,7 @@ from typing import Any
 import pytest
 
 from overplot.bank.bank import ModelBank
-from overplot.compare.maneuver import INITIALIZE, TOO_LONG
+from overplot.compare.maneuver import END_OF_DATA, INITIALIZE, TOO_LONG
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 TOKEN = "fault-maneuver-operator-token"
@@ -171,17 +171,20 @@ def test_an_initialize_while_the_maneuver_is_active_prints_and_logs_it(served: S
     time.sleep(0.5)  # well into the doublet
     halted_at = float(served.post("api/initialize")["t_init"])
     assert 5.0 < halted_at < 7.0  # the first doublet (5.0-5.6 s) or just after it
+    # the data stops before the next doublet (7 s): no other maneuver can end (and print)
+    # while serve runs; one started by the rest of this doublet ends with serve (end of data)
+    served.stop(sim)
     printed = wait_for("hard copy", lambda: hard_copies(served), timeout_s=90)
     assert len(printed) == 1 and printed[0]["size_bytes"] > 10_000, printed
     with urllib.request.urlopen(served.url + printed[0]["url"].lstrip("/"), timeout=5) as pdf:
         assert pdf.read(5) == b"%PDF-"
-    served.stop(sim)
     served.stop(served.processes[0])  # serve: the recording closed
     log = served.log()
     # maneuver 1 is logged as halted by the initialize, before that initialize
     assert actions_and_maneuvers(log)[:3] == [("initialize", None), ("maneuver", 1),
                                               ("initialize", None)]  # fmt: skip
-    first = next(e for e in log if e["type"] == "maneuver")
+    first, *others = [e for e in log if e["type"] == "maneuver"]
+    assert all(e["halted_by"] == END_OF_DATA for e in others), others
     assert first["halted_by"] == INITIALIZE and first["t_end"] == pytest.approx(halted_at)
     assert first["metrics"]["linear"]["q_dps"]["frames"] > 0
 
