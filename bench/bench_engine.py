@@ -1,12 +1,15 @@
 """Benchmark of the comparison engine: per-frame latency (a frame in -> its paired frame
 out) with the demo's longitudinal (stick-driven, 21 states) and lateral models at 40 Hz, replay
-throughput through the live path in multiples of real time, and a two-hour soak.
+throughput through the live path in multiples of real time, and three two-hour soaks: the
+engine flying the demo's maneuvers; the display's live session (``server.live``: engine,
+recorder, history ring, pool) with a pedal held the whole time (issue 14: a maneuver that never
+goes quiet is closed at its maximum length); and the live session in quiet flight.
 
 Baselines measured in the same run: the bare arithmetic of both models per frame (their
 Steppers alone), the engine without the nonlinear prediction, and iterating the frames
 without the engine.
 Targets (issue 6): p99 <= 1 ms; replay >= 200x real time; resident memory after two hours
-within 10 % of its value after ten minutes.
+within 10 % of its value after ten minutes (issue 14: with a held input and in quiet flight too).
 """
 
 from __future__ import annotations
@@ -22,12 +25,18 @@ from overplot.bank.bank import ModelBank
 from overplot.bank.build import build_bank
 from overplot.bank.testpoints import parse_cards
 from overplot.channels import Schema
+from overplot.compare.maneuver import MAX_MANEUVER_S, TOO_LONG
 from overplot.compare.replay import Engine, make_session, replay
 from overplot.compare.session import ComparisonSession
 from overplot.lti.simulate import Stepper
+from overplot.pool import DataPool
 from overplot.record import Recorder
-from overplot.sim.pilot import script
+from overplot.server.fanout import Broadcaster
+from overplot.server.live import LiveSession
+from overplot.server.telemetry_stats import TelemetryStats
+from overplot.sim.pilot import Script, script
 from overplot.sim.run import fly
+from overplot.sim.sinks import telemetry_frame
 from overplot.telemetry.frame import Frame
 from table import header, row
 
@@ -59,6 +68,77 @@ def demo_frames() -> tuple[list[Frame], float]:
 
 def shifted(frames: list[Frame], offset_s: float) -> list[Frame]:
     return [Frame(f.t_s + offset_s, f.schema, f.values.copy()) for f in frames]
+
+
+QUIET_CYCLE_S = 30.0
+HELD_PEDAL_IN = 0.5  # well past the pedal's maneuver threshold (0.1 in)
+INIT_FRAMES = 40  # initialized after the first second of trimmed flight
+
+
+def quiet_frames() -> list[Frame]:
+    """30 s of hands-off trimmed flight (the simulator's noise and tremor, no input)."""
+    flight = fly(Script("quiet", "hands off", QUIET_CYCLE_S, ()), seed=2)
+    return [telemetry_frame(t, v) for t, v in flight.frames]
+
+
+def held(frames: list[Frame], pedal_in: float) -> list[Frame]:
+    """The same flight with the pedal held at ``pedal_in``."""
+    k = frames[0].schema.index("pedal_in")
+    out = []
+    for f in frames:
+        values = f.values.copy()
+        values[k] = pedal_in
+        out.append(Frame(f.t_s, f.schema, values))
+    return out
+
+
+def live_soak(bank: ModelBank, folder: Path, *, pedal_in: float) -> dict[str, float]:
+    """Two simulated hours through the display's live session (engine, recorder, history
+    ring, data pool), as fast as possible: initialized after the first second of trimmed
+    flight, then the pedal held at ``pedal_in`` (0: quiet flight) for the rest."""
+    trimmed = quiet_frames()
+    flown = held(trimmed, pedal_in) if pedal_in else trimmed
+    pool: DataPool[Frame] = DataPool()
+    live = LiveSession(
+        bank=bank,
+        frames=pool,
+        viewers=Broadcaster(),
+        stats=TelemetryStats(),
+        testpoint=TESTPOINT,
+        record_dir=folder,
+        make_session=lambda cards: make_session(cards, nonlinear=False),
+    )
+
+    def take(frames: list[Frame]) -> None:
+        for frame in frames:
+            pool.publish(frame)
+            live.process(frame)
+
+    rss_10min = float("nan")
+    most = 0
+    start = time.perf_counter()
+    take(trimmed[:INIT_FRAMES])
+    live.initialize()
+    take(flown[INIT_FRAMES:])
+    for cycle in range(1, int(SOAK_S / QUIET_CYCLE_S)):
+        take(shifted(flown, cycle * QUIET_CYCLE_S))
+        assert live.engine is not None
+        most = max(most, live.engine.retained_frames)
+        if rss_10min != rss_10min and (cycle + 1) * QUIET_CYCLE_S >= 600.0:
+            rss_10min = rss_mb()
+    rss_2h = rss_mb()
+    wall_s = time.perf_counter() - start
+    assert live.engine is not None
+    finished = list(live.engine.session.finished)
+    live.close()
+    return {
+        "rss_10min": rss_10min,
+        "rss_2h": rss_2h,
+        "wall_s": wall_s,
+        "maneuvers": len(finished),
+        "too_long": sum(m.halted_by == TOO_LONG for m in finished),
+        "most_frames": most,
+    }
 
 
 def main() -> None:
@@ -130,6 +210,9 @@ def main() -> None:
     soak_s = time.perf_counter() - soak_start
     maneuvers = len(engine.session.finished)
     engine.finish()
+    bank = ModelBank(folder / "bank")
+    held_soak = live_soak(bank, folder / "held", pedal_in=HELD_PEDAL_IN)
+    quiet_soak = live_soak(bank, folder / "quiet", pedal_in=0.0)
 
     header(
         "baseline",
@@ -173,10 +256,30 @@ def main() -> None:
         rss_10min,
         digits=1,
     )
+    row(
+        f"soak, pedal held: RSS after 2 h (MB) vs 10 min ({held_soak['too_long']:.0f} too long)",
+        held_soak["rss_2h"],
+        held_soak["rss_10min"],
+        digits=1,
+    )
+    row(
+        "soak, quiet flight: RSS after 2 h (MB) vs after 10 min",
+        quiet_soak["rss_2h"],
+        quiet_soak["rss_10min"],
+        digits=1,
+    )
     print(
         f"\nsoak: {SOAK_S / 3600:.0f} simulated hours in {soak_s:.0f} s "
         f"({SOAK_S / soak_s:.0f}x real time); RSS change {100 * (rss_2h / rss_10min - 1):+.1f} %"
     )
+    for name, soaked in (("pedal held", held_soak), ("quiet flight", quiet_soak)):
+        print(
+            f"soak, live session, {name}: {soaked['wall_s']:.0f} s "
+            f"({SOAK_S / soaked['wall_s']:.0f}x real time); RSS change "
+            f"{100 * (soaked['rss_2h'] / soaked['rss_10min'] - 1):+.1f} %; "
+            f"{soaked['maneuvers']:.0f} maneuvers; at most {soaked['most_frames']:.0f} "
+            f"paired frames held (maximum maneuver {MAX_MANEUVER_S:g} s)"
+        )
     print("targets: p99 <= 1000 us; replay >= 200x real time; RSS change within 10 %")
 
 
