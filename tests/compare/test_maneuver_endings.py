@@ -122,9 +122,7 @@ def test_an_initialize_mid_maneuver_scores_logs_and_hands_it_on_before_the_initi
     assert summary_text(record)[0] == f"Maneuver 1: {ENDINGS[INITIALIZE]}"
     engine.finish()
     # the log: the maneuver's entry, then the new initialize
-    log = [
-        json.loads(line) for line in (tmp_path / "rec" / "log.jsonl").read_text().splitlines()
-    ]
+    log = [json.loads(line) for line in (tmp_path / "rec" / "log.jsonl").read_text().splitlines()]
     order = [(e["type"], e.get("action")) for e in log if e["type"] in ("action", "maneuver")]
     assert order == [("action", "initialize"), ("maneuver", None), ("action", "initialize")]
     entry = next(e for e in log if e["type"] == "maneuver")
