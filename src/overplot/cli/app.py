@@ -43,18 +43,49 @@ def _root(
 
 
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object, for scripts.")]
+
+
+# -- the checks of option values every command shares -------------------------------------
+# Typer's own ``min``/``max`` let NaN through (every comparison with it is false), so numbers
+# are checked here; a failed check is a usage error, which ``cli.main`` prints as one line.
+PORTS = (0, 65535)
+"""The ports a server may listen on (0: any free one)."""
+
+
+def finite(value: float | None) -> float | None:
+    """An option's callback: a number, not NaN nor infinite."""
+    if value is not None and not math.isfinite(value):
+        raise typer.BadParameter(f"{value!r} is not a finite number")
+    return value
+
+
+def non_negative(value: float | None) -> float | None:
+    """An option's callback: a finite number, 0 or more."""
+    if finite(value) is not None and value is not None and value < 0:
+        raise typer.BadParameter(f"{value!r} is below 0")
+    return value
+
+
+def valid_port(value: int | None) -> int | None:
+    """An option's callback: a port to listen on (``PORTS``)."""
+    if value is not None and not PORTS[0] <= value <= PORTS[1]:
+        raise typer.BadParameter(f"{value} is not a port ({PORTS[0]} to {PORTS[1]})")
+    return value
+
+
+def positive(value: float | None) -> float | None:
+    """An option's callback: a finite number above 0."""
+    if finite(value) is not None and value is not None and value <= 0:
+        raise typer.BadParameter(f"{value!r} is not above 0")
+    return value
+
+
 MaxManeuverOpt = Annotated[
     float,
     typer.Option(
         "--max-maneuver-s",
+        callback=positive,
         help="A maneuver still open after this many seconds (a held input) is closed as "
         "'too long', scored and printed.",
     ),
 ]
-
-
-def max_maneuver_s(value: float) -> float:
-    """``--max-maneuver-s`` checked: a positive number of seconds, else one line and exit 1."""
-    if not (math.isfinite(value) and value > 0):
-        fail(f"--max-maneuver-s must be a positive number of seconds, got {value}")
-    return value

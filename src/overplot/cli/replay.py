@@ -4,13 +4,18 @@ engine, and hard copies of a recording's maneuvers."""
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from overplot.cli.app import MaxManeuverOpt, app, fail, max_maneuver_s
+from overplot.cli.app import MaxManeuverOpt, app, fail, finite, non_negative
 from overplot.compare.maneuver import MAX_MANEUVER_S
+
+if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
+    from overplot.channels import Schema
+    from overplot.lti.card import ModelCard
 
 
 @app.command()
@@ -22,7 +27,10 @@ def replay(
     testpoint: Annotated[str, typer.Option(help="The test point whose models to run.")],
     init_at: Annotated[
         float | None,
-        typer.Option(help="Initialize at this source time, s (default: when first trimmed)."),
+        typer.Option(
+            help="Initialize at this source time, s (default: when first trimmed).",
+            callback=finite,
+        ),
     ] = None,
     report: Annotated[Path | None, typer.Option(help="Write the hard copy, PDF.")] = None,
     metrics_json: Annotated[
@@ -30,7 +38,10 @@ def replay(
     ] = None,
     record: Annotated[Path | None, typer.Option(help="Record the session to this folder.")] = None,
     speed: Annotated[
-        float, typer.Option(help="0 as fast as possible, 1 real time, X times real time.")
+        float,
+        typer.Option(
+            help="0 as fast as possible, 1 real time, X times real time.", callback=non_negative
+        ),
     ] = 0.0,
     channel_map: Annotated[
         Path | None, typer.Option("--map", help="The file's parameters -> channels, TOML.")
@@ -45,14 +56,12 @@ def replay(
     from overplot.telemetry.channel_map import ChannelMap
     from overplot.telemetry.sources import open_frames
 
-    if speed < 0:
-        fail(f"--speed must be 0 or more, got {speed}")
-    max_maneuver_s(max_maneuver)
     try:
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:
         fail(str(exc.args[0]))
     frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
+    _check_channels(file, frames.schema(), cards)
     recorder = (
         Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
     )
@@ -68,15 +77,34 @@ def replay(
         max_maneuver_s=max_maneuver,
         on_maneuver=(lambda result: printed.append(from_result(result))) if report else None,
     )
+    metrics = {**run.metrics, "input": frames.input.to_dict()}  # what the reader rejected
     if metrics_json is not None:
-        metrics_json.write_text(json.dumps(run.metrics, indent=1) + "\n", encoding="utf-8")
-    replay_summary(run.metrics)
+        metrics_json.write_text(json.dumps(metrics, indent=1) + "\n", encoding="utf-8")
+    replay_summary(metrics)
     if report is not None:
         from overplot.report import write_hard_copies
 
         if not printed:
             fail("--report: no maneuver in the data to print")
         typer.echo(f"hard copy of {len(printed)} maneuvers -> {write_hard_copies(printed, report)}")
+
+
+def _check_channels(file: Path, schema: Schema | None, cards: Mapping[str, ModelCard]) -> None:
+    """Refuse, before anything is written, a file without a channel the models take or
+    predict (estimated surface rates aside): it could only give empty figures."""
+    wanted = dict.fromkeys(
+        c
+        for card in cards.values()
+        for c in (*card.model.inputs, *card.model.outputs)
+        if not c.endswith("_rate_dps")
+    )
+    names = schema.names if schema is not None else ()
+    missing = [c for c in wanted if c not in names]
+    if missing:
+        fail(
+            f"{file}: no channel {', '.join(missing)}, which the test point's models take or "
+            f"predict (the file has {', '.join(names) or 'none'}; --map can name them)"
+        )
 
 
 # -- hard copies ---------------------------------------------------------------------------

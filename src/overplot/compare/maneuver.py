@@ -34,6 +34,7 @@ INITIALIZE = "initialize"
 TOO_LONG = "too long"
 LOST = "lost"
 END_OF_DATA = "end of data"
+NEW_STREAM = "new stream"
 ENDINGS = {
     QUIET: "ended: the inputs went quiet",
     OPERATOR: "halted by the operator",
@@ -41,8 +42,9 @@ ENDINGS = {
     TOO_LONG: "cut short: too long, closed at the maximum length",
     LOST: "cut short: lost, the data stopped",
     END_OF_DATA: "cut short: the data ended",
+    NEW_STREAM: "cut short: a new stream began (the source restarted)",
 }
-CUT_SHORT = frozenset({INITIALIZE, TOO_LONG, LOST, END_OF_DATA})
+CUT_SHORT = frozenset({INITIALIZE, TOO_LONG, LOST, END_OF_DATA, NEW_STREAM})
 """The endings that leave a maneuver unfinished: its scores cover only what was flown."""
 
 
