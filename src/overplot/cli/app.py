@@ -71,3 +71,21 @@ def valid_port(value: int | None) -> int | None:
     if value is not None and not PORTS[0] <= value <= PORTS[1]:
         raise typer.BadParameter(f"{value} is not a port ({PORTS[0]} to {PORTS[1]})")
     return value
+
+
+def positive(value: float | None) -> float | None:
+    """An option's callback: a finite number above 0."""
+    if finite(value) is not None and value is not None and value <= 0:
+        raise typer.BadParameter(f"{value!r} is not above 0")
+    return value
+
+
+MaxManeuverOpt = Annotated[
+    float,
+    typer.Option(
+        "--max-maneuver-s",
+        callback=positive,
+        help="A maneuver still open after this many seconds (a held input) is closed as "
+        "'too long', scored and printed.",
+    ),
+]

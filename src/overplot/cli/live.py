@@ -8,7 +8,8 @@ from typing import Annotated
 
 import typer
 
-from overplot.cli.app import app, non_negative, valid_port
+from overplot.cli.app import MaxManeuverOpt, app, non_negative, valid_port
+from overplot.compare.maneuver import MAX_MANEUVER_S
 
 
 @app.command()
@@ -61,12 +62,16 @@ def serve(
         str | None,
         typer.Option(help="The operator token (else $OVERPLOT_OPERATOR_TOKEN, else generated)."),
     ] = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Serve the control-room display: telemetry in, live overplots in every browser.
 
     Anyone may watch; the operator (with the token) selects the test point, initializes and
     halts."""
+    from functools import partial
+
     from overplot.bank.bank import ModelBank
+    from overplot.compare.replay import make_session
     from overplot.server.run import demo_bank
     from overplot.server.run import serve as run_server
 
@@ -81,5 +86,6 @@ def serve(
         report_dir=reports,
         testpoint=testpoint,
         record_dir=record,
+        make_session=partial(make_session, max_maneuver_s=max_maneuver),
         announce=typer.echo,
     )

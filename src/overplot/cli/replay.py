@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from overplot.cli.app import app, fail, finite, non_negative
+from overplot.cli.app import MaxManeuverOpt, app, fail, finite, non_negative
+from overplot.compare.maneuver import MAX_MANEUVER_S
 
 if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
     from overplot.channels import Schema
@@ -45,6 +46,7 @@ def replay(
     channel_map: Annotated[
         Path | None, typer.Option("--map", help="The file's parameters -> channels, TOML.")
     ] = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Run the comparison engine over a recorded flight, as it would have run live."""
     from overplot.bank.bank import ModelBank
@@ -72,6 +74,7 @@ def replay(
         init_at_s=init_at,
         speed=speed,
         recorder=recorder,
+        max_maneuver_s=max_maneuver,
         on_maneuver=(lambda result: printed.append(from_result(result))) if report else None,
     )
     metrics = {**run.metrics, "input": frames.input.to_dict()}  # what the reader rejected
