@@ -142,11 +142,17 @@ def short_flight(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @PROFILE
-@given(init_at=st.one_of(st.none(), NUMBERS), speed=st.one_of(st.none(), NUMBERS))
-def test_replay_takes_any_init_at_and_speed(
-    short_flight: Path, init_at: float | None, speed: float | None
+@given(
+    init_at=st.one_of(st.none(), NUMBERS),
+    speed=st.one_of(st.none(), NUMBERS),
+    max_maneuver=st.one_of(st.none(), NUMBERS),
+)
+def test_replay_takes_any_init_at_speed_and_maneuver_length(
+    short_flight: Path, init_at: float | None, speed: float | None, max_maneuver: float | None
 ) -> None:
     options = []
+    if max_maneuver is not None:
+        options += ["--max-maneuver-s", number_text(max_maneuver)]
     if init_at is not None:
         options += ["--init-at", number_text(init_at)]
     if speed is not None:
