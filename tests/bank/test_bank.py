@@ -1,6 +1,7 @@
 """The model bank: cards built from test points, checked against scipy's ZOH of the
 linearization and against the textbook's published trim."""
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from overplot.bank.build import SURFACE_DRIVEN, build_bank
 from overplot.bank.testpoints import parse_cards
 from overplot.bank.tolerances import DEFAULT_TOLERANCES
 from overplot.errors import CardError, TrimError
+from overplot.paths import PathError
 
 CARDS = """
 [[testpoint]]
@@ -160,3 +162,31 @@ def test_model_error_on_a_missing_derivative_names_the_field(tmp_path: Path) -> 
 def test_missing_bank_says_how_to_make_one(tmp_path: Path) -> None:
     with pytest.raises(CardError, match="no model bank here"):
         ModelBank(tmp_path)
+
+
+
+def longitudinal_point(name: str, vt_fps: int) -> str:
+    return (
+        f'[[testpoint]]\nname = "{name}"\naircraft = "f16"\nvt_fps = {vt_fps}\nalt_ft = 0\n'
+        'axes = ["longitudinal"]\n'
+    )
+
+
+def test_a_failed_rebuild_keeps_the_good_test_points_old_and_new(tmp_path: Path) -> None:
+    build_bank(parse_cards(longitudinal_point("A", 502) + longitudinal_point("B", 600)), tmp_path)
+    with pytest.raises(TrimError, match="test point 'A'"):  # A no longer trims: too slow
+        build_bank(
+            parse_cards(longitudinal_point("A", 100) + longitudinal_point("C", 550)), tmp_path
+        )
+    bank = ModelBank(tmp_path)
+    assert bank.testpoints == ["A", "B", "C"]
+    assert bank.card("A", "longitudinal").condition["vt_fps"] == pytest.approx(502)  # the old A
+    assert bank.card("C", "longitudinal").condition["vt_fps"] == pytest.approx(550)
+
+
+def test_a_testpoint_name_never_writes_outside_the_bank(tmp_path: Path) -> None:
+    (good,) = parse_cards(longitudinal_point("A", 502))
+    escaping = dataclasses.replace(good, name="../../escaped")  # past the card parser's check
+    with pytest.raises(PathError, match="not a file name"):
+        build_bank([escaping], tmp_path / "bank")
+    assert list(tmp_path.rglob("*.json")) == []

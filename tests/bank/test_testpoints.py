@@ -96,6 +96,19 @@ def replace(old: str, new: str) -> str:
             "cards.toml testpoint #1 unknown field 'weight'",
         ),
         (
+            replace('name = "TP1-M04-H00"', 'name = "../../x"'),
+            "cards.toml testpoint #1 field 'name': expected a test-point name of letters, "
+            "digits, '\\.', '_', '-' and '\\+'.*, got '\\.\\./\\.\\./x'",
+        ),
+        (
+            replace('name = "TP1-M04-H00"', 'name = "/tmp/x"'),
+            "testpoint #1 field 'name': expected a test-point name of .*, got '/tmp/x'",
+        ),
+        (
+            replace('name = "TP1-M04-H00"', 'name = ".hidden"'),
+            "testpoint #1 field 'name': expected a test-point name",
+        ),
+        (
             replace('name = "TP2"', 'name = "TP1-M04-H00"'),
             "test point names must be unique, 'TP1-M04-H00' appears twice",
         ),

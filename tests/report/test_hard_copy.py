@@ -22,7 +22,7 @@ def pages_of(path: Path) -> list[str]:
 def test_the_pages_are_summary_quick_look_channels_and_surfaces(
     record: ManeuverRecord, tmp_path: Path
 ) -> None:
-    pages = pages_of(write_hard_copy(record, tmp_path / hard_copy_name(record)))
+    pages = pages_of(write_hard_copy(record, tmp_path / hard_copy_name("S", record.number)))
     compared = ["q_dps", "nz_g", "alpha_deg", "theta_deg", "beta_deg"]
     channel_pages = -(-len(compared) // CHANNELS_PER_PAGE)
     assert len(pages) == 3 + channel_pages
@@ -70,5 +70,7 @@ def test_several_maneuvers_go_one_after_the_other(record: ManeuverRecord, tmp_pa
         write_hard_copies([], tmp_path / "none.pdf")
 
 
-def test_the_file_name_carries_test_point_and_number(record: ManeuverRecord) -> None:
-    assert hard_copy_name(record) == "TP-REPORT-maneuver-007.pdf"
+def test_the_file_name_carries_the_session_and_the_number(record: ManeuverRecord) -> None:
+    assert hard_copy_name("20240229T235958Z-TP-REPORT", 7) == (
+        "20240229T235958Z-TP-REPORT-maneuver-007.pdf"
+    )

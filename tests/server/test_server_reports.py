@@ -24,14 +24,14 @@ def folder(tmp_path: Path) -> Path:
     secret = tmp_path / "secret.pdf"
     secret.write_bytes(b"SECRET")
     (reports / "link.pdf").symlink_to(secret)
+    (reports / "inner-link.pdf").symlink_to(reports / "maneuver-002.pdf")
     return reports
 
 
 def test_the_list_has_the_pdfs_newest_first(folder: Path) -> None:
     names = [r["name"] for r in list_reports(folder)]
-    # link.pdf is listed (it is a file name of the folder) but will not be served: see below
-    assert names[-1] == "maneuver-001.pdf"
-    assert set(names) == {"maneuver-001.pdf", "maneuver-002.pdf", "link.pdf"}
+    # Only regular files: a symbolic link is neither listed nor served, wherever it points.
+    assert names == ["maneuver-002.pdf", "maneuver-001.pdf"]
     first = list_reports(folder)[0]
     assert first["url"] == f"/reports/{first['name']}" and first["size_bytes"] > 0
     assert list_reports(folder / "missing") == []
@@ -51,6 +51,7 @@ def test_the_list_has_the_pdfs_newest_first(folder: Path) -> None:
         "notes.txt",
         "maneuver-001.pdf\x00.txt",
         "link.pdf",  # a symbolic link that leads out of the folder
+        "inner-link.pdf",  # a symbolic link, even to a hard copy of the folder
         "missing.pdf",
         "",
     ],

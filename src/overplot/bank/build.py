@@ -29,6 +29,7 @@ from overplot.fcs.linear import STICK_DRIVEN_OUTPUTS, augmented_pitch_model
 from overplot.lti.card import ModelCard, SurfaceLimits
 from overplot.lti.discretize import zoh
 from overplot.lti.statespace import StateSpace
+from overplot.paths import inside, write_file
 
 INDEX_FORMAT = "overplot-model-bank"
 INDEX_VERSION = 1
@@ -207,7 +208,10 @@ def build_bank(
     """Build every test point (in parallel processes) and write the cards and ``index.json``.
 
     Returns the index path. The first failing test point raises, named; cards of the test
-    points that did build are written all the same, so nothing done is lost.
+    points that did build are written all the same, and the index keeps every entry the bank
+    had that this build did not replace (a failed test point keeps its old card), so nothing
+    done, now or before, is lost. Card files are named by the test point (a plain name,
+    ``testpoints``), always inside ``out_dir``.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -227,18 +231,50 @@ def build_bank(
     for point in points:  # the card's order, whatever order the workers finished in
         for card in built.get(point.name, []):
             file_name = card_file_name(card.testpoint, card.axis)
-            card.save(out / file_name)
+            card.save(inside(out, file_name))
             entries.append({
                 "testpoint": card.testpoint, "axis": card.axis, "file": file_name,
                 "aircraft": point.aircraft, "drive": card.drive,
                 "condition": card.condition, "order": card.model.order,
             })  # fmt: skip
     index = out / "index.json"
-    index.write_text(
-        json.dumps({"format": INDEX_FORMAT, "version": INDEX_VERSION, "cards": entries}, indent=1)
-        + "\n",
-        encoding="utf-8",
-    )
+    if failure:
+        entries = _merged(_old_entries(index), entries, out)
+    document = {"format": INDEX_FORMAT, "version": INDEX_VERSION, "cards": entries}
+    text = json.dumps(document, indent=1) + "\n"
+    write_file(index, lambda partial: partial.write_text(text, encoding="utf-8"), replace=True)
     if failure:
         raise failure
     return index
+
+
+def _old_entries(index: Path) -> list[dict[str, Any]]:
+    """The entries of the index already there (none when there is none or it is not one)."""
+    try:
+        old = json.loads(index.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    if not isinstance(old, dict) or (old.get("format"), old.get("version")) != (
+        INDEX_FORMAT,
+        INDEX_VERSION,
+    ):
+        return []
+    cards = old.get("cards")
+    return [e for e in cards if isinstance(e, dict)] if isinstance(cards, list) else []
+
+
+def _merged(
+    old: list[dict[str, Any]], new: list[dict[str, Any]], out: Path
+) -> list[dict[str, Any]]:
+    """The old index's entries in their order, each replaced by the new one of its test point
+    and axis, then the new ones it did not have; an old entry whose card file is gone is left
+    out."""
+    fresh = {(e["testpoint"], e["axis"]): e for e in new}
+    merged: list[dict[str, Any]] = []
+    for entry in old:
+        key = (entry.get("testpoint"), entry.get("axis"))
+        if key in fresh:
+            merged.append(fresh.pop(key))
+        elif isinstance(entry.get("file"), str) and (out / entry["file"]).is_file():
+            merged.append(entry)
+    return merged + list(fresh.values())

@@ -32,6 +32,7 @@ from overplot.aircraft.derivatives import resolve
 from overplot.aircraft.model import FlightCondition
 from overplot.channels import validate_name
 from overplot.errors import CardError, ChannelNameError, ModelError
+from overplot.paths import NAME_RULE, plain_name
 from overplot.lti.card import AXES, DRIVES, SurfaceLimits, Tolerance
 
 _KNOWN_FIELDS = {
@@ -127,6 +128,8 @@ def _parse_testpoint(table: Mapping[str, Any], source: str, number: int) -> Test
             f"{where} unknown field {unknown[0]!r} (known: {', '.join(sorted(_KNOWN_FIELDS))})"
         )
     name = fields.text("name")
+    if not plain_name(name):  # it names files: model cards, recordings, hard copies
+        raise fields.error("name", f"a test-point name of {NAME_RULE}", name)
     fields.where = where = f"{source} testpoint {name!r}"
     aircraft = fields.text("aircraft")
     if aircraft not in ("f16", "demo") and not aircraft.startswith("jsbsim:"):

@@ -5,7 +5,9 @@ the demo's model bank is built on first run and cached; the engine initializes w
 aircraft is trimmed, as the engineer on console would, then predicts (linear and nonlinear),
 pairs, detects and scores every frame, records everything, and prints a hard copy of every
 maneuver as it ends. Headless, it leaves the recording, the hard copies and a metrics JSON in
-the output folder; live, the display serves the same session to any browser.
+the output folder, named after the run's session (``report.session_name``: a second run in
+the same folder adds its files beside the first's, replacing none); live, the display serves
+the same session to any browser.
 """
 
 from __future__ import annotations
@@ -23,9 +25,10 @@ from overplot.bank.bank import ModelBank
 from overplot.bank.cache import DEMO_TESTPOINT, demo_bank
 from overplot.compare.replay import ManeuverResult, replay
 from overplot.errors import ModelError
+from overplot.paths import claim_folder, write_file
 from overplot.pool import DataPool
 from overplot.record import MetaEntry, Recorder
-from overplot.report import from_result, hard_copy_name, write_hard_copy
+from overplot.report import from_result, hard_copy_name, session_name, write_hard_copy
 from overplot.sim.pilot import demo_sequence
 from overplot.sim.run import fly
 from overplot.sim.sinks import telemetry_frame
@@ -120,16 +123,15 @@ def run_headless_demo(
     """Fly, compare, record and print without a display; returns the metrics document. The
     flight goes through ``replay``, the engine's one path, paced in real time or not."""
     cards = ModelBank(bank_folder).cards(DEMO_TESTPOINT)
-    recorder = Recorder(
-        out / "recording",
-        meta=MetaEntry(source="overplot demo", testpoint=DEMO_TESTPOINT),
-        overwrite=True,
-    )
+    folder = claim_folder(out, session_name(DEMO_TESTPOINT))  # as serve names a recording
+    session = folder.name
+    recorder = Recorder(folder, meta=MetaEntry(source="overplot demo", testpoint=DEMO_TESTPOINT))
     printed: list[Path] = []
 
     def hard_copy(result: ManeuverResult) -> None:
         record = from_result(result)
-        printed.append(write_hard_copy(record, out / hard_copy_name(record)))
+        wanted = out / hard_copy_name(session, record.number)
+        printed.append(write_hard_copy(record, wanted, replace=False))
         console.print(
             f"maneuver {record.number} ({record.t_start:.1f}-{record.t_end:.1f} s) -> {printed[-1]}"
         )
@@ -143,13 +145,17 @@ def run_headless_demo(
     run = replay(
         frames, cards, speed=1.0 if realtime else 0.0, recorder=recorder, on_maneuver=hard_copy
     )
-    metrics_path = out / "metrics.json"
-    metrics_path.write_text(json.dumps(run.metrics, indent=1) + "\n", encoding="utf-8")
+    document = json.dumps(run.metrics, indent=1) + "\n"
+    metrics_path = write_file(
+        out / f"{session}-metrics.json",
+        lambda partial: partial.write_text(document, encoding="utf-8"),
+        replace=False,
+    )
     from overplot.cli.tables import replay_summary
 
     replay_summary(run.metrics)
     console.print(
-        f"recording: {out / 'recording'}; metrics: {metrics_path}; "
+        f"recording: {folder}; metrics: {metrics_path}; "
         f"hard copies: {len(printed)} in {out}"
     )
     return run.metrics

@@ -5,7 +5,12 @@
 (writing the PDF), ``style`` (colours and page size).
 """
 
-from overplot.report.hard_copy import hard_copy_name, write_hard_copies, write_hard_copy
+from overplot.report.hard_copy import (
+    hard_copy_name,
+    session_name,
+    write_hard_copies,
+    write_hard_copy,
+)
 from overplot.report.maneuver import ManeuverRecord, from_recording, from_result
 from overplot.report.quicklook_page import quick_look_lines
 
@@ -15,6 +20,7 @@ __all__ = [
     "from_result",
     "hard_copy_name",
     "quick_look_lines",
+    "session_name",
     "write_hard_copies",
     "write_hard_copy",
 ]

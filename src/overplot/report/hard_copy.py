@@ -6,10 +6,18 @@ the events (``summary_page``); page 2 the quick look (``quicklook_page``); then 
 channel overplotted above its residual, and last the surfaces (``time_history``). Detector
 events are shaded on every trace they concern (``events``). Every page carries a header with
 the aircraft, the test point, the maneuver number and its time.
+
+Names (one rule for ``serve``, ``demo`` and ``replay``): a session is ``<UTC start>-<test
+point>`` (``session_name``), its recording folder is so named and each of its hard copies is
+``<session>-maneuver-NNN.pdf`` (``hard_copy_name``). A PDF is written under a hidden name and
+then given its final one (``overplot.paths.write_file``): a file of a session takes the first
+free name and never replaces one; a file the user named (``--out``, ``--report``) is replaced
+whole.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -23,6 +31,7 @@ import matplotlib.pyplot as plt
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
+from overplot.paths import write_file
 from overplot.report.events import event_legend
 from overplot.report.maneuver import ManeuverRecord
 from overplot.report.quicklook_page import draw_quick_look
@@ -31,8 +40,18 @@ from overplot.report.summary_page import draw_summary
 from overplot.report.time_history import channel_pages, draw_channels, draw_surfaces
 
 
-def hard_copy_name(record: ManeuverRecord) -> str:
-    return f"{record.testpoint}-maneuver-{record.number:03d}.pdf"
+SESSION_STAMP = "%Y%m%dT%H%M%SZ"  # UTC, sortable, no characters a file system refuses
+
+
+def session_name(testpoint: str, *, at_s: float | None = None) -> str:
+    """The name of a session of ``testpoint`` started at ``at_s`` (Unix time, s; None: now):
+    ``<UTC stamp>-<test point>``, the name of its recording and the start of its hard copies'."""
+    return f"{time.strftime(SESSION_STAMP, time.gmtime(at_s))}-{testpoint}"
+
+
+def hard_copy_name(session: str, number: int) -> str:
+    """The file name of maneuver ``number``'s hard copy in the session ``session``."""
+    return f"{session}-maneuver-{number:03d}.pdf"
 
 
 def _header(fig: Figure, record: ManeuverRecord, page: int, pages: int) -> None:
@@ -73,23 +92,27 @@ def _maneuver_pages(pdf: Any, record: ManeuverRecord) -> None:  # a PdfPages (un
         plt.close(fig)
 
 
-def write_hard_copy(record: ManeuverRecord, path: str | Path) -> Path:
-    """Write the PDF of one maneuver; returns its path."""
-    return write_hard_copies([record], path)
+def write_hard_copy(record: ManeuverRecord, path: str | Path, *, replace: bool = True) -> Path:
+    """Write the PDF of one maneuver; returns its path (``write_hard_copies``)."""
+    return write_hard_copies([record], path, replace=replace)
 
 
-def write_hard_copies(records: Sequence[ManeuverRecord], path: str | Path) -> Path:
-    """Write the PDF of one or more maneuvers, one after the other; returns its path."""
+def write_hard_copies(
+    records: Sequence[ManeuverRecord], path: str | Path, *, replace: bool = True
+) -> Path:
+    """Write the PDF of one or more maneuvers, one after the other, whole or not at all;
+    returns its path: ``path`` itself with ``replace`` (a file the user named), else the first
+    free name from ``path`` on (a file of a session: none is ever replaced)."""
     if not records:
         raise ValueError("no maneuver to print")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with PdfPages(path) as pdf:
-        for record in records:
-            _maneuver_pages(pdf, record)
-        info = pdf.infodict()
-        info["Title"] = (
-            f"{records[0].testpoint} maneuvers {', '.join(str(r.number) for r in records)}"
-        )
-        info["Subject"] = "overplot hard copy"
-    return path
+
+    def draw(partial: Path) -> None:
+        with PdfPages(partial) as pdf:
+            for record in records:
+                _maneuver_pages(pdf, record)
+            info = pdf.infodict()
+            numbers = ", ".join(str(r.number) for r in records)
+            info["Title"] = f"{records[0].testpoint} maneuvers {numbers}"
+            info["Subject"] = "overplot hard copy"
+
+    return write_file(path, draw, replace=replace)

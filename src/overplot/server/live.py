@@ -42,7 +42,7 @@ from overplot.report import from_result
 from overplot.server import messages
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
-from overplot.server.naming import hard_copy_path, recording_folder
+from overplot.server.naming import hard_copy_path, new_session
 from overplot.server.printer import Printed, Printer
 from overplot.server.status import engine_status
 from overplot.server.telemetry_stats import TelemetryStats
@@ -125,6 +125,7 @@ class LiveSession:
         self._on_maneuver = on_maneuver
         self._printer = Printer()
         self.engine: Engine | None = None
+        self.session_name = ""  # the selected test point's session (``naming``)
         self.epoch = 0
         self.internal_errors = 0
         self._subscription: Subscription[Frame] = frames.subscribe(topic=topic, maxsize=256)
@@ -211,7 +212,11 @@ class LiveSession:
         loop, so that the session may go on changing while the PDF is drawn)."""
         if result.paired:
             record = from_result(result)
-            path = None if self.report_dir is None else hard_copy_path(self.report_dir, record)
+            path = (
+                None
+                if self.report_dir is None
+                else hard_copy_path(self.report_dir, self.session_name, record.number)
+            )
             self._printer.submit(record, path)  # its quick look goes out once printed
         if self._on_maneuver is not None:
             self._on_maneuver(result)
@@ -233,9 +238,10 @@ class LiveSession:
         if self.engine is not None:
             self.engine.finish()
         recorder = None
+        self.session_name = new_session(name, self.record_dir)
         if self.record_dir is not None:
             recorder = Recorder(
-                recording_folder(self.record_dir, name),
+                self.record_dir / self.session_name,
                 meta=MetaEntry(source="live", testpoint=name),
             )
         self.engine = Engine(

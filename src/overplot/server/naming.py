@@ -1,29 +1,33 @@
-"""The names of the files the display writes: each selected test point's recording folder and
-each maneuver's hard copy, with the hidden name a hard copy has while it is being written
-(which ``reports`` never lists nor serves)."""
+"""The names of the files the display writes, by the one rule of ``report.hard_copy``: each
+selected test point's session is ``<UTC start>-<test point>``, its recording folder claimed
+under that name (the next free one if a session of the same second has it) and its hard
+copies named after the session. No file of a session is ever replaced (``overplot.paths``).
+"""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
-from overplot.report import ManeuverRecord, hard_copy_name
-
-RECORDING_STAMP = "%Y%m%dT%H%M%SZ"  # UTC, sortable, no characters a file system refuses
-
-
-def recording_folder(record_dir: Path, testpoint: str, *, at_s: float | None = None) -> Path:
-    """The folder of a recording of ``testpoint`` started at ``at_s`` (Unix time, s; None:
-    now): ``<UTC stamp>-<test point>`` in ``record_dir``."""
-    stamp = time.strftime(RECORDING_STAMP, time.gmtime(at_s))
-    return record_dir / f"{stamp}-{testpoint}"
+from overplot.paths import claim_folder, inside
+from overplot.report import hard_copy_name, session_name
 
 
-def hard_copy_path(report_dir: Path, record: ManeuverRecord) -> Path:
-    """Where the hard copy of the maneuver ``record`` goes in ``report_dir``."""
-    return report_dir / hard_copy_name(record)
+def new_session(testpoint: str, record_dir: Path | None, *, at_s: float | None = None) -> str:
+    """The name of a session of ``testpoint`` starting now (or at ``at_s``, Unix time, s);
+    with a ``record_dir``, its recording folder is created there under that name."""
+    name = session_name(testpoint, at_s=at_s)
+    if record_dir is None:
+        return name
+    return recording_folder(record_dir, name).name
 
 
-def partial_path(path: Path) -> Path:
-    """The hidden name the hard copy ``path`` is written under until it is complete."""
-    return path.with_name(f".{path.name}.part")
+def recording_folder(record_dir: Path, session: str) -> Path:
+    """The new, empty folder of the recording of ``session`` in ``record_dir`` (claimed: the
+    next free name, ``-2``, ..., when one of the same name exists)."""
+    return claim_folder(record_dir, session)
+
+
+def hard_copy_path(report_dir: Path, session: str, number: int) -> Path:
+    """The name wished for the hard copy of maneuver ``number`` of ``session`` in
+    ``report_dir`` (the writer takes the next free one if it is taken)."""
+    return inside(report_dir, hard_copy_name(session, number))

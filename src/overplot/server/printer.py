@@ -4,8 +4,9 @@ Matplotlib and the output-error fit hold the interpreter for a second a maneuver
 thread would stall the 40 Hz loop that serves the viewers. The process runs at a lower
 priority (``PRINTER_NICENESS``), so that on a machine short of cores the live loop (and the
 viewers' browsers) come first: its start (seconds of imports) and each PDF wait for idle time.
-A hard copy is written under a hidden name and renamed into place when complete, so that the
-list of hard copies never offers a half-written file.
+A hard copy is written by the one writer of ``report`` (under a hidden name, given its final
+name when complete, never replacing a file), so the list of hard copies never offers a
+half-written file and a printer killed mid-print leaves none.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from pathlib import Path
 
 from overplot.report import ManeuverRecord, quick_look_lines, write_hard_copy
 from overplot.server import messages
-from overplot.server.naming import partial_path
 
 log = logging.getLogger(__name__)
 
@@ -65,17 +65,14 @@ def _started() -> None:
 
 def print_maneuver(record: ManeuverRecord, path: Path | None) -> Printed:
     """The maneuver's quick look (the encoded message for the viewers) and, with a ``path``,
-    its hard copy, written under a hidden name and renamed into place."""
+    its hard copy, under that name or the next free one (returned)."""
     look = messages.quicklook(record.number, quick_look_lines(record))
     if path is None:
         return None, look
-    partial = partial_path(path)
     try:
-        write_hard_copy(record, partial)
-        partial.replace(path)
+        written = write_hard_copy(record, path, replace=False)
     except Exception:
         log.exception("display: the hard copy %s could not be written", path)
-        partial.unlink(missing_ok=True)
         raise
-    log.info("display: hard copy %s written", path)
-    return path, look
+    log.info("display: hard copy %s written", written)
+    return written, look

@@ -1,21 +1,35 @@
 """The maneuvers' hard copies: the PDF files of the report folder, listed and served.
 
-Only a plain file name is ever looked up, and only in the report folder itself: a name with
-a path separator, a leading dot, anything but letters, digits, ``.``, ``_``, ``-`` and ``+``,
-or a file whose real path (symbolic links resolved) is not directly in the folder, is refused
-as not found. Nothing else on the machine can be read through this module.
+Only a plain file name is ever looked up, and only in the report folder itself: a name that is
+not a plain file name (``overplot.paths.NAME_RULE`` ending in ``.pdf``: no path separator, no
+leading dot, so never a hard copy still being written), or anything but a regular file of the
+folder (a symbolic link, wherever it points, a folder, a device), is refused as not found.
+Nothing else on the machine can be read through this module.
 """
 
 from __future__ import annotations
 
-import re
+import stat
 from datetime import UTC, datetime
+from os import stat_result
 from pathlib import Path
 from typing import Any
 
+from overplot.paths import PathError, inside
 from overplot.server.messages import RequestError
 
-_NAME = re.compile(r"^[A-Za-z0-9_+\-][A-Za-z0-9_+.\-]{0,200}\.pdf$")
+
+def _regular(folder: Path, name: str) -> tuple[Path, stat_result] | None:
+    """The hard copy ``name`` of ``folder`` and its status, if it is a regular PDF file there
+    (a symbolic link is never followed: ``lstat``)."""
+    if not name.endswith(".pdf"):
+        return None
+    try:
+        path = inside(folder, name)
+        status = path.lstat()
+    except (PathError, OSError):
+        return None
+    return (path, status) if stat.S_ISREG(status.st_mode) else None
 
 
 def list_reports(folder: Path) -> list[dict[str, Any]]:
@@ -24,18 +38,19 @@ def list_reports(folder: Path) -> list[dict[str, Any]]:
     if not folder.is_dir():
         return []
     found: list[tuple[float, dict[str, Any]]] = []
-    for path in folder.iterdir():
-        if not _NAME.match(path.name) or not path.is_file():
+    for entry in folder.iterdir():
+        regular = _regular(folder, entry.name)
+        if regular is None:
             continue
-        stat = path.stat()
-        modified = datetime.fromtimestamp(stat.st_mtime, UTC).isoformat(timespec="seconds")
+        path, status = regular
+        modified = datetime.fromtimestamp(status.st_mtime, UTC).isoformat(timespec="seconds")
         report = {
             "name": path.name,
-            "size_bytes": stat.st_size,
+            "size_bytes": status.st_size,
             "modified": modified,
             "url": f"/reports/{path.name}",
         }
-        found.append((stat.st_mtime, report))
+        found.append((status.st_mtime, report))
     found.sort(key=lambda item: (-item[0], item[1]["name"]))
     return [report for _, report in found]
 
@@ -46,13 +61,10 @@ def report_path(folder: Path, name: str) -> Path:
     Raises
     ------
     RequestError
-        404 for any name that is not a plain PDF file name of the folder (see the module
-        docstring); the message never echoes more than the name.
+        404 for any name that is not a regular PDF file of the folder (see the module
+        docstring); the message never echoes more than the start of the name.
     """
-    if not _NAME.match(name):
+    regular = _regular(folder, name)
+    if regular is None:
         raise RequestError(f"no hard copy {name[:80]!r}", status=404)
-    root = folder.resolve()
-    path = (root / name).resolve()
-    if path.parent != root or not path.is_file():
-        raise RequestError(f"no hard copy {name!r}", status=404)
-    return path
+    return regular[0].resolve()
