@@ -1,9 +1,11 @@
 """`overplot demo --headless` end to end, and its hard copies read back with pdftotext."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -13,6 +15,8 @@ def overplot(*args: str, cwd: Path, env_home: Path) -> subprocess.CompletedProce
         "PATH": "/usr/bin:/bin",
         "HOME": str(env_home),
         "XDG_CACHE_HOME": str(env_home / "cache"),
+        # The code under test, wherever it is checked out (a worktree's src on PYTHONPATH).
+        **{k: v for k, v in os.environ.items() if k == "PYTHONPATH"},
     }
     return subprocess.run(
         [sys.executable, "-m", "overplot.cli", *args],
@@ -47,11 +51,23 @@ def demo(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+def recording(demo: Path) -> Path:
+    """The run's recording: the one folder named after its session."""
+    (folder,) = [p.parent for p in demo.glob("*-DEMO-TP1-600FPS-H10K/log.jsonl")]
+    return folder
+
+
+def metrics_of(demo: Path) -> dict[str, Any]:
+    (path,) = demo.glob(f"{recording(demo).name}-metrics.json")
+    document: dict[str, Any] = json.loads(path.read_text())
+    return document
+
+
 def test_demo_leaves_recording_metrics_and_a_hard_copy_per_maneuver(demo: Path) -> None:
-    metrics = json.loads((demo / "metrics.json").read_text())
+    metrics = metrics_of(demo)
     assert [m["t_start"] for m in metrics["maneuvers"]] == pytest.approx([5.0, 18.0, 24.5])
-    pdfs = sorted(demo.glob("*-maneuver-*.pdf"))
-    assert len(pdfs) == 3 and (demo / "recording" / "log.jsonl").exists()
+    pdfs = sorted(demo.glob(f"{recording(demo).name}-maneuver-*.pdf"))
+    assert len(pdfs) == 3
     for pdf in pdfs:
         assert pdf_pages(pdf) == 6  # summary, quick look, 3 of channels, surfaces
 
@@ -62,7 +78,7 @@ def test_the_rap_hard_copy_shows_the_rate_saturation_and_the_nonlinear_trace(dem
     assert "rate_saturation" in text and "elevator_deg" in text and "rate limit 60 deg/s" in text
     for heading in ("Theil", "nonlinear U", "linear U", "Initialization", "q_dps", "nz_g"):
         assert heading in text
-    rap = json.loads((demo / "metrics.json").read_text())["maneuvers"][1]
+    rap = metrics_of(demo)["maneuvers"][1]
     assert (
         rap["sources"]["nonlinear"]["q_dps"]["tic"]
         < 0.05
@@ -73,7 +89,7 @@ def test_the_rap_hard_copy_shows_the_rate_saturation_and_the_nonlinear_trace(dem
 def test_the_lateral_hard_copy_shows_the_mismatch_of_the_wrong_derivatives(demo: Path) -> None:
     text = pdftotext(next(demo.glob("*-maneuver-003.pdf")))
     assert "divergence" in text and "beta_deg" in text and "p_dps" in text and "r_dps" in text
-    sources = json.loads((demo / "metrics.json").read_text())["maneuvers"][2]["sources"]
+    sources = metrics_of(demo)["maneuvers"][2]["sources"]
     assert not any(sources["linear"][c]["within_tolerance"] for c in ("beta_deg", "p_dps", "r_dps"))
     # The nonlinear prediction flies the true airframe: it agrees where the wrong model cannot.
     assert all(sources["nonlinear"][c]["within_tolerance"] for c in ("p_dps", "r_dps"))
@@ -82,7 +98,7 @@ def test_the_lateral_hard_copy_shows_the_mismatch_of_the_wrong_derivatives(demo:
 def test_report_reprints_a_maneuver_from_the_recording(demo: Path, tmp_path: Path) -> None:
     run = overplot(
         "report",
-        str(demo / "recording"),
+        str(recording(demo)),
         "--maneuver",
         "2",
         "--out",
@@ -95,7 +111,7 @@ def test_report_reprints_a_maneuver_from_the_recording(demo: Path, tmp_path: Pat
     assert "maneuver 2" in text and "rate_saturation" in text
     missing = overplot(
         "report",
-        str(demo / "recording"),
+        str(recording(demo)),
         "--maneuver",
         "9",
         "--out",
@@ -109,7 +125,7 @@ def test_report_reprints_a_maneuver_from_the_recording(demo: Path, tmp_path: Pat
 def test_identify_names_the_wrong_derivatives_of_the_demo_card(demo: Path, tmp_path: Path) -> None:
     run = overplot(
         "identify",
-        str(demo / "recording"),
+        str(recording(demo)),
         "--maneuver",
         "3",
         "--json",

@@ -32,7 +32,7 @@ def recording_cards(recording: Recording) -> dict[str, ModelCard]:
 def maneuver_axis(recording: Recording, number: int) -> str:
     """Which axis maneuver ``number`` exercised: the one whose pilot controls moved most,
     pitch stick against roll stick and pedals (inches)."""
-    entry = recording.maneuver(number)
+    entry = recording.whole_maneuver(number, stream="frames")
     t = recording.frames["t"]
     span = (t >= entry.t_start) & (t <= entry.t_end)
 
@@ -48,7 +48,7 @@ def maneuver_axis(recording: Recording, number: int) -> str:
 def maneuver_record(recording: Recording, number: int, card: ModelCard) -> Record:
     """Maneuver ``number`` as a record of the identification model of ``card``'s axis, as
     perturbations from the trim captured at the initialize before it."""
-    entry = recording.maneuver(number)
+    entry = recording.whole_maneuver(number, stream="frames")
     form = AXES[CARD_AXES[card.axis]]
     keep = entry.span(recording.frames["t"])
     trim = recording.trim_before(entry)

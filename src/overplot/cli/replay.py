@@ -90,8 +90,13 @@ def report_command(
 
     rec = read_recording(recording)
     numbers = rec.maneuver_numbers if maneuver is None else [maneuver]
+    if maneuver is None:  # every maneuver held whole; those a cut recording lost are named
+        cut = {n: rec.cut_short(rec.maneuver(n)) for n in numbers}
+        for missing in filter(None, cut.values()):
+            typer.echo(f"overplot: left out: {missing}", err=True)
+        numbers = [n for n in numbers if cut[n] is None]
     if not numbers:
-        fail(f"{recording}: the recording has no maneuver")
+        fail(f"{recording}: the recording has no {'whole ' * bool(rec.maneuver_numbers)}maneuver")
     try:
         records = [from_recording(rec, n) for n in numbers]
     except KeyError as exc:

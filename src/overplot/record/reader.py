@@ -1,5 +1,9 @@
 """Reading a recording back, complete or cut short by a killed writer (up to its last flush).
 
+A file cut anywhere reads back to its last whole batch (or line). Its log may then name a
+maneuver whose frames are gone, wholly or in part: ``Recording.cut_short`` says what is
+missing, so that every command on the recording prints what it can and names what it cannot.
+
 The log is parsed here, once, into the typed entries of ``record.log``: the hard copies and
 identification read maneuvers, events and trims from ``Recording``, never from JSON.
 """
@@ -115,6 +119,30 @@ class Recording:
             if entry.number == number:
                 return entry
         raise KeyError(f"the recording has no maneuver {number}; it has {self.maneuver_numbers}")
+
+    def cut_short(self, maneuver: ManeuverEntry, *, stream: str = "paired") -> str | None:
+        """What the recording lacks of ``maneuver``'s frames in ``stream`` (``paired``: the
+        paired frames of the hard copies, ``frames``: the telemetry identification reads),
+        in words; None when it holds them up to the maneuver's end."""
+        t = (self.paired if stream == "paired" else self.frames).get("t")
+        file = "paired.arrows" if stream == "paired" else "frames.arrows"
+        what = f"maneuver {maneuver.number} ({maneuver.t_start:.2f} to {maneuver.t_end:.2f} s)"
+        if t is None or t.size == 0:
+            return f"{self.folder}: {what} is missing: {file} holds no whole batch of frames"
+        if t[-1] < maneuver.t_end - 1e-9:
+            return (
+                f"{self.folder}: {what} is cut short: {file} ends at {t[-1]:.2f} s "
+                "(the recording lost its last batches)"
+            )
+        return None
+
+    def whole_maneuver(self, number: int, *, stream: str = "paired") -> ManeuverEntry:
+        """Maneuver ``number`` (a KeyError as ``maneuver`` when there is none), refused with a
+        ``RecordingError`` saying what is missing when ``stream`` lost some of its frames."""
+        entry = self.maneuver(number)
+        if (missing := self.cut_short(entry, stream=stream)) is not None:
+            raise RecordingError(missing)
+        return entry
 
     def events_in(self, maneuver: ManeuverEntry) -> list[EventEntry]:
         return [e for e in self.entries(EventEntry) if e.overlaps(maneuver.t_start, maneuver.t_end)]

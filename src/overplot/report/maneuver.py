@@ -115,8 +115,9 @@ def _group(
 
 def from_recording(recording: Recording, number: int) -> ManeuverRecord:
     """The hard-copy record of maneuver ``number`` of a recording (a KeyError naming the
-    maneuvers there are when it has no such maneuver)."""
-    entry = recording.maneuver(number)
+    maneuvers there are when it has no such maneuver, a ``RecordingError`` saying what is
+    missing when the recording was cut short before its end)."""
+    entry = recording.whole_maneuver(number)
     session = recording.session
     paired = recording.paired
     # The maneuver's frames and its pre-roll, as the live hard copy has them.
