@@ -1,13 +1,14 @@
 """Files in a folder: the rule for a name that becomes part of a file name, the one join of a
-folder and a name that refuses an escape, and the claiming of a name that is free.
+folder and a name that refuses an escape, the claiming of a name that is free, and writing a
+file whole or not at all.
 
-A file is written under a hidden temporary name in its folder and renamed (or published) when
-complete (``write_file``), so a process killed while writing leaves no file under the final
-name: a final name is absent or whole. A test point's name becomes the name of model cards, recordings and hard copies, so it is held
+A test point's name becomes the name of model cards, recordings and hard copies, so it is held
 to ``NAME_RULE``: a plain file-name part, never a path. Every file a session writes is new: a
 folder is claimed by ``mkdir`` and a file published by a hard link (both fail, atomically, on
 a name that exists), the next free name (``-2``, ``-3``, ...) taken instead, so no file is ever
-replaced, whichever process writes beside it.
+replaced, whichever process writes beside it. A file is written under a hidden temporary name
+in its folder and renamed (or published) when complete (``write_file``): a process killed
+while writing leaves no file under the final name, which is absent or whole.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from __future__ import annotations
 import errno
 import os
 import re
-import tempfile
+import secrets
 from collections.abc import Callable
 from pathlib import Path
 
@@ -54,7 +55,7 @@ def inside(folder: str | Path, name: str) -> Path:
 
 
 def _plain(folder: str | Path, name: str) -> Path:
-    """``folder / name`` when ``name`` is a plain file name (``NAME_RULE``), else a ``PathError``."""
+    """``folder / name`` for a plain file name ``name`` (``NAME_RULE``), else a ``PathError``."""
     if not plain_name(name):
         raise PathError(f"{name!r} is not a file name in {folder}: expected {NAME_RULE}")
     return Path(folder) / name
@@ -98,6 +99,19 @@ def publish(partial: str | Path, wanted: str | Path) -> Path:
 PARTIAL_SUFFIX = ".part"  # a file still being written: hidden (a leading dot) and so named
 
 
+def _new_partial(path: Path) -> Path:
+    """A new, empty, hidden file beside ``path``, with the permissions any new file gets
+    (``mkstemp`` would make it private to its owner, and so the final file)."""
+    for _ in range(MAX_TRIES):
+        partial = path.with_name(f".{path.name}.{secrets.token_hex(4)}{PARTIAL_SUFFIX}")
+        try:
+            os.close(os.open(partial, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+        except FileExistsError:
+            continue
+        return partial
+    raise FileExistsError(errno.EEXIST, f"no free partial name beside {path}")
+
+
 def write_file(path: str | Path, write: Callable[[Path], object], *, replace: bool) -> Path:
     """Write a file whole or not at all: ``write`` fills a hidden temporary file beside
     ``path``, which is synced and then renamed to ``path`` (``replace``: a file the user named,
@@ -106,9 +120,7 @@ def write_file(path: str | Path, write: Callable[[Path], object], *, replace: bo
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=PARTIAL_SUFFIX)
-    os.close(fd)
-    partial = Path(name)
+    partial = _new_partial(path)
     try:
         write(partial)
         with partial.open("rb") as done:  # on disk before it has its name: a crash keeps it whole

@@ -164,7 +164,6 @@ def test_missing_bank_says_how_to_make_one(tmp_path: Path) -> None:
         ModelBank(tmp_path)
 
 
-
 def longitudinal_point(name: str, vt_fps: int) -> str:
     return (
         f'[[testpoint]]\nname = "{name}"\naircraft = "f16"\nvt_fps = {vt_fps}\nalt_ft = 0\n'

@@ -104,3 +104,9 @@ def test_a_writer_killed_mid_file_leaves_no_final_name(tmp_path: Path, mode: str
     time.sleep(0.05)
     assert not final.exists()
     assert all(p.name.startswith(".") for p in tmp_path.iterdir())  # only a hidden partial
+
+
+def test_a_file_written_whole_has_a_new_file_s_permissions(tmp_path: Path) -> None:
+    (tmp_path / "plain").touch()
+    written = write_file(tmp_path / "m.json", lambda p: p.write_text("{}"), replace=False)
+    assert written.stat().st_mode == (tmp_path / "plain").stat().st_mode

@@ -32,8 +32,8 @@ from overplot.aircraft.derivatives import resolve
 from overplot.aircraft.model import FlightCondition
 from overplot.channels import validate_name
 from overplot.errors import CardError, ChannelNameError, ModelError
-from overplot.paths import NAME_RULE, plain_name
 from overplot.lti.card import AXES, DRIVES, SurfaceLimits, Tolerance
+from overplot.paths import NAME_RULE, plain_name
 
 _KNOWN_FIELDS = {
     "name", "aircraft", "vt_fps", "mach", "alt_ft", "xcg", "weight_lb", "axes", "drive", "dt_s",

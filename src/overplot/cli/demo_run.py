@@ -155,7 +155,6 @@ def run_headless_demo(
 
     replay_summary(run.metrics)
     console.print(
-        f"recording: {folder}; metrics: {metrics_path}; "
-        f"hard copies: {len(printed)} in {out}"
+        f"recording: {folder}; metrics: {metrics_path}; hard copies: {len(printed)} in {out}"
     )
     return run.metrics

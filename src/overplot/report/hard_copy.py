@@ -39,7 +39,6 @@ from overplot.report.style import PAGE_SIZE_IN
 from overplot.report.summary_page import draw_summary
 from overplot.report.time_history import channel_pages, draw_channels, draw_surfaces
 
-
 SESSION_STAMP = "%Y%m%dT%H%M%SZ"  # UTC, sortable, no characters a file system refuses
 
 
