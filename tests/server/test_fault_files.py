@@ -75,6 +75,12 @@ def whole_pdf(path: Path) -> bool:
     return info.returncode == 0 and "Pages:" in info.stdout
 
 
+def pdftotext(path: Path) -> str:
+    return subprocess.run(
+        ["pdftotext", "-layout", str(path), "-"], capture_output=True, text=True, check=True
+    ).stdout
+
+
 class Serve:
     """``overplot serve`` on free ports, recording and printing into ``tmp``."""
 
@@ -113,6 +119,11 @@ class Serve:
         except urllib.error.HTTPError as refused:
             return int(refused.code)
 
+    def status(self) -> dict[str, Any]:
+        with urllib.request.urlopen(self.url + "api/status", timeout=10) as answer:
+            document: dict[str, Any] = json.loads(answer.read())
+            return document
+
     def reports_listed(self) -> list[str]:
         with urllib.request.urlopen(self.url + "api/reports", timeout=10) as answer:
             return [r["name"] for r in json.loads(answer.read())["reports"]]
@@ -142,35 +153,38 @@ def maneuver_one(serve: Serve) -> Callable[[], list[str]]:
 
 
 def test_two_sessions_of_one_test_point_keep_both_hard_copies(serve: Serve) -> None:
+    """One flight, x29-fig6: session 1 initializes in the quiet start and sees the doublets
+    (5 to 17 s); the test point is selected again once they end and session 2, initialized
+    at once, sees the rap (18 s): each session's first maneuver, both ``maneuver-001``."""
     with contextlib.ExitStack() as flights:
-        first = serve.fly("sim-1")
-        flights.callback(stop, first)
+        flight = serve.fly("sim")
+        flights.callback(stop, flight)
         time.sleep(1.5)  # the quiet start: the trim
         serve.initialize()
-        (one,) = wait_for("first hard copy", maneuver_one(serve), timeout_s=120)
-        first.wait(30)  # the flight is over (22 s)
-    kept = (serve.reports / one).read_bytes()
-
-    with contextlib.ExitStack() as flights:
-        second = serve.fly("sim-2")
-        flights.callback(stop, second)
-        time.sleep(1.0)  # the second flight's frames are coming: select the test point again
+        wait_for(
+            "the end of the doublets",
+            lambda: serve.status()["maneuver"] == {"number": 1, "state": "armed", "count": 1},
+            timeout_s=40,
+        )
         assert serve.post("api/testpoint", {"name": TESTPOINT}) == 200
-        time.sleep(0.7)
         serve.initialize()
+        assert serve.status()["t_init"] < 18.0  # before the rap
         both = wait_for(
-            "second hard copy",
-            lambda: len(maneuver_one(serve)()) == 2 and maneuver_one(serve)(),
+            "both sessions' hard copies",
+            lambda: len(found := maneuver_one(serve)()) == 2 and found,
             timeout_s=120,
         )
+        flight.wait(30)  # the flight is over (22 s)
 
-    assert one in both and len(set(both)) == 2, both
-    assert (serve.reports / one).read_bytes() == kept  # the first session's, not replaced
-    pdfs = sorted(serve.reports.glob("*.pdf"))
-    assert pdfs and all(whole_pdf(p) for p in pdfs)
+    assert len(set(both)) == 2, both
     sessions = sorted(p.name for p in serve.recordings.iterdir())
     assert len(sessions) == 2
     assert {n.removesuffix("-maneuver-001.pdf") for n in both} == set(sessions)
+    first = serve.reports / f"{sessions[0]}-maneuver-001.pdf"
+    assert "maneuver 1, 5.00" in pdftotext(first)  # the doublets: not replaced by the rap
+    assert "maneuver 1, 18.00" in pdftotext(serve.reports / f"{sessions[1]}-maneuver-001.pdf")
+    pdfs = sorted(serve.reports.glob("*.pdf"))
+    assert len(pdfs) == 2 and all(whole_pdf(p) for p in pdfs)
 
 
 def test_demo_killed_while_printing_leaves_no_broken_pdf(tmp_path: Path) -> None:
