@@ -250,14 +250,18 @@ def test_no_request_reads_outside_the_report_folder(running: Any, path: str) -> 
 
 
 def test_hard_copies_are_listed_and_served(running: Any, wait: Callable[..., None]) -> None:
-    halted = f"{TESTPOINT}-maneuver-001.pdf"  # written when the operator halted it (above)
+    ending = f"Z-{TESTPOINT}-maneuver-001.pdf"  # <session start>-<test point>-maneuver-NNN
 
     def names() -> list[str]:
         return [r["name"] for r in running.get("/api/reports")[1]["reports"]]
 
-    wait(lambda: halted in names(), timeout_s=20, what="the halted maneuver's hard copy")
-    assert set(names()) >= {halted, "maneuver-001.pdf"}
-    code, body = raw_get(running, f"/reports/{halted}")
+    def halted() -> list[str]:  # written when the operator halted it (above)
+        return [n for n in names() if n.endswith(ending)]
+
+    wait(lambda: halted(), timeout_s=20, what="the halted maneuver's hard copy")
+    (halted_name,) = halted()
+    assert set(names()) >= {halted_name, "maneuver-001.pdf"}
+    code, body = raw_get(running, f"/reports/{halted_name}")
     assert code == 200 and body.startswith(b"%PDF")
     code, body = raw_get(running, "/reports/maneuver-001.pdf")
     assert code == 200 and body == b"%PDF-1.4 first maneuver"
