@@ -32,7 +32,8 @@ def demo(
     """Fly the demonstration aircraft and overplot prediction against flight, live or headless.
 
     Live: the page's URL and the operator token are printed; Ctrl-C stops. --headless leaves
-    the recording, a hard copy per maneuver and metrics.json in --out."""
+    the recording, a hard copy per maneuver and the metrics JSON in --out, each named by
+    the session (its UTC start and test point)."""
     from overplot.cli.demo_run import run_demo
 
     run_demo(headless=headless, duration_s=duration, out_dir=out, port=port, realtime=realtime)

@@ -26,7 +26,6 @@ An exception from one frame is logged and counted; the loop goes on with the nex
 from __future__ import annotations
 
 import logging
-from collections import deque
 from collections.abc import Callable, Mapping
 from concurrent.futures import Future
 from pathlib import Path
@@ -35,7 +34,6 @@ from typing import Any, TypedDict
 from overplot.bank.bank import ModelBank
 from overplot.channels import STANDARD_CHANNELS, Schema
 from overplot.compare import replay
-from overplot.compare.detectors import Event
 from overplot.compare.maneuver import ManeuverState
 from overplot.compare.replay import Engine, ManeuverResult, TrimWatcher, wants_initialize
 from overplot.compare.session import ComparisonSession, PairedFrame
@@ -50,14 +48,13 @@ from overplot.server.naming import hard_copy_path, new_session
 from overplot.server.printer import Printed, Printer
 from overplot.server.status import engine_status
 from overplot.server.telemetry_stats import TelemetryStats
+from overplot.server.viewer_feed import ViewerFeed
 from overplot.telemetry.continuity import Continuity, StreamBreak, Verdict, current_stream
 from overplot.telemetry.frame import Frame
 
 log = logging.getLogger(__name__)
 
 SessionFactory = Callable[[Mapping[str, ModelCard]], ComparisonSession]
-HISTORY_S = 60.0  # the longest window a viewer may choose
-MAX_EVENTS_SENT = 200
 PRIME_S = 2.0  # frames a newly selected test point's session is given from the pool's history
 
 
@@ -131,7 +128,7 @@ class LiveSession:
         self._printer = Printer()
         self.engine: Engine | None = None
         self.session_name = ""  # the selected test point's session (``naming``)
-        self.epoch = 0
+        self.feed = ViewerFeed(viewers)
         self.internal_errors = 0
         self._subscription: Subscription[Frame] = frames.subscribe(topic=topic, maxsize=256)
         self._watcher = TrimWatcher()
@@ -140,9 +137,6 @@ class LiveSession:
         self._last: Frame | None = None
         self._channels: tuple[str, ...] = ()
         self._display_trim: dict[str, float] = {}
-        self._ring: deque[bytes] = deque(maxlen=round(HISTORY_S / 0.025))
-        self._events_sent = 0
-        self._open_events: list[Event] = []
         if testpoint is not None:
             self.select(testpoint)
         else:
@@ -212,7 +206,7 @@ class LiveSession:
         session = engine.session
         if session.t_init is None or session.maneuvers.state is ManeuverState.LOST:
             self._send_raw(frame)
-        self._publish_events(session.stream_events)  # 6.
+        self.feed.events(session.stream_events)  # 6.
         if self.auto_initialize and trimmed and wants_initialize(session):
             log.info("display: the aircraft is trimmed; initializing at t = %.3f s", frame.t_s)
             self.initialize()  # 7.
@@ -283,8 +277,7 @@ class LiveSession:
             for old in current_stream(recent):
                 if old.t_s <= last.t_s:
                     self.engine.feed(old)
-        self._events_sent = 0
-        self._open_events = []
+        self.feed.forget_events()
         self._display_trim = {}
         self._new_epoch()
         log.info("display: test point %s selected", name)
@@ -340,15 +333,13 @@ class LiveSession:
 
     def _new_epoch(self) -> None:
         """New columns or a new meaning of the values: the viewers start their traces again."""
-        self.epoch += 1
         self._channels = self._display_channels()
-        self._ring.clear()
-        self.viewers.state("session", messages.encode(self.description()))
-        self._publish_events(self.engine.session.stream_events if self.engine else [], force=True)
+        self.feed.new_epoch(self._description)
+        self.feed.events(self.engine.session.stream_events if self.engine else [], force=True)
 
     def history(self) -> bytes:
         """The ``history`` message for a viewer that joins now."""
-        return messages.history(list(self._ring))
+        return self.feed.history()
 
     def _send_raw(self, frame: Frame) -> None:
         initialized = bool(self._display_trim)
@@ -371,24 +362,19 @@ class LiveSession:
         initialized: bool,
         tick: PairedFrame | None = None,
     ) -> None:
-        data = messages.frame(
-            src_s=src_s, initialized=initialized, channels=self._channels, flight=row, tick=tick
+        self.feed.frame(
+            messages.frame(
+                src_s=src_s, initialized=initialized, channels=self._channels, flight=row, tick=tick
+            )
         )
-        self._ring.append(data)
-        self.viewers.frame(data)
-
-    def _publish_events(self, events: list[Event], *, force: bool = False) -> None:
-        closed = any(e.t_end is not None for e in self._open_events)
-        if not force and len(events) == self._events_sent and not closed:
-            return
-        self._events_sent = len(events)
-        self._open_events = [e for e in events if e.t_end is None]
-        self.viewers.state("events", messages.events(events[-MAX_EVENTS_SENT:]))
 
     def description(self) -> dict[str, Any]:
         """The ``session`` message: what is compared, and the channels' columns."""
+        return self._description(self.feed.epoch)
+
+    def _description(self, epoch: int) -> dict[str, Any]:
         return messages.session(
-            epoch=self.epoch,
+            epoch=epoch,
             compared=self.engine.session if self.engine is not None else None,
             channels=self._channels,
             testpoints=self.bank.testpoints,
