@@ -82,7 +82,7 @@ class Feeder:
 
     ``quiet()`` loops the trimmed first ``QUIET_END_S`` of the script (to initialize on);
     ``release(from_s)`` flies the script from ``from_s``; ``pause()`` stops sending (the
-    data goes stale) and ``resume()`` goes on.
+    data goes stale) and ``resume()`` goes on; ``restart()`` sends time from zero again.
     """
 
     def __init__(self, flown: Flown, send: Callable[[float, Mapping[str, float]], None]) -> None:
@@ -118,6 +118,11 @@ class Feeder:
 
     def pause(self) -> None:
         self._paused.set()
+
+    def restart(self) -> None:
+        """The source starts again: its time from zero, as a restarted sender's."""
+        with self._lock:
+            self.t_s = -PERIOD_S
 
     def resume(self) -> None:
         self._paused.clear()

@@ -430,3 +430,30 @@ def test_the_page_checks_channel_names_by_the_servers_rule(viewers: Viewers) -> 
     )
     assert judged == [python_accepts(n) for n in NAMES]
     assert any(judged) and not all(judged)
+
+
+def test_a_restarted_source_shows_as_a_new_stream_and_one_initialize_recovers(
+    viewers: Viewers, running: Any
+) -> None:
+    # Last in the file: the source's time starts again, as when its sender is restarted.
+    page = viewers.open(token=running.token)
+    page.wait_for_function("() => document.getElementById('role').textContent === 'Operator'")
+    running.feeder.quiet()
+    page.wait_for_timeout(1000)
+    running.feeder.restart()
+    page.wait_for_function("() => !document.getElementById('stream-note').hidden", timeout=5000)
+    assert "NEW STREAM" in page.inner_text("#stream-note")
+    assert page.locator("#init-banner").is_visible()
+    assert "NOT INITIALIZED" in page.inner_text("#init-banner")
+    assert running.status()["initialized"] is False
+    page.wait_for_timeout(1000)  # a second of the new stream to take the trim from
+    page.click("#initialize")
+    page.wait_for_function(
+        "() => !document.body.classList.contains('not-initialized')", timeout=3000
+    )
+    assert page.locator("#stream-note").is_hidden()
+    page.wait_for_function(
+        "() => overplot.store.pred.linear[overplot.store.channelIndex('q_dps')]"
+        ".slice(-5).every((v) => v !== null)",
+        timeout=3000,
+    )
