@@ -97,9 +97,10 @@ def test_a_mostly_time_reversed_ch10_file_is_refused_in_one_line(flown: Path) ->
     _edited_ch10(flown / "run.ch10", flown / "rev.ch10", "reverse")
     run = overplot(
         "replay", "rev.ch10", "--models", "bank", "--testpoint", "TP",
-        "--metrics-json", "rev.json", cwd=flown,
+        "--metrics-json", "rev.json", "--record", "rev-recording", cwd=flown,
     )  # fmt: skip
     _one_line_failure(run)
+    assert not (flown / "rev-recording").exists()  # refused before anything was written
     # Most frames step back and are dropped; a few runs of a packet far enough behind start a
     # short new stream each (telemetry/continuity.py), as a live source's would.
     found = re.search(r"880 frames read, (\d+) rejected \(time_not_increasing \1", run.stderr)

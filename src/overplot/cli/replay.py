@@ -61,6 +61,7 @@ def replay(
     except KeyError as exc:
         fail(str(exc.args[0]))
     frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
+    frames.check()  # a file mostly unusable is refused before a recording or metrics exist
     _check_channels(file, frames.schema(), cards)
     recorder = (
         Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None

@@ -141,6 +141,21 @@ class FileFrames:
             return self._table.input
         return self._stream.input if self._stream is not None else InputReport()
 
+    def check(self) -> None:
+        """Refuse now, before anything is made of it, a file that is empty or mostly
+        unusable (``intake``): a table was checked as it was read; a stream is read through
+        once to see.
+
+        Raises
+        ------
+        DecodeError
+            Reason ``empty`` or ``mostly_rejected``, as when iterating would at the end.
+        """
+        if self._table is None:
+            assert self._kind.stream is not None
+            for _ in self._kind.stream(self.path, self._map):
+                pass
+
     def schema(self) -> Schema | None:
         """The channels of the file's first frame (None for a file without one)."""
         if self._table is not None:
