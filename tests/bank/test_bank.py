@@ -144,6 +144,13 @@ def test_untrimmable_testpoint_is_named_and_the_others_are_kept(tmp_path: Path) 
     assert ModelBank(tmp_path).testpoints == ["TP1"]
 
 
+def test_a_build_where_nothing_trims_makes_no_bank_folder(tmp_path: Path) -> None:
+    bad = '[[testpoint]]\nname = "TOO-SLOW"\naircraft = "f16"\nvt_fps = 100\nalt_ft = 0\n'
+    with pytest.raises(TrimError, match="test point 'TOO-SLOW'"):
+        build_bank(parse_cards(bad), tmp_path / "bank")
+    assert not (tmp_path / "bank").exists()
+
+
 def test_model_error_on_a_missing_derivative_names_the_field(tmp_path: Path) -> None:
     text = '[[testpoint]]\nname = "X"\naircraft = "f16"\nvt_fps = 502\nalt_ft = 0\n[testpoint.model_errors]\nL_dx = 2\n'
     with pytest.raises(

@@ -214,7 +214,6 @@ def build_bank(
     ``testpoints``), always inside ``out_dir``.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     built: dict[str, list[ModelCard]] = {}
     failure: OverplotError | None = None
     with ProcessPoolExecutor(max_workers=max(1, min(workers, len(points)))) as pool:
@@ -227,6 +226,9 @@ def build_bank(
                 failure = failure or exc
             if on_done:
                 on_done(name)
+    if failure and not built and not out.exists():
+        raise failure  # nothing built: no bank folder made for nothing
+    out.mkdir(parents=True, exist_ok=True)
     entries: list[dict[str, Any]] = []
     for point in points:  # the card's order, whatever order the workers finished in
         for card in built.get(point.name, []):
