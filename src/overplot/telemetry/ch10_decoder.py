@@ -48,7 +48,7 @@ from overplot.telemetry.channel_map import Binding, ChannelMap, direct_binding
 from overplot.telemetry.continuity import Continuity
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.intake import TIME_NOT_INCREASING
-from overplot.telemetry.tmats import parse_tmats
+from overplot.telemetry.tmats import read_tmats
 
 # Packets that carry no parameters and are skipped without a word: recording events and
 # the file index (Computer-Generated Data Formats 2 and 3).
@@ -87,6 +87,9 @@ class Ch10Decoder:
         skip_unsupported: bool = False,
     ) -> None:
         self.counters: Counter[str] = Counter()
+        self.tmats_notes: list[str] = []
+        """What the setup records held that was tolerated, not refused (``tmats.read_tmats``):
+        one line each, counted ``tmats_notes``."""
         self._map = channel_map
         self._skip = skip_unsupported
         self._setup: Setup | None = None
@@ -103,7 +106,11 @@ class Ch10Decoder:
         """Make ``text`` (TMATS) the setup record that governs the packets that follow."""
         if text == self._setup_text:
             return  # the same record repeated (a live stream sends it every second)
-        self._setup = setup_from_tmats(parse_tmats(text))
+        record = read_tmats(text)
+        self._setup = setup_from_tmats(record.attributes)
+        if record.notes:
+            self.tmats_notes += record.notes
+            self.counters["tmats_notes"] += len(record.notes)
         if self._setup_text is not None:
             self.counters["setup_changes"] += 1
         self._setup_text = text

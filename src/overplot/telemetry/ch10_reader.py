@@ -62,6 +62,11 @@ class Ch10Reader:
         return self.decoder.counters
 
     @property
+    def tmats_notes(self) -> list[str]:
+        """What the setup records held that was tolerated with a note (``Ch10Decoder``)."""
+        return self.decoder.tmats_notes
+
+    @property
     def input(self) -> InputReport:
         """The frames read and those rejected so far, by reason (``intake``)."""
         counters = self.decoder.counters

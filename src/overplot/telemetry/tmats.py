@@ -9,41 +9,90 @@ schema) and one time channel: the record ``Ch10Writer`` puts at the head of a re
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 from overplot.channels import Schema, validate_name
-from overplot.errors import DecodeError
 
 # IRIG 106 Chapter 4 Appendix C recommends this 32-bit minor frame synchronization pattern.
 SYNC_PATTERN_32 = "11111110011010110010100001000000"
 RCC_EDITION = "17"  # G\106: the edition of IRIG 106 the record follows
 
 
-def parse_tmats(text: bytes | str) -> dict[str, str]:
-    """The attributes of a setup record, ``{code: value}``, codes as written.
+CHAPTER9_GROUPS = frozenset("GTRMPDBSACHV")
+"""The attribute groups of IRIG 106 Chapter 9 (general, transmission, recorder, multiplex,
+PCM format, PCM measurement, bus, message, PAM, conversion, hardware, vendor)."""
+GROUPS_READ = frozenset("RPDC")
+"""The groups whose attributes ``ch10_layout`` reads to decode a channel."""
+_COMMENT = "COMMENT"  # Chapter 9's comment statement, allowed anywhere
 
-    Raises
-    ------
-    DecodeError
-        ``bad_tmats`` for a statement without a ``CODE:`` or a code given twice.
+
+@dataclass(frozen=True)
+class TmatsRecord:
+    """A setup record's attributes, ``{code: value}`` (codes as written, the first value of
+    a code given twice), and ``notes``: one line per thing tolerated rather than refused."""
+
+    attributes: dict[str, str]
+    notes: tuple[str, ...] = ()
+
+
+def _group(code: str) -> str:
+    return code.split("\\", 1)[0].split("-", 1)[0]
+
+
+def read_tmats(text: bytes | str) -> TmatsRecord:
+    """The attributes of a setup record, and notes on what was tolerated in it.
+
+    Real recorders write records that are not clean (a Heim GSS-100 gives M-1\\BB\\DLN
+    twice), so nothing here refuses the record: a code given again keeps its first value, a
+    statement that is not ``CODE:VALUE`` is skipped, codes outside Chapter 9's groups are
+    kept (they are never read); each is noted. What the attributes mean is ``ch10_layout``'s
+    business, and its refusals name a channel, not the whole file.
     """
     if isinstance(text, bytes):
         text = text.decode("latin-1")  # TMATS is ASCII; latin-1 keeps any stray byte
     attributes: dict[str, str] = {}
+    repeats: dict[str, list[str]] = {}
+    notes: list[str] = []
+    unknown: list[str] = []
     for number, statement in enumerate(text.split(";"), start=1):
         statement = statement.strip()
         if not statement:
             continue
         code, sep, value = statement.partition(":")
-        code = code.strip()
+        code, value = code.strip(), value.strip()
         if not sep or not code:
             shown = statement if len(statement) < 60 else statement[:57] + "..."
-            raise DecodeError(
-                f"TMATS statement {number} ({shown!r}) is not CODE:VALUE", reason="bad_tmats"
-            )
+            notes.append(f"TMATS statement {number} ({shown!r}) is not CODE:VALUE: skipped")
+            continue
         if code in attributes:
-            raise DecodeError(f"TMATS attribute {code} is given twice", reason="bad_tmats")
-        attributes[code] = value.strip()
-    return attributes
+            repeats.setdefault(code, []).append(value)
+            continue
+        if code != _COMMENT and _group(code) not in CHAPTER9_GROUPS:
+            unknown.append(code)
+        attributes[code] = value
+    for code, later in repeats.items():
+        first = attributes[code]
+        times = f"given {len(later) + 1} times"
+        if _group(code) not in GROUPS_READ:
+            notes.append(f"TMATS attribute {code} is {times} (overplot does not read it)")
+            continue
+        others = sorted({v for v in later if v != first})
+        ignored = f"; {', '.join(map(repr, others))} ignored" if others else ", all the same"
+        notes.append(
+            f"TMATS attribute {code} is {times}: the first value {first!r} is used" + ignored
+        )
+    if unknown:
+        notes.append(
+            f"{len(unknown)} TMATS attribute(s) outside Chapter 9's groups, not read: "
+            + ", ".join(unknown[:3])
+            + (", ..." if len(unknown) > 3 else "")
+        )
+    return TmatsRecord(attributes, tuple(notes))
+
+
+def parse_tmats(text: bytes | str) -> dict[str, str]:
+    """The attributes of a setup record, ``{code: value}`` (``read_tmats`` without its notes)."""
+    return read_tmats(text).attributes
 
 
 def _statements(pairs: Iterable[tuple[str, object]]) -> str:
