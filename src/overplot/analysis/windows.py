@@ -5,6 +5,10 @@ which some input departs from its trim by more than ``ACTIVE_FRACTION`` of its l
 departure, stretches closer than ``MERGE_S`` joined (a doublet is one maneuver, not two
 pulses), then widened by ``LEAD_S`` before (the quiet trim the record's perturbations are
 taken from) and ``DECAY_S`` after (the free response). Windows never overlap.
+
+Gaps are data, not errors: a time step longer than ``GAP_PERIODS`` nominal sample periods (a
+recorder paused between maneuvers) splits the recording into segments, and no window spans a
+gap (``time_gaps`` lists them, for the user to be told).
 """
 
 from __future__ import annotations
@@ -12,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from overplot.analysis.records import TRIM_WINDOW_S
 from overplot.errors import ModelError
@@ -21,6 +25,25 @@ ACTIVE_FRACTION = 0.1
 MERGE_S = 1.5
 LEAD_S = 1.0
 DECAY_S = 4.0
+GAP_PERIODS = 3.0
+"""A time step longer than this many nominal sample periods (the median step) is a gap."""
+
+
+def nominal_period_s(t: NDArray[np.float64]) -> float:
+    """The recording's sample period, s: its median time step (gaps do not move it)."""
+    return float(np.median(np.diff(t))) if t.size > 1 else 0.0
+
+
+def time_gaps(t_s: ArrayLike) -> list[tuple[float, float]]:
+    """Each gap of a recording's time, (last time before, first time after), s, in order."""
+    t = np.asarray(t_s, dtype=np.float64).reshape(-1)
+    return [(float(t[i - 1]), float(t[i])) for i in _segment_starts(t)[1:]]
+
+
+def _segment_starts(t: NDArray[np.float64]) -> NDArray[np.int64]:
+    """The index of each segment's first sample: 0, then the first sample after each gap."""
+    after = np.nonzero(np.diff(t) > GAP_PERIODS * nominal_period_s(t))[0] + 1
+    return np.concatenate(([0], after)).astype(np.int64)
 
 
 def maneuver_windows(
@@ -44,16 +67,23 @@ def maneuver_windows(
         largest = float(np.nanmax(departure))
         if largest > 0:
             active |= departure > ACTIVE_FRACTION * largest
-    stretches: list[list[float]] = []
+    period = nominal_period_s(t)
+    # Segment bounds: a window starts no earlier than its segment's first sample and ends no
+    # later than one period after its last, so none spans a gap.
+    starts = _segment_starts(t)
+    segment = np.searchsorted(starts, np.arange(t.size), side="right") - 1
+    stretches: list[list[float]] = []  # [first, last, segment]
     for k in np.nonzero(active)[0]:
-        if stretches and t[k] - stretches[-1][1] <= MERGE_S:
+        if stretches and segment[k] == stretches[-1][2] and t[k] - stretches[-1][1] <= MERGE_S:
             stretches[-1][1] = float(t[k])
         else:
-            stretches.append([float(t[k]), float(t[k])])
+            stretches.append([float(t[k]), float(t[k]), int(segment[k])])
+    ends = np.concatenate((starts[1:] - 1, [t.size - 1]))
     windows: list[tuple[float, float]] = []
-    for i, (first, last) in enumerate(stretches):
-        start = max(float(t[0]), first - LEAD_S, windows[-1][1] if windows else -np.inf)
+    for i, (first, last, seg) in enumerate(stretches):
+        s = int(seg)
+        start = max(float(t[starts[s]]), first - LEAD_S, windows[-1][1] if windows else -np.inf)
         following = stretches[i + 1][0] - LEAD_S if i + 1 < len(stretches) else np.inf
-        end = min(float(t[-1]) + (t[1] - t[0]), last + DECAY_S, following)
+        end = min(float(t[ends[s]]) + period, last + DECAY_S, following)
         windows.append((start, float(end)))
     return windows

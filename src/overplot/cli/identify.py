@@ -63,7 +63,7 @@ def identify(
         from overplot.analysis.airframe import AXES
         from overplot.analysis.identify import CARD_AXES
         from overplot.analysis.records import record_from_table
-        from overplot.analysis.windows import maneuver_windows
+        from overplot.analysis.windows import GAP_PERIODS, maneuver_windows, time_gaps
         from overplot.bank.bank import ModelBank
         from overplot.telemetry.channel_map import ChannelMap
         from overplot.telemetry.sources import read_table
@@ -77,6 +77,14 @@ def identify(
         form = AXES[CARD_AXES[chosen]]
         movers = {c: data.channel(c) for c in form.inputs if c in data.schema}
         windows = maneuver_windows(data.t_s, movers) if movers else []
+        gaps = time_gaps(data.t_s)  # gaps are data: no window spans one; the user is told
+        if gaps:
+            spans = ", ".join(f"{a:g}-{b:g} s" for a, b in gaps)
+            typer.echo(
+                f"{recording}: {len(gaps)} time gap(s) (steps over {GAP_PERIODS:g} sample "
+                f"periods), no maneuver spans one: {spans}",
+                err=as_json,  # stdout stays one JSON object
+            )
         if not 1 <= maneuver <= len(windows):
             fail(f"{recording}: no maneuver {maneuver}; found {len(windows)} in the inputs")
         start, end = windows[maneuver - 1]
