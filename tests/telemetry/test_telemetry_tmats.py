@@ -51,3 +51,4 @@ def test_a_recorders_file_decodes_with_its_notes(ch10) -> None:
     assert len(reader.tmats_notes) == 5
     assert reader.counters["tmats_notes"] == 5
     assert any("M-1\\BB\\DLN" in note for note in reader.tmats_notes)
+    assert reader.input.to_dict()["notes"] == reader.tmats_notes  # replay's input report

@@ -237,6 +237,8 @@ def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
             f"input: {read} frames read, rejected: "
             + (", ".join(f"{k} {v}" for k, v in rejected.items()) or "none")
         )
+        for note in metrics["input"].get("notes", []):
+            out.print(f"input note: {note}", markup=False)
     for source, channels in metrics["sources"].items():
         table = Table(title=f"agreement, {source} prediction, whole run", title_justify="left")
         for col in ("channel", "Theil U", "rms", "max |err|", "tolerance", "within"):

@@ -71,7 +71,12 @@ class Ch10Reader:
         """The frames read and those rejected so far, by reason (``intake``)."""
         counters = self.decoder.counters
         rejected = Counter({r: counters[r] for r in REJECTED if counters[r]})
-        return InputReport(counters["frames"] + sum(rejected.values()), rejected, self._first)
+        return InputReport(
+            counters["frames"] + sum(rejected.values()),
+            rejected,
+            self._first,
+            list(self.decoder.tmats_notes),
+        )
 
     def __iter__(self) -> Iterator[Frame]:
         """The frames; at the end, the file is refused if it held none or most were rejected

@@ -33,19 +33,28 @@ MOSTLY_UNUSABLE = 0.5
 @dataclass
 class InputReport:
     """The frames a file held (``frames_read``) and those rejected, by reason; ``first`` says
-    where the first rejected one was (a data row, a packet's byte offset)."""
+    where the first rejected one was (a data row, a packet's byte offset); ``notes``, what the
+    reader tolerated and says so (a Chapter 10 setup record's repeated attributes)."""
 
     frames_read: int = 0
     rejected: Counter[str] = field(default_factory=Counter)
     first: str | None = None
+    notes: list[str] = field(default_factory=list)
 
     @property
     def frames_kept(self) -> int:
         return self.frames_read - sum(self.rejected.values())
 
     def to_dict(self) -> dict[str, Any]:
-        """The metrics JSON's ``input``: ``{"frames_read": n, "rejected": {reason: count}}``."""
-        return {"frames_read": self.frames_read, "rejected": dict(sorted(self.rejected.items()))}
+        """The metrics JSON's ``input``: ``{"frames_read": n, "rejected": {reason: count}}``,
+        and ``"notes": [...]`` when the reader has any."""
+        document: dict[str, Any] = {
+            "frames_read": self.frames_read,
+            "rejected": dict(sorted(self.rejected.items())),
+        }
+        if self.notes:
+            document["notes"] = list(self.notes)
+        return document
 
     def describe(self) -> str:
         """One line: ``880 frames read, 876 rejected (time_not_increasing 876; first at ...)``."""
