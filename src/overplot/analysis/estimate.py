@@ -27,6 +27,10 @@ initial value: statistically significant and large enough to matter to an overpl
 POORLY_DETERMINED = 0.5
 """A parameter whose standard error exceeds this fraction of its estimate is reported as not
 determined by the data (and never as moved: the records cannot say it is wrong)."""
+CORRELATED = 0.9
+"""Two estimates whose correlation exceeds this in magnitude are named as a pair the records
+do not tell apart (Klein & Morelli 2006, ch. 6: above about 0.9 a pair's estimates trade one
+for the other along a valley of the cost)."""
 
 
 def poorly_determined(value: float, std: float) -> bool:
@@ -98,7 +102,10 @@ class Estimate:
     def moved(self, *, relative: float = MOVED_RELATIVE) -> tuple[str, ...]:
         """The derivatives whose change exceeds both the 2-sigma bound and ``relative`` of
         the initial value (``MOVED_RELATIVE``), and that the records determine well: the
-        ones the model has wrong."""
+        ones the model has wrong. None when the fit did not converge (its estimates are
+        where the iterations stopped, not where the data put them)."""
+        if not self.converged:
+            return ()
         poor = self.poorly_determined()
         return tuple(
             n
@@ -108,8 +115,30 @@ class Estimate:
             and n not in poor
         )
 
+    def correlated(self, *, above: float = CORRELATED) -> tuple[tuple[str, str, float], ...]:
+        """The pairs of estimates correlated beyond ``above`` in magnitude (``CORRELATED``),
+        with their correlation coefficient, in the order of ``names``."""
+        return tuple(
+            (a, b, self.correlation[a][b])
+            for i, a in enumerate(self.names)
+            for b in self.names[i + 1 :]
+            if abs(self.correlation[a][b]) > above
+        )
+
+    def correlated_line(self) -> str | None:
+        """One line naming the correlated pairs, or None when there are none."""
+        pairs = self.correlated()
+        if not pairs:
+            return None
+        named = "; ".join(f"{a} and {b} are correlated ({r:.2f})" for a, b, r in pairs)
+        return f"{named}: these maneuvers do not tell them apart"
+
     def verdict(self) -> str:
-        """One line: which derivatives the flight says are wrong, and which it cannot say."""
+        """One line: which derivatives the flight says are wrong, and which it cannot say;
+        no verdict at all from a fit that did not converge."""
+        if not self.converged:
+            plural = "" if self.iterations == 1 else "s"
+            return f"no verdict: the fit did not converge in {self.iterations} iteration{plural}"
         moved, poor = self.moved(), self.poorly_determined()
         line = "derivatives the flight says are wrong: " + (", ".join(moved) or "none")
         if poor:
@@ -138,6 +167,7 @@ class Estimate:
             "moved": list(self.moved()),
             "poorly_determined": list(self.poorly_determined()),
             "correlation": self.correlation,
+            "correlated": [list(pair) for pair in self.correlated()],
             "converged": self.converged,
             "iterations": self.iterations,
             "cost": self.cost,
