@@ -1,11 +1,13 @@
 """``identify_card``, the one call behind ``overplot identify``, and the maneuver windows of a
 recording that has no maneuver marks."""
 
+import json
+
 import numpy as np
 import pytest
 
 from overplot.analysis.identify import identify_card
-from overplot.analysis.records import record_from_channels
+from overplot.analysis.records import Record, record_from_channels
 from overplot.analysis.windows import maneuver_windows
 from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
@@ -55,3 +57,69 @@ def test_identify_a_stick_driven_longitudinal_card(
     # whose best linear value for this maneuver is up to 15 % off the linearization (see
     # test_analysis_short_period.py).
     assert set(result.estimate.moved()) <= {"M_q"}
+
+
+def _record(flight: Flight, name: str, window: tuple[float, float] | None = None) -> Record:
+    t, values = channels(flight)
+    record = record_from_channels(t, values, inputs=("aileron_deg", "rudder_deg"),
+                                  outputs=("beta_deg", "p_dps", "r_dps"), name=name)  # fmt: skip
+    return record if window is None else record.window(*window)
+
+
+def test_two_maneuvers_estimated_jointly_bound_tighter_than_either(
+    demo_cards: dict[str, ModelCard], fig7_noisy: Flight, second_lateral_noisy: Flight
+) -> None:
+    card = demo_cards["lateral"]
+    first, second = _record(fig7_noisy, "x29-fig7"), _record(second_lateral_noisy, "3211")
+    alone = [identify_card(card, [r]).estimate for r in (first, second)]
+    joint = identify_card(card, [first, second]).estimate
+    assert joint.converged and joint.records == ("x29-fig7", "3211")
+    assert joint.frames == first.frames + second.frames
+    # Each record keeps its own initial state and biases (the second starts from its own trim).
+    assert len(joint.biases) == 2 and joint.biases[0] != joint.biases[1]
+    # The information of independent records adds: the joint Cramer-Rao bound of every
+    # derivative is no wider than either record's alone.
+    for name in joint.names:
+        assert joint.cramer_rao[name] <= min(a.cramer_rao[name] for a in alone), name
+
+
+def test_a_fit_that_did_not_converge_gives_no_verdict(
+    demo_cards: dict[str, ModelCard], fig7_noisy: Flight
+) -> None:
+    # From the card's deliberately wrong model, one Gauss-Newton step does not reach the
+    # minimum: the estimates are where the iterations stopped, and say nothing.
+    result = identify_card(demo_cards["lateral"], [_record(fig7_noisy, "x29-fig7")], max_iter=1)
+    estimate = result.estimate
+    assert not estimate.converged and estimate.iterations == 1
+    assert estimate.verdict() == "no verdict: the fit did not converge in 1 iteration"
+    assert estimate.moved() == ()
+    data = json.loads(estimate.to_json())
+    assert data["converged"] is False and data["moved"] == []
+    assert not any(p["moved"] for p in data["parameters"].values())
+    assert "<<" not in estimate.render()
+
+
+def test_correlated_pairs_of_a_maneuver_that_excites_little(
+    demo_cards: dict[str, ModelCard], fig7_noisy: Flight
+) -> None:
+    # The aileron pulse alone (the first 2.3 s of x29-fig7) moves p and r in one ratio: the
+    # roll damping and the roll due to yaw rate trade one for the other. The doublets after
+    # it (rudder among them) tell them apart.
+    card = demo_cards["lateral"]
+    pulse = identify_card(card, [_record(fig7_noisy, "pulse", (1.5, 3.8))]).estimate
+    whole = identify_card(card, [_record(fig7_noisy, "x29-fig7")]).estimate
+    pairs = {(a, b): r for a, b, r in pulse.correlated()}
+    assert ("L_p", "L_r") in pairs and ("L_p", "L_r") not in {p[:2] for p in whole.correlated()}
+    # Exactly the pairs whose correlation coefficient exceeds 0.9 in magnitude, each once.
+    names = pulse.names
+    expected = {
+        (a, b) for i, a in enumerate(names) for b in names[i + 1 :]
+        if abs(pulse.correlation[a][b]) > 0.9
+    }  # fmt: skip
+    assert set(pairs) == expected
+    line = pulse.correlated_line()
+    assert line is not None and "\n" not in line
+    assert f"L_p and L_r are correlated ({pairs['L_p', 'L_r']:.2f})" in line
+    assert line.endswith(": these maneuvers do not tell them apart")
+    data = json.loads(pulse.to_json())
+    assert [tuple(p) for p in data["correlated"]] == list(pulse.correlated())
