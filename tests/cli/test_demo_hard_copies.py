@@ -152,5 +152,6 @@ def test_the_hard_copy_carries_the_quick_look(demo: Path) -> None:
     assert "Quick look: pitch mode" in pitch and "input stick_pitch_in, response q_dps" in pitch
     lateral = pdftotext(next(demo.glob("*-maneuver-003.pdf")))
     assert "Quick look: dutch roll mode" in lateral and "Identification (output error" in lateral
-    wrong = lateral.split("derivatives the flight says are wrong:")[1].splitlines()[0]
+    verdict = lateral.split("derivatives the flight says are wrong:")[1].splitlines()[0]
+    wrong = verdict.split(";")[0]  # then the poorly determined, if any
     assert {"L_beta", "N_beta", "N_r"} <= {w.strip() for w in wrong.split(",")}

@@ -91,7 +91,7 @@ def _work_out(record: ManeuverRecord) -> list[str]:
             f"  {name:<10} {estimate.initial[name]:>11.5g} {estimate.values[name]:>11.5g} "
             f"{estimate.bound_2sigma(name):>9.2g}  {'<< wrong' if name in moved else ''}"
         )
-    lines.append("  derivatives the flight says are wrong: " + (", ".join(sorted(moved)) or "none"))
+    lines.append("  " + estimate.verdict())  # no verdict at all from a fit that did not converge
     return lines
 
 
