@@ -63,11 +63,20 @@ def run_demo(
     )
 
 
-def _fly_into(pool: DataPool[Frame], *, duration_s: float | None, stop: threading.Event) -> None:
+def fly_into(
+    pool: DataPool[Frame],
+    *,
+    duration_s: float | None,
+    stop: threading.Event,
+    realtime: bool = True,
+) -> None:
     """The simulator as the aircraft: the demo's sequence in real time, again and again
-    (or for ``duration_s``), its telemetry published into the data pool."""
+    (or for ``duration_s``), its telemetry published into the data pool. Each repetition has
+    noise and tremor of its own (its own seed): a repeated maneuver is a new sample of the
+    instruments, as in flight, not the same digits again."""
     cycle_s = demo_sequence(34.0).duration_s
     t0 = 0.0
+    repetition = 0
 
     def publish(t_s: float, values: dict[str, float]) -> None:
         pool.publish(telemetry_frame(t_s, values))
@@ -75,8 +84,16 @@ def _fly_into(pool: DataPool[Frame], *, duration_s: float | None, stop: threadin
     try:
         while not stop.is_set() and (duration_s is None or t0 < duration_s):
             length = cycle_s if duration_s is None else min(cycle_s, duration_s - t0)
-            fly(demo_sequence(length), on_frame=publish, realtime=True, t_offset_s=t0, stop=stop)
+            fly(
+                demo_sequence(length),
+                seed=repetition,
+                on_frame=publish,
+                realtime=realtime,
+                t_offset_s=t0,
+                stop=stop,
+            )
             t0 += length
+            repetition += 1
     finally:
         stop.set()  # the flight is over: so is the display
 
@@ -89,7 +106,7 @@ def run_live_demo(*, bank_folder: Path, duration_s: float | None, out: Path, por
     pool: DataPool[Frame] = DataPool()
     stop = threading.Event()
     flying = threading.Thread(
-        target=_fly_into,
+        target=fly_into,
         args=(pool,),
         kwargs={"duration_s": duration_s, "stop": stop},
         name="overplot-simulator",
