@@ -105,6 +105,14 @@ class ManeuverTracker:
         self._held = False
         return finished
 
+    def new_stream(self, t_s: float) -> Maneuver | None:
+        """The source started again: a maneuver in progress ends (``new stream``, at the old
+        stream's last time ``t_s``) and nothing is armed until the next initialize."""
+        finished = self._halt(t_s, NEW_STREAM)
+        self.state = ManeuverState.IDLE
+        self._held = False
+        return finished
+
     def lose(self, t_s: float) -> Maneuver | None:
         finished = self._halt(t_s, LOST)
         self.state = ManeuverState.LOST

@@ -237,10 +237,8 @@ class ComparisonSession:
 
     def _new_stream(self) -> None:
         """What was taken from the old stream is void (step 1)."""
-        if self._last is not None:
-            self._close_events()
-            self._finish(self.maneuvers.halt(self._last.t_s, NEW_STREAM))
-        self.maneuvers.state = ManeuverState.IDLE
+        self._close_events()
+        self._finish(self.maneuvers.new_stream(self._last.t_s if self._last else math.nan))
         self.history.clear()
         self.trim = {}
         self.t_init = None
