@@ -54,7 +54,6 @@ from overplot.compare.detectors import (
 from overplot.compare.maneuver import (
     END_OF_DATA,
     MAX_MANEUVER_S,
-    NEW_STREAM,
     Maneuver,
     ManeuverState,
     ManeuverTracker,
