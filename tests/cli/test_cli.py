@@ -1,19 +1,12 @@
 """The command line as a user runs it: a subprocess, JSON on stdout, one line on stderr."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-
-def overplot(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "overplot.cli", *args],
-        capture_output=True, text=True, timeout=120, cwd=cwd,
-    )  # fmt: skip
+from overplot_command import overplot
 
 
 def test_trim_json_gives_the_textbook_trim() -> None:

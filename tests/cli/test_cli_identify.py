@@ -3,7 +3,6 @@
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -11,17 +10,12 @@ import pytest
 from overplot.analysis.from_recording import maneuver_record, recording_cards
 from overplot.analysis.identify import identify_card
 from overplot.record import read_recording
+from overplot_command import overplot as run_overplot
 
 
 def overplot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "overplot.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=cwd,
-        env={**os.environ, "HOME": str(cwd), "XDG_CACHE_HOME": str(cwd / "cache")},
-    )
+    env = {**os.environ, "HOME": str(cwd), "XDG_CACHE_HOME": str(cwd / "cache")}
+    return run_overplot(*args, cwd=cwd, env=env)
 
 
 @pytest.fixture(scope="module")

@@ -3,11 +3,12 @@
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
+
+from overplot_command import overplot as run_overplot
 
 
 def overplot(*args: str, cwd: Path, env_home: Path) -> subprocess.CompletedProcess[str]:
@@ -18,14 +19,7 @@ def overplot(*args: str, cwd: Path, env_home: Path) -> subprocess.CompletedProce
         # The code under test, wherever it is checked out (a worktree's src on PYTHONPATH).
         **{k: v for k, v in os.environ.items() if k == "PYTHONPATH"},
     }
-    return subprocess.run(
-        [sys.executable, "-m", "overplot.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        cwd=cwd,
-        env=env,
-    )
+    return run_overplot(*args, cwd=cwd, env=env, timeout_s=600)
 
 
 def pdftotext(path: Path) -> str:

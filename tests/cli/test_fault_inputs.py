@@ -8,24 +8,13 @@ import csv
 import json
 import re
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from overplot.telemetry.ch10_packet import TYPE_PCM1, read_packets
-
-
-def overplot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "overplot.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=cwd,
-    )
-
+from overplot_command import overplot
 
 CARD = """[[testpoint]]
 name = "TP"

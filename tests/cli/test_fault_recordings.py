@@ -9,7 +9,6 @@ import json
 import os
 import shutil
 import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -18,21 +17,14 @@ import pyarrow.ipc as ipc
 import pytest
 
 from overplot.record import read_recording
+from overplot_command import overplot as run_overplot
 
 STREAMS = ("paired.arrows", "frames.arrows")
 STEP_BYTES = 256
 
 
 def overplot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    return subprocess.run(
-        [sys.executable, "-m", "overplot.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=cwd,
-        env=env,
-    )
+    return run_overplot(*args, cwd=cwd, env={**os.environ, "PYTHONUNBUFFERED": "1"})
 
 
 @pytest.fixture(scope="module")

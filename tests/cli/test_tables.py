@@ -12,8 +12,6 @@ import json
 import math
 import os
 import re
-import subprocess
-import sys
 from typing import Any
 
 import numpy as np
@@ -22,17 +20,14 @@ from rich.console import Console
 
 from overplot.aircraft.model import FlightCondition, TrimPoint
 from overplot.cli.tables import ROUNDOFF, matrix_tables, number, replay_summary, trim_table
+from overplot_command import overplot as run_overplot
 
 WIDTH = 80
 TRIM = ("f16", "--vt", "502", "--alt", "0", "--xcg", "0.35")
 
 
 def overplot(*args: str) -> str:
-    run = subprocess.run(
-        [sys.executable, "-m", "overplot.cli", *args],
-        capture_output=True, text=True, timeout=120,
-        env={**os.environ, "COLUMNS": str(WIDTH)},
-    )  # fmt: skip
+    run = run_overplot(*args, env={**os.environ, "COLUMNS": str(WIDTH)})
     assert run.returncode == 0, run.stderr
     return run.stdout
 
