@@ -68,14 +68,10 @@ class Recorder:
         *,
         meta: MetaEntry,
         flush_s: float = 0.5,
-        overwrite: bool = False,
     ) -> None:
         self.folder = Path(folder)
-        if (self.folder / "log.jsonl").exists():
-            if not overwrite:
-                raise FileExistsError(f"{self.folder} already holds a recording")
-            for old in [*self.folder.glob("*.arrows"), self.folder / "log.jsonl"]:
-                old.unlink()
+        if (self.folder / "log.jsonl").exists():  # a recording is never replaced
+            raise FileExistsError(f"{self.folder} already holds a recording")
         self.folder.mkdir(parents=True, exist_ok=True)
         self.flush_s = flush_s
         self._frames: _Stream | None = None
