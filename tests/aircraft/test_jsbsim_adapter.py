@@ -28,11 +28,11 @@ CONDITIONS = {
 }
 SURFACES = {  # the properties each aircraft's aerodynamics read, from its XML
     "f16": {"elevator_deg": [("fcs/elevator-pos-rad", 1.0)],
-            "aileron_deg": [("fcs/aileron-pos-rad", 1.0)],
+            "aileron_deg": [("fcs/aileron-pos-rad", -1.0)],
             "rudder_deg": [("fcs/rudder-pos-rad", 1.0)]},
     "c172x": {"elevator_deg": [("fcs/elevator-pos-rad", 1.0)],
-              "aileron_deg": [("fcs/left-aileron-pos-rad", 1.0),
-                              ("fcs/right-aileron-pos-rad", -1.0)],
+              "aileron_deg": [("fcs/left-aileron-pos-rad", -1.0),
+                              ("fcs/right-aileron-pos-rad", 1.0)],
               "rudder_deg": [("fcs/rudder-pos-rad", 1.0)]},
 }  # fmt: skip
 
@@ -256,7 +256,7 @@ def test_outputs_are_the_state_in_channel_units(
 @pytest.mark.parametrize(
     ("control", "rate", "sign"),
     [("elevator_deg", "q_radps", -1.0),  # trailing edge down: nose down
-     ("aileron_deg", "p_radps", 1.0),  # right wing down (Stevens & Lewis: the opposite)
+     ("aileron_deg", "p_radps", -1.0),  # right trailing edge down: roll left (Stevens & Lewis)
      ("rudder_deg", "r_radps", -1.0)],  # trailing edge left: nose left
 )  # fmt: skip
 def test_surface_signs(
@@ -268,6 +268,30 @@ def test_surface_signs(
     i = STATE_NAMES.index(rate)
     change = aircraft.derivatives(x, moved)[i] - aircraft.derivatives(x, u)[i]
     assert sign * change > 1e-3
+
+
+@pytest.mark.parametrize(
+    ("control", "rate"),
+    [("elevator_deg", "q_radps"), ("aileron_deg", "p_radps"), ("rudder_deg", "r_radps")],
+)
+def test_each_surface_moves_the_f16_the_way_stevens_and_lewis_does(control: str, rate: str) -> None:
+    """One channel, one sign: JSBSim's f16 and the textbook's F-16 (two implementations of
+    the same aircraft) agree on which way each surface accelerates the aircraft."""
+    from overplot.aircraft.registry import linearize_aircraft, make_aircraft, trim_aircraft
+
+    condition = CONDITIONS["f16"]
+    powers = []
+    for name in ("jsbsim:f16", "f16"):
+        model = make_aircraft(name)
+        linear = linearize_aircraft(
+            model,
+            trim_aircraft(model, condition),
+            states=[rate],
+            inputs=[control],
+            outputs=["vt_fps"],
+        )
+        powers.append(float(linear.B[0, 0]))
+    assert powers[0] * powers[1] > 0, powers
 
 
 def test_the_fcs_cannot_move_a_driven_surface(aircraft: JSBSimAircraft, trimmed: TrimPoint) -> None:

@@ -69,15 +69,18 @@ class SurfaceLink:
 def surface_links(fdm: jsbsim.FGFDMExec) -> dict[str, tuple[SurfaceLink, ...]]:
     """The properties each surface control drives: JSBSim's standard surface properties.
 
-    The aileron pair is antisymmetric (right = -left, each positive trailing edge down), so a
-    deflection is the c172x's ``fcs/effective-aileron-pos`` = (left - right) / 2; an aircraft
-    that defines its own ``fcs/aileron-pos-rad`` (the f16) reads that instead.
+    ``aileron_deg`` keeps overplot's sign (docs/channels.md, Stevens & Lewis: positive is the
+    right aileron trailing edge down, a left rolling moment), the opposite of JSBSim's, whose
+    positive aileron rolls right (docs/jsbsim.md): so the f16's ``fcs/aileron-pos-rad`` is
+    read with gain -1, and an antisymmetric pair (left = -right) as (right - left) / 2, the
+    negative of the c172x's ``fcs/effective-aileron-pos``. One channel name, one sign, for
+    every aircraft: a JSBSim aircraft's derivatives compare with the F-16's directly.
     """
     if fdm.get_property_manager().hasNode("fcs/aileron-pos-rad"):
-        aileron: tuple[SurfaceLink, ...] = (SurfaceLink("fcs/aileron-pos-rad", 1.0),)
+        aileron: tuple[SurfaceLink, ...] = (SurfaceLink("fcs/aileron-pos-rad", -1.0),)
     else:
-        aileron = (SurfaceLink("fcs/left-aileron-pos-rad", 1.0),
-                   SurfaceLink("fcs/right-aileron-pos-rad", -1.0))  # fmt: skip
+        aileron = (SurfaceLink("fcs/left-aileron-pos-rad", -1.0),
+                   SurfaceLink("fcs/right-aileron-pos-rad", 1.0))  # fmt: skip
     return {
         "elevator_deg": (SurfaceLink("fcs/elevator-pos-rad", 1.0),),
         "aileron_deg": aileron,
