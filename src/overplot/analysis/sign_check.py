@@ -140,6 +140,13 @@ class SurfaceCheck:
         }  # fmt: skip
 
 
+_UNIT_FIXES = (
+    (UNIT_FACTOR, 'from_unit = "rad" is missing'),
+    (1 / UNIT_FACTOR, 'from_unit = "rad" is wrong: the values are degrees'),
+)
+"""Flight / model near 57.3: the surface is in rad, labelled deg; near 1/57.3: the reverse."""
+
+
 def verdict(axis: SurfaceAxis, flight: float, model: float, peak_deg: float) -> SurfaceCheck:
     """What the flight's control power ``flight`` says against the model's ``model``."""
     s, d = axis.surface, axis.derivative
@@ -153,8 +160,7 @@ def verdict(axis: SurfaceAxis, flight: float, model: float, peak_deg: float) -> 
             return SurfaceCheck(s, d, "sign", line, flight, model, peak_deg)
         line = f"{s}: agrees with the model's {d} (flight / model {ratio:.2f})"
         return SurfaceCheck(s, d, "agrees", line, flight, model, peak_deg)
-    for factor, fix in ((UNIT_FACTOR, 'from_unit = "rad" is missing'),
-                        (1 / UNIT_FACTOR, 'from_unit = "rad" is wrong: the values are degrees')):  # fmt: skip
+    for factor, fix in _UNIT_FIXES:
         if factor / UNIT_BAND <= size <= factor * UNIT_BAND:
             also = f", and {sign}" if opposite else ""
             line = f"{s}: the flight's {d} is {size:.3g} x the model's: {fix}{also}"

@@ -23,7 +23,7 @@ import scipy.io
 
 from overplot.errors import DecodeError
 from overplot.telemetry.ch10_bodies import setup_text
-from overplot.telemetry.ch10_layout import setup_from_tmats
+from overplot.telemetry.ch10_layout import Setup, setup_from_tmats
 from overplot.telemetry.ch10_packet import TYPE_SETUP, read_packets, type_name
 from overplot.telemetry.sources import file_kind
 from overplot.telemetry.tmats import read_tmats
@@ -127,7 +127,7 @@ def ch10_listing(path: str | os.PathLike[str]) -> Ch10Listing:
                 readable,
                 why,
                 per_channel[channel_id],
-            )  # fmt: skip
+            )
         )
     measurements = [
         layout_word.measurement.name
@@ -144,7 +144,7 @@ def ch10_listing(path: str | os.PathLike[str]) -> Ch10Listing:
 
 
 def _readability(
-    a: dict[str, str], setup: Any, r: str, n: str, channel_id: int, data_type: str
+    a: dict[str, str], setup: Setup, r: str, n: str, channel_id: int, data_type: str
 ) -> tuple[bool, str]:
     if a.get(f"R-{r}\\CHE-{n}") == "F":
         return False, "disabled in the setup record (R-x\\CHE F)"
