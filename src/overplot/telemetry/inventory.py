@@ -23,7 +23,7 @@ import scipy.io
 
 from overplot.errors import DecodeError
 from overplot.telemetry.ch10_bodies import setup_text
-from overplot.telemetry.ch10_layout import Setup, setup_from_tmats
+from overplot.telemetry.ch10_layout import PcmLayout, Setup, setup_from_tmats
 from overplot.telemetry.ch10_packet import TYPE_SETUP, read_packets, type_name
 from overplot.telemetry.sources import file_kind
 from overplot.telemetry.tmats import read_tmats
@@ -159,12 +159,8 @@ def _readability(
         return False, str(layout).removeprefix(f"channel {channel_id}: ")
     if layout is None:
         return False, "not described"
-    names = (
-        [w.measurement.name for w in layout.words]
-        if data_type == "PCMIN"
-        else [m.name for m in layout.measurements]
-    )
-    return True, f"{len(names)} measurement(s)"
+    count = len(layout.words) if isinstance(layout, PcmLayout) else len(layout.measurements)
+    return True, f"{count} measurement(s)"
 
 
 def _no_measurements(a: dict[str, str], link: str | None) -> bool:
