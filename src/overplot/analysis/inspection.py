@@ -217,6 +217,18 @@ def inspect_file(
     summary = FileSummary(path, kind.name, _parameters(file_parameters(path), channel_map))
     if kind.stream is not None:
         summary.ch10 = ch10_listing(path)
+    foreign = [p.name for p in summary.parameters if p.role == "unmapped"]
+    timed = any(p.role == "time" for p in summary.parameters) or kind.stream is not None
+    if channel_map is None and (foreign or not timed):
+        no_time = "" if timed else f"no time parameter {DEFAULT_TIME.parameter!r}; "
+        summary.problem = (
+            f"{path}: {no_time}{len(foreign)} of its parameters are not overplot channels "
+            "(the first "
+            f"{foreign[0]!r}): give a channel map (--map, docs/channel-maps.md) naming them"
+            if foreign
+            else f"{path}: {no_time}give a channel map (--map) whose [time] names it"
+        )
+        return summary
     try:
         table = _read(path, channel_map)
     except DecodeError as exc:
