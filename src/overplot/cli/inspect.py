@@ -110,7 +110,7 @@ def render(s: FileSummary, out: Console) -> None:
             name, justify="right" if name != "moved (largest departure from trim)" else "left"
         )
     for m in s.maneuvers:
-        moved = ", ".join(f"{c} {v:.3g}" for c, v in m.moved.items())
+        moved = "\n".join(f"{c} {v:.3g}" for c, v in m.moved.items())  # a name never wraps
         table.add_row(str(m.number), f"{m.start_s:.6g}", f"{m.end_s:.6g}", moved)
     out.print(table)
     if s.checks:
