@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 from overplot.errors import DecodeError
 
-_R_CHANNEL = re.compile(r"^R-(\d+)\\TK1-(\d+)$")
+R_CHANNEL = re.compile(r"^R-(\d+)\\TK1-(\d+)$")
+"""A recorder channel's ID attribute, R-x\\TK1-n: (x, n)."""
 _MFW_POSITION = re.compile(r"^P-(\d+)\\MFW1-(\d+)$")
 MAX_WORDS = 8192  # words per minor frame accepted: a damaged record cannot ask for gigabytes
 
@@ -318,7 +319,7 @@ def setup_from_tmats(attributes: dict[str, str]) -> Setup:
     analog: dict[int, AnalogLayout | DecodeError] = {}
     times: set[int] = set()
     for code in attributes:
-        m = _R_CHANNEL.match(code)
+        m = R_CHANNEL.match(code)
         if not m:
             continue
         r, n = m.groups()

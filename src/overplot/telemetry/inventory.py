@@ -10,7 +10,6 @@ packets, so a channel described but never recorded (or recorded but not describe
 
 from __future__ import annotations
 
-import csv
 import os
 import re
 from collections import Counter
@@ -23,12 +22,11 @@ import scipy.io
 
 from overplot.errors import DecodeError
 from overplot.telemetry.ch10_bodies import setup_text
-from overplot.telemetry.ch10_layout import PcmLayout, Setup, setup_from_tmats
+from overplot.telemetry.ch10_layout import R_CHANNEL, PcmLayout, Setup, setup_from_tmats
 from overplot.telemetry.ch10_packet import TYPE_SETUP, read_packets, type_name
 from overplot.telemetry.sources import file_kind
+from overplot.telemetry.tables import csv_parameters
 from overplot.telemetry.tmats import read_tmats
-
-_R_CHANNEL = re.compile(r"^R-(\d+)\\TK1-(\d+)$")
 
 CHANNEL_TYPES = {
     "TIMEIN": "time", "PCMIN": "PCM", "ANAIN": "analog", "1553IN": "MIL-STD-1553",
@@ -109,7 +107,7 @@ def ch10_listing(path: str | os.PathLike[str]) -> Ch10Listing:
     setup = setup_from_tmats(a)
     channels: list[Ch10Channel] = []
     for code, value in a.items():
-        m = _R_CHANNEL.match(code)
+        m = R_CHANNEL.match(code)
         if not m:
             continue
         r, n = m.groups()
@@ -185,11 +183,7 @@ def file_parameters(path: str | os.PathLike[str]) -> list[str]:
     kind = file_kind(path).name
     try:
         if kind == "CSV":
-            with open(path, newline="", encoding="utf-8") as text:
-                for row in csv.reader(text):
-                    if row and not row[0].startswith("#"):
-                        return [name.strip() for name in row]
-            return []
+            return csv_parameters(path)
         if kind == "Parquet":
             return list(pq.read_schema(path).names)
         if kind == "MATLAB":

@@ -175,18 +175,23 @@ def _arrow_table(
     return frame_table(str(path), header, columns, channel_map)
 
 
+def csv_parameters(path: str | os.PathLike[str]) -> list[str]:
+    """A CSV file's header row: its parameters' names, in order (``#`` lines skipped)."""
+    skip = _comment_lines(Path(path))
+    with open(path, newline="", encoding="utf-8") as text:
+        rows = csv.reader(text)
+        for _ in range(skip):
+            next(rows)
+        return next(rows, [])
+
+
 def read_csv(path: str | os.PathLike[str], *, channel_map: ChannelMap | None = None) -> FrameTable:
     """A CSV file of frames: ``#`` comment lines, a header row of names, then numbers (an
     empty cell or ``nan`` is a missing sample)."""
     path = Path(path)
 
     def names() -> list[str]:
-        skip = _comment_lines(path)
-        with open(path, newline="", encoding="utf-8") as text:
-            rows = csv.reader(text)
-            for _ in range(skip):
-                next(rows)
-            return next(rows, [])
+        return csv_parameters(path)
 
     def read(columns: list[str]) -> pa.Table:
         return pa_csv.read_csv(
