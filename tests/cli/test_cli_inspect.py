@@ -167,3 +167,23 @@ def test_a_bad_map_or_file_is_one_line(tmp_path: Path) -> None:
         run = overplot("inspect", *args, cwd=tmp_path)
         assert run.returncode == 1 and run.stdout == ""
         assert len(run.stderr.strip().splitlines()) == 1 and run.stderr.startswith("overplot: ")
+
+
+def test_every_file_kind_lists_the_same_parameters(
+    flight: dict[str, np.ndarray], tmp_path: Path
+) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    import scipy.io
+
+    columns = {FOREIGN[name]: flight[name] for name in FOREIGN}
+    pq.write_table(pa.table(columns), tmp_path / "gs.parquet")
+    scipy.io.savemat(tmp_path / "gs.mat", {k: v.reshape(-1, 1) for k, v in columns.items()})
+    cmap = str(write_map(tmp_path / "m.toml"))
+    csv_summary = inspect_json(str(write_foreign(tmp_path / "gs.csv", flight)), "--map", cmap,
+                               cwd=tmp_path)  # fmt: skip
+    for name in ("gs.parquet", "gs.mat"):
+        summary = inspect_json(str(tmp_path / name), "--map", cmap, cwd=tmp_path)
+        assert summary["parameters"] == csv_summary["parameters"]
+        assert summary["channels"] == csv_summary["channels"]
+        assert summary["maneuvers"] == csv_summary["maneuvers"]

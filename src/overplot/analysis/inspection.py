@@ -107,7 +107,7 @@ class FileSummary:
             "jitter_at_s": self.jitter_at_s,
             "input": self.input.to_dict(),
             "channels": {
-                name: {"min": lo, "max": hi, "unit": unit}
+                name: {"min": _finite(lo), "max": _finite(hi), "unit": unit}
                 for name, (lo, hi, unit) in self.ranges.items()
             },
             "maneuvers": [
@@ -117,6 +117,11 @@ class FileSummary:
             "chapter10": self.ch10.to_dict() if self.ch10 is not None else None,
             "checks": [{**c.to_dict(), "map_fix": self.fixes.get(c.surface)} for c in self.checks],
         }
+
+
+def _finite(value: float) -> float | None:
+    """A number for JSON: None for a channel with no finite sample (JSON has no NaN)."""
+    return value if np.isfinite(value) else None
 
 
 def clock_jitter(t_s: NDArray[np.float64]) -> tuple[float, float | None]:

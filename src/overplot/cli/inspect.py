@@ -50,7 +50,7 @@ def inspect(
         fail(f"{file}: no such file")
     summary = inspect_file(file, cmap, cards)
     if as_json:
-        typer.echo(json.dumps(summary.to_dict(), allow_nan=True))
+        typer.echo(json.dumps(summary.to_dict()))
         return
     from overplot.cli.tables import console
 
