@@ -89,3 +89,14 @@ MaxManeuverOpt = Annotated[
         "'too long', scored and printed.",
     ),
 ]
+
+
+# -- the flight condition, as trim, linearize and sim take it ------------------------------
+VtOpt = Annotated[float | None, typer.Option("--vt", help="True airspeed, ft/s.", callback=finite)]
+MachOpt = Annotated[
+    float | None, typer.Option("--mach", help="Mach number (instead of --vt).", callback=finite)
+]
+_ALT_OPTION = typer.Option("--alt", help="Altitude, ft.", callback=finite)
+AltOpt = Annotated[float, _ALT_OPTION]
+OptionalAltOpt = Annotated[float | None, _ALT_OPTION]
+"""``--alt`` where a default condition applies without it (``sim``: the script's)."""

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from overplot.cli.app import JsonOpt, app, fail, finite
+from overplot.cli.app import AltOpt, JsonOpt, MachOpt, VtOpt, app, fail, finite
 
 if TYPE_CHECKING:  # the commands import the models when they run, not when the CLI starts
     from overplot.aircraft.model import AircraftModel, TrimPoint
@@ -17,11 +17,6 @@ if TYPE_CHECKING:  # the commands import the models when they run, not when the 
 AircraftArg = Annotated[
     str, typer.Argument(help="f16 (Stevens & Lewis, built in), demo, or jsbsim:NAME.")
 ]
-VtOpt = Annotated[float | None, typer.Option("--vt", help="True airspeed, ft/s.", callback=finite)]
-MachOpt = Annotated[
-    float | None, typer.Option("--mach", help="Mach number (instead of --vt).", callback=finite)
-]
-AltOpt = Annotated[float, typer.Option("--alt", help="Altitude, ft.", callback=finite)]
 XcgOpt = Annotated[
     float | None,
     typer.Option(

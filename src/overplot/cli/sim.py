@@ -1,22 +1,85 @@
-"""``overplot sim``: fly a scripted maneuver with the simulator and send out its telemetry."""
+"""``overplot sim``: fly a scripted maneuver with the simulator, at the script's condition, one
+asked for, or a test point's, and send out its telemetry."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from overplot.cli.app import app, fail
+from overplot.cli.app import MachOpt, OptionalAltOpt, VtOpt, app, fail, positive
+
+if TYPE_CHECKING:
+    from overplot.aircraft.model import FlightCondition
+
+
+def _condition(
+    aircraft: str | None,
+    vt: float | None,
+    mach: float | None,
+    alt: float | None,
+    models: Path | None,
+    testpoint: str | None,
+) -> tuple[str, FlightCondition | None]:
+    """The aircraft to fly and the condition asked for (None: the script's own)."""
+    from overplot.aircraft.model import FlightCondition
+
+    if vt is not None and mach is not None:
+        fail("give --vt FPS or --mach M, not both")
+    if (models is None) != (testpoint is None):
+        fail("a test point needs both --models DIR and --testpoint NAME")
+    if models is not None and testpoint is not None:
+        if vt is not None or mach is not None or alt is not None:
+            fail("--testpoint flies its card's condition: give it or --vt/--mach/--alt, not both")
+        from overplot.analysis.airframe import card_condition
+        from overplot.bank.bank import ModelBank
+
+        try:
+            card = next(iter(ModelBank(models).cards(testpoint).values()))
+        except KeyError as exc:
+            fail(str(exc.args[0]))
+        own = card.provenance.get("aircraft", "")
+        if aircraft is not None and aircraft != own:
+            fail(f"test point {testpoint!r} is for {own!r}, not {aircraft!r}")
+        return own, card_condition(card)
+    if vt is None and mach is None and alt is None:
+        return aircraft or "demo", None
+    if vt is None and mach is None:
+        fail("--alt needs a speed: --vt FPS or --mach M")
+    if alt is None:
+        fail("--vt and --mach need an altitude: --alt FT")
+    return aircraft or "demo", FlightCondition(alt_ft=alt, vt_fps=vt, mach=mach)
 
 
 @app.command()
 def sim(
-    aircraft: Annotated[str, typer.Option(help="The aircraft to fly (demo).")] = "demo",
+    aircraft: Annotated[
+        str | None, typer.Option(help="The aircraft to fly: demo (the default) or jsbsim:NAME.")
+    ] = None,
     script: Annotated[
         str,
-        typer.Option(help="x29-fig6, x29-fig7, pitch-3211, pitch-sweep, held-pedal, x29-demo."),
+        typer.Option(
+            help="x29-fig6, x29-fig7, pitch-3211, pitch-sweep, lateral-doublets, held-pedal, "
+            "x29-demo."
+        ),
     ] = "x29-fig6",
+    vt: VtOpt = None,
+    mach: MachOpt = None,
+    alt: OptionalAltOpt = None,
+    models: Annotated[
+        Path | None,
+        typer.Option(help="A model bank: fly its --testpoint's aircraft and condition."),
+    ] = None,
+    testpoint: Annotated[str | None, typer.Option(help="The test point to fly.")] = None,
+    rate_hz: Annotated[
+        float | None,
+        typer.Option(
+            "--rate-hz",
+            callback=positive,
+            help="Frames a second (40; another rate for a jsbsim: aircraft only).",
+        ),
+    ] = None,
     udp: Annotated[str | None, typer.Option(help="Stream overplot datagrams to HOST:PORT.")] = None,
     ch10_udp: Annotated[
         str | None, typer.Option("--ch10-udp", help="Stream Chapter 10 over UDP to HOST:PORT.")
@@ -35,11 +98,13 @@ def sim(
         bool, typer.Option(help="Instrumentation noise, bias, spikes and quantization.")
     ] = True,
 ) -> None:
-    """Fly a scripted maneuver with the nonlinear simulator and send out its telemetry."""
+    """Fly a scripted maneuver with the nonlinear simulator and send out its telemetry.
+
+    At the script's condition, or --vt/--mach with --alt, or a model bank's --testpoint."""
     from overplot.channels import Schema
     from overplot.sim.flight import TELEMETRY_CHANNELS
     from overplot.sim.pilot import script as named_script
-    from overplot.sim.run import fly
+    from overplot.sim.run import fly, frame_period_s
     from overplot.sim.sinks import TelemetrySinks, truth_path, write_truth
 
     if out is None and udp is None and ch10_udp is None:
@@ -48,20 +113,24 @@ def sim(
         plan = named_script(script)
     except KeyError as exc:
         fail(str(exc.args[0]))
-    if not aircraft.startswith("jsbsim:"):  # known before a file is opened (JSBSim flies its own)
-        from overplot.fcs.demo import flight_control_system
-
-        flight_control_system(aircraft)
+    flown, condition = _condition(aircraft, vt, mach, alt, models, testpoint)
+    dt_s = frame_period_s(flown, rate_hz)  # known before a file is opened (an FCS's own rate)
     try:
         sinks = TelemetrySinks(
-            Schema.of(TELEMETRY_CHANNELS), frame_rate_hz=40.0, out=out, udp=udp, ch10_udp=ch10_udp
+            Schema.of(TELEMETRY_CHANNELS),
+            frame_rate_hz=1.0 / dt_s,
+            out=out,
+            udp=udp,
+            ch10_udp=ch10_udp,
         )
     except ValueError as exc:  # a bad HOST:PORT
         fail(str(exc))
     try:
         flight = fly(
             plan,
-            aircraft=aircraft,
+            aircraft=flown,
+            condition=condition,
+            rate_hz=1.0 / dt_s,
             seed=seed,
             instrumented=noise,
             realtime=not fast,

@@ -1,6 +1,7 @@
 """The scripted pilot: doublets, pulses, raps, 3-2-1-1 and frequency sweeps, with a little
-human shaping and tremor, and the named scripts that reproduce the paper's maneuvers (and one
-fault: ``held-pedal``, an input held longer than a maneuver may last).
+human shaping and tremor, the named scripts that reproduce the paper's maneuvers, one for
+identifying any aircraft (``lateral-doublets``), and one fault: ``held-pedal``, an input held
+longer than a maneuver may last.
 
 Stick convention: ``stick_pitch_in`` positive aft (pull, nose up), ``stick_roll_in`` positive
 right, ``pedal_in`` positive right (nose right).
@@ -116,6 +117,18 @@ def _pitch_sweep() -> Script:
                   (Input("sweep", "stick_pitch_in", 2.0, 0.3, 30.0),))  # fmt: skip
 
 
+def _lateral_doublets() -> Script:
+    # For identifying any aircraft's lateral-directional derivatives: an aileron (stick)
+    # doublet, then, once its response has died out, a rudder (pedal) doublet; 4 s of quiet
+    # trim before each, so that each is a maneuver of its own (analysis.windows).
+    return Script(
+        "lateral-doublets", "an aileron doublet, then a rudder doublet, quiet trim before each",
+        36.0,
+        (Input("doublet", "stick_roll_in", 4.0, 0.6, 1.0),
+         Input("doublet", "pedal_in", 20.0, 0.5, 1.5)),
+    )  # fmt: skip
+
+
 def _held_pedal() -> Script:
     # Not a test maneuver: a pedal held off centre for 12 s (a foot resting on it, a stuck
     # control), so the maneuver it starts never goes quiet; the engine closes it as too long
@@ -148,6 +161,7 @@ SCRIPTS: dict[str, Script] = {
         _x29_fig7(),
         _pitch_3211(),
         _pitch_sweep(),
+        _lateral_doublets(),
         _held_pedal(),
         demo_sequence(34.0),
     )

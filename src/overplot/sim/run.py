@@ -1,23 +1,59 @@
-"""Flying a script: trim at the script's test point, then frame after frame, paced in real
-time or as fast as possible, handing each telemetry frame on and recording the truth."""
+"""Flying a script: trim at the script's test point (or any condition asked for), then frame
+after frame at the frame rate asked for, paced in real time or as fast as possible, handing each
+telemetry frame on and recording the truth."""
 
 from __future__ import annotations
 
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from overplot.aircraft.atmosphere import mach_to_vt_fps
 from overplot.aircraft.jsbsim.flight import JSBSimFlight
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
+from overplot.errors import AircraftError
 from overplot.fcs.demo import flight_control_system
 from overplot.sim.flight import TELEMETRY_CHANNELS, FlightSimulator
 from overplot.sim.measurement import Instrumentation
 from overplot.sim.pilot import Pilot, Script
 
 FrameSink = Callable[[float, dict[str, float]], None]
+
+DEFAULT_RATE_HZ = 40.0
+"""The telemetry's frame rate when none is asked for (the demo's flight computer's)."""
+
+
+def frame_period_s(aircraft: str, rate_hz: float | None = None) -> float:
+    """The simulator's frame, s, for ``aircraft`` at ``rate_hz`` (None: its own rate).
+
+    A JSBSim aircraft flies at any rate (its integration step is fitted to the frame); a
+    built-in aircraft's flight-control system runs at its own frame, and another rate is an
+    ``AircraftError``.
+    """
+    if aircraft.startswith("jsbsim:"):
+        return 1.0 / (rate_hz or DEFAULT_RATE_HZ)
+    dt_s = flight_control_system(aircraft).dt_s
+    if rate_hz is not None and abs(rate_hz * dt_s - 1.0) > 1e-9:
+        raise AircraftError(
+            f"{aircraft} flies at its flight-control system's frame, {1.0 / dt_s:g} Hz, not "
+            f"{rate_hz:g} Hz (another rate needs a jsbsim: aircraft)"
+        )
+    return dt_s
+
+
+def level_condition(plan: Script, condition: FlightCondition | None) -> FlightCondition:
+    """The condition to fly ``plan`` at: ``condition`` (a Mach number made a true airspeed by
+    the 1976 standard atmosphere, so that every aircraft trims at the same speed), or the
+    script's own."""
+    if condition is None:
+        return FlightCondition(alt_ft=plan.alt_ft, vt_fps=plan.vt_fps)
+    if condition.vt_fps is not None:
+        return condition
+    assert condition.mach is not None  # FlightCondition guarantees one of the two
+    return replace(condition, vt_fps=mach_to_vt_fps(condition.mach, condition.alt_ft), mach=None)
 
 
 @dataclass
@@ -32,6 +68,7 @@ class Flight:
 def _truth(
     plan: Script,
     aircraft: str,
+    condition: dict[str, float],
     trim: dict[str, Any],
     limits: dict[tuple[str, str], list[list[float]]],
     instruments: Instrumentation,
@@ -44,7 +81,7 @@ def _truth(
         "script": plan.name,
         "seed": seed,
         "instrumentation": instruments.enabled,
-        "condition": {"vt_fps": plan.vt_fps, "alt_ft": plan.alt_ft},
+        "condition": condition,
         "trim": trim,
         "maneuvers": [
             {
@@ -76,27 +113,28 @@ def fly(
     on_frame: FrameSink | None = None,
     t_offset_s: float = 0.0,
     stop: threading.Event | None = None,
+    condition: FlightCondition | None = None,
+    rate_hz: float | None = None,
 ) -> Flight:
-    """Fly ``plan`` from a trim at its test point.
+    """Fly ``plan`` from a trim at ``condition`` (None: the script's test point).
 
-    ``on_frame(t_s, values)`` receives each telemetry frame as it is made; with ``realtime``
+    ``on_frame(t_s, values)`` receives each telemetry frame as it is made, ``rate_hz`` frames
+    a second (None: the aircraft's own, ``frame_period_s``); with ``realtime``
     the frames come paced by source time (``speed`` times real time), otherwise as fast as
     the machine goes. ``t_offset_s`` starts the source clock later (a demo flying scripts
     back to back keeps one clock); ``stop`` ends the flight at the next frame once set.
     """
-    condition = FlightCondition(alt_ft=plan.alt_ft, vt_fps=plan.vt_fps)
+    flown = level_condition(plan, condition)
+    dt_s = frame_period_s(aircraft, rate_hz)
     sim: FlightSimulator | JSBSimFlight
     if aircraft.startswith("jsbsim:"):
         # JSBSim flies its own flight-control system: no overplot FCS, no limit record.
-        sim = JSBSimFlight(aircraft, condition)
-        dt_s = 0.025
+        sim = JSBSimFlight(aircraft, flown, dt_s=dt_s)
         trim: dict[str, Any] = {"commands": sim.trim_commands}
     else:
-        model = make_aircraft(aircraft)
-        trim_point = trim_aircraft(model, condition)
-        fcs = flight_control_system(aircraft)
-        sim = FlightSimulator(model, fcs, trim_point)
-        dt_s = fcs.dt_s
+        model = make_aircraft(aircraft, xcg=flown.xcg, weight_lb=flown.weight_lb)
+        trim_point = trim_aircraft(model, flown)
+        sim = FlightSimulator(model, flight_control_system(aircraft), trim_point)
         trim = {
             "state": trim_point.state,
             "controls": trim_point.controls,
@@ -124,5 +162,11 @@ def fly(
         if not sim.finite:
             raise RuntimeError(f"the simulation diverged at t = {t_s:.3f} s")
     limits = sim.limits.intervals if isinstance(sim, FlightSimulator) else {}
-    flight.truth = _truth(plan, aircraft, trim, limits, instruments, seed)
+    assert flown.vt_fps is not None  # level_condition gives a true airspeed
+    asked = {"vt_fps": flown.vt_fps, "alt_ft": flown.alt_ft}
+    asked |= {k: v for k in ("xcg", "weight_lb") if (v := getattr(flown, k)) is not None}
+    if condition is not None and condition.mach is not None:
+        asked["mach"] = condition.mach  # the speed as asked, beside the vt it was flown at
+    flight.truth = _truth(plan, aircraft, asked, trim, limits, instruments, seed)
+    flight.truth["rate_hz"] = 1.0 / dt_s
     return flight

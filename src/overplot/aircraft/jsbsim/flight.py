@@ -44,18 +44,18 @@ class JSBSimFlight:
         self.name = name.removeprefix("jsbsim:")
         with quiet():
             fdm = new_fdm(self.name)
+        # The frame must be a whole number of integration steps: the aircraft's own step, or
+        # the largest below it that divides the frame (25 Hz on a 120 Hz model: 200 Hz).
+        own_dt_s = float(fdm.get_delta_t())
+        self._steps = math.ceil(dt_s / own_dt_s - 1e-9)
+        fdm.set_dt(dt_s / self._steps)
         failure = run_level_trim(fdm, condition)
         if failure:
             raise TrimError(f"jsbsim:{self.name} at {condition}: {failure}")
         self.fdm = fdm
+        self.dt_s = dt_s
         self.trim_commands = {cmd: float(fdm[cmd]) for cmd, _ in COMMANDS.values()}
         self.throttle = float(fdm["fcs/throttle-cmd-norm"])
-        steps = dt_s / fdm.get_delta_t()
-        if abs(steps - round(steps)) > 1e-6:
-            raise ValueError(
-                f"the frame {dt_s} s is not a whole number of JSBSim's {fdm.get_delta_t()} s steps"
-            )
-        self._steps = round(steps)
         self._links = surface_links(fdm)
 
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
