@@ -28,11 +28,11 @@ CONDITIONS = {
 }
 SURFACES = {  # the properties each aircraft's aerodynamics read, from its XML
     "f16": {"elevator_deg": [("fcs/elevator-pos-rad", 1.0)],
-            "aileron_deg": [("fcs/aileron-pos-rad", 1.0)],
+            "aileron_deg": [("fcs/aileron-pos-rad", -1.0)],
             "rudder_deg": [("fcs/rudder-pos-rad", 1.0)]},
     "c172x": {"elevator_deg": [("fcs/elevator-pos-rad", 1.0)],
-              "aileron_deg": [("fcs/left-aileron-pos-rad", 1.0),
-                              ("fcs/right-aileron-pos-rad", -1.0)],
+              "aileron_deg": [("fcs/left-aileron-pos-rad", -1.0),
+                              ("fcs/right-aileron-pos-rad", 1.0)],
               "rudder_deg": [("fcs/rudder-pos-rad", 1.0)]},
 }  # fmt: skip
 
@@ -256,7 +256,7 @@ def test_outputs_are_the_state_in_channel_units(
 @pytest.mark.parametrize(
     ("control", "rate", "sign"),
     [("elevator_deg", "q_radps", -1.0),  # trailing edge down: nose down
-     ("aileron_deg", "p_radps", 1.0),  # right wing down (Stevens & Lewis: the opposite)
+     ("aileron_deg", "p_radps", -1.0),  # right trailing edge down: roll left (Stevens & Lewis)
      ("rudder_deg", "r_radps", -1.0)],  # trailing edge left: nose left
 )  # fmt: skip
 def test_surface_signs(

@@ -69,15 +69,18 @@ class SurfaceLink:
 def surface_links(fdm: jsbsim.FGFDMExec) -> dict[str, tuple[SurfaceLink, ...]]:
     """The properties each surface control drives: JSBSim's standard surface properties.
 
-    The aileron pair is antisymmetric (right = -left, each positive trailing edge down), so a
-    deflection is the c172x's ``fcs/effective-aileron-pos`` = (left - right) / 2; an aircraft
-    that defines its own ``fcs/aileron-pos-rad`` (the f16) reads that instead.
+    The aileron pair is antisymmetric (right = -left, each positive trailing edge down).
+    JSBSim's aileron is positive right wing down (left trailing edge down: the c172x's
+    ``fcs/effective-aileron-pos`` = (left - right) / 2, or ``fcs/aileron-pos-rad`` where the
+    aircraft defines it, the f16); overplot's ``aileron_deg`` is Stevens & Lewis's, positive
+    right trailing edge down (docs/channels.md), so every aileron link is negated: a JSBSim
+    aircraft's cards and telemetry mean what the F-16's do.
     """
     if fdm.get_property_manager().hasNode("fcs/aileron-pos-rad"):
-        aileron: tuple[SurfaceLink, ...] = (SurfaceLink("fcs/aileron-pos-rad", 1.0),)
+        aileron: tuple[SurfaceLink, ...] = (SurfaceLink("fcs/aileron-pos-rad", -1.0),)
     else:
-        aileron = (SurfaceLink("fcs/left-aileron-pos-rad", 1.0),
-                   SurfaceLink("fcs/right-aileron-pos-rad", -1.0))  # fmt: skip
+        aileron = (SurfaceLink("fcs/left-aileron-pos-rad", -1.0),
+                   SurfaceLink("fcs/right-aileron-pos-rad", 1.0))  # fmt: skip
     return {
         "elevator_deg": (SurfaceLink("fcs/elevator-pos-rad", 1.0),),
         "aileron_deg": aileron,
@@ -89,7 +92,7 @@ def surface_deflections_deg(
     fdm: jsbsim.FGFDMExec, links: dict[str, tuple[SurfaceLink, ...]]
 ) -> dict[str, float]:
     """The deflection of each surface control now, degrees: the least-squares fit of its
-    links (for a pair of gains +1 and -1, (left - right) / 2)."""
+    links (for a pair of gains -1 and +1, (right - left) / 2)."""
     values = {}
     for control, driven in links.items():
         fit = sum(link.gain * fdm[link.prop] for link in driven)
