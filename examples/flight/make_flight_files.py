@@ -182,8 +182,13 @@ def make(out: Path) -> None:
         "rate_hz": RATE_HZ,
         "time_start_s": TIME_START_S,
         "parameters": {
-            n: {"channel": p.channel, "unit": p.unit or "1", "sign": p.sign, "noise": p.noise,
-                "bias": p.bias}  # fmt: skip
+            n: {
+                "channel": p.channel,
+                "unit": p.unit or "1",
+                "sign": p.sign,
+                "noise": p.noise,
+                "bias": p.bias,
+            }
             for n, p in PARAMETERS.items()
         },
         "files": {},
