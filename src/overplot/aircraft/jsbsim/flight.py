@@ -3,7 +3,8 @@
 Where ``JSBSimAircraft`` bypasses the flight-control system to give the bare airframe's
 derivatives, this flies the aircraft as JSBSim models it: trimmed by JSBSim's own trim with
 the FCS in the loop, then stepped by JSBSim's integrators with the pilot on the normalized
-stick and pedal commands. It reports the standard telemetry channels.
+stick and pedal commands, at any frame rate (the integration step is fitted to the frame). It
+reports the standard telemetry channels.
 
 Pilot inputs in inches become JSBSim's normalized commands by the travels below (full stick
 or pedal = 1). Signs: overplot's ``stick_pitch_in`` is positive aft (nose up) and JSBSim's
