@@ -92,7 +92,7 @@ def surface_deflections_deg(
     fdm: jsbsim.FGFDMExec, links: dict[str, tuple[SurfaceLink, ...]]
 ) -> dict[str, float]:
     """The deflection of each surface control now, degrees: the least-squares fit of its
-    links (for a pair of gains +1 and -1, (left - right) / 2)."""
+    links (for a pair of gains -1 and +1, (right - left) / 2)."""
     values = {}
     for control, driven in links.items():
         fit = sum(link.gain * fdm[link.prop] for link in driven)
