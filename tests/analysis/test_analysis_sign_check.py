@@ -94,3 +94,7 @@ def test_the_verdict_bands() -> None:
     both = verdict(roll, -UNIT_FACTOR, 1.0, 1.0)
     assert both.kind == "unit" and both.line.endswith("scale = -1")
     assert "control power is 10 x" in verdict(roll, 10.0, 1.0, 1.0).line
+    # Another aircraft's card (a first guess) differs in size, never in a primary control's
+    # sign: an opposite sign is the map's however large the difference in size.
+    far = verdict(roll, -0.113, 1.0, 1.0)
+    assert far.kind == "sign" and "scale = -1" in far.line and "0.113 x" in far.line

@@ -154,17 +154,22 @@ def verdict(axis: SurfaceAxis, flight: float, model: float, peak_deg: float) -> 
     size = abs(ratio)
     opposite = ratio < 0
     sign = "scale = -1" if opposite else ""
-    if 1 / AGREE_FACTOR <= size <= AGREE_FACTOR:
-        if opposite:
-            line = f"{s}: the flight {axis.motion} the other way than the model: scale = -1"
-            return SurfaceCheck(s, d, "sign", line, flight, model, peak_deg)
-        line = f"{s}: agrees with the model's {d} (flight / model {ratio:.2f})"
-        return SurfaceCheck(s, d, "agrees", line, flight, model, peak_deg)
     for factor, fix in _UNIT_FIXES:
         if factor / UNIT_BAND <= size <= factor * UNIT_BAND:
             also = f", and {sign}" if opposite else ""
             line = f"{s}: the flight's {d} is {size:.3g} x the model's: {fix}{also}"
             return SurfaceCheck(s, d, "unit", line, flight, model, peak_deg)
+    agrees = 1 / AGREE_FACTOR <= size <= AGREE_FACTOR
+    if opposite:
+        # A primary control's sign is the surface's physics (the right aileron trailing edge
+        # down rolls left on every aircraft), so an opposite sign is the map's, whatever the
+        # size: a model of another aircraft (a first guess) differs in size, not in sign.
+        size_note = "" if agrees else f" (and {size:.3g} x the model's {d} in size)"
+        line = f"{s}: the flight {axis.motion} the other way than the model: scale = -1{size_note}"
+        return SurfaceCheck(s, d, "sign", line, flight, model, peak_deg)
+    if agrees:
+        line = f"{s}: agrees with the model's {d} (flight / model {ratio:.2f})"
+        return SurfaceCheck(s, d, "agrees", line, flight, model, peak_deg)
     line = (
         f"{s}: the flight's control power is {ratio:.3g} x the model's {d} (the model, not the map)"
     )

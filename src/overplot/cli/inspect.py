@@ -96,8 +96,11 @@ def render(s: FileSummary, out: Console) -> None:
     out.print(
         f"gaps: {len(s.gaps)}" + (f": {gaps}" if gaps else ""), highlight=False, soft_wrap=True
     )
-    at = f" (the step ending at {s.jitter_at_s:.6g} s)" if s.jitter_at_s is not None else ""
-    out.print(f"clock jitter: {s.jitter_pct:.2f} % of the period{at}", highlight=False)
+    if s.jitter_at_s is None or s.jitter_pct < 0.005:  # below the table's 0.01 % digit
+        out.print("clock jitter: none", highlight=False)
+    else:
+        at = f" (the step ending at {s.jitter_at_s:.6g} s)"
+        out.print(f"clock jitter: {s.jitter_pct:.2f} % of the period{at}", highlight=False)
     table = Table(title="channels", title_justify="left")
     for name in ("channel", "min", "max", "unit"):
         table.add_column(name, no_wrap=True, justify="left" if name == "channel" else "right")
