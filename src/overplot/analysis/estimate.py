@@ -62,6 +62,9 @@ class Estimate:
     biases, initial_states
         Per record: the output biases (output units) and initial states (state units), as
         estimated or as held.
+    input_biases
+        Per record: the estimated input biases (input units; ``u - b_u`` drove the model),
+        the held ones left out (the notes say why).
     records, frames, excluded
         The records' names, their samples (frames), and the output samples excluded (NaN:
         spikes, gaps; one per output and frame).
@@ -88,6 +91,7 @@ class Estimate:
     excluded: int
     stabilized: bool
     notes: tuple[str, ...] = field(default=())
+    input_biases: list[dict[str, float]] = field(default_factory=list)
 
     def bound_2sigma(self, name: str) -> float:
         return 2.0 * self.std[name]
@@ -174,6 +178,7 @@ class Estimate:
             "outputs": list(self.outputs),
             "residual_rms": self.residual_rms,
             "biases": self.biases,
+            "input_biases": self.input_biases,
             "initial_states": self.initial_states,
             "records": list(self.records),
             "frames": self.frames,

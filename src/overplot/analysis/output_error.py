@@ -15,7 +15,8 @@ sensitivities ``S = d y_hat / d theta`` are forward differences of simulated out
 (``response.RecordResponse``).
 
 Records are concatenated: each starts from its own initial condition (zero, i.e. the trim,
-or estimated) and may carry its own output biases. Samples that are NaN (spikes found by
+or estimated) and may carry its own output and input biases (``held_input_biases`` says
+which input biases are held, and why). Samples that are NaN (spikes found by
 ``outliers.despike``, gaps) count for nothing.
 """
 
@@ -24,10 +25,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
-from scipy.signal import correlate, fftconvolve
 
 from overplot.analysis.estimate import POORLY_DETERMINED, Estimate, poorly_determined
+from overplot.analysis.information import (
+    colored_covariance,
+    cost_of,
+    information,
+    noise_covariance,
+    pseudo_inverse,
+    solve,
+)
 from overplot.analysis.parameters import Parameterization
 from overplot.analysis.records import SAMPLING_TOLERANCE, Record
 from overplot.analysis.response import RecordResponse, stabilizing_gain
@@ -38,9 +45,6 @@ STEP_TOLERANCE = 0.01
 """Converged when the Gauss-Newton step of every parameter is below this fraction of its
 Cramér-Rao bound."""
 MAX_DAMPING_TRIES = 12
-SINGULAR_RATIO = 1e-12
-"""Singular values of M below this fraction of the largest are dropped (a parameter the data
-cannot tell from the others gets no step instead of a wild one)."""
 
 
 def _prepared(
@@ -68,87 +72,6 @@ def _prepared(
     return compared, selected, step
 
 
-def _noise_covariance(residuals: list[FloatArray], weights: list[FloatArray]) -> FloatArray:
-    """Diagonal ``R``: the mean squared residual of each output over the counted samples."""
-    squares = sum(np.sum(w * v**2, axis=0) for v, w in zip(residuals, weights, strict=True))
-    counts = sum(np.sum(w, axis=0) for w in weights)
-    variance = np.asarray(squares) / np.maximum(np.asarray(counts), 1.0)
-    # A perfect fit (synthetic data) must not divide by zero.
-    floor = 1e-30 * max(1.0, float(np.max(variance)))
-    result: FloatArray = np.maximum(variance, floor)
-    return result
-
-
-def _cost(residuals: list[FloatArray], variance: FloatArray) -> float:
-    return 0.5 * float(sum(np.sum(v**2 / variance) for v in residuals))
-
-
-def _information(
-    sens: list[FloatArray], residuals: list[FloatArray], weights: list[FloatArray], R: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """``M = sum S^T R^-1 S`` and ``g = sum S^T R^-1 v`` over all records and samples."""
-    M = sum(np.einsum("tok,to,toj->kj", S, w / R, S) for S, w in zip(sens, weights, strict=True))
-    g = sum(
-        np.einsum("tok,to,to->k", S, w / R, v)
-        for S, w, v in zip(sens, weights, residuals, strict=True)
-    )
-    return np.asarray(M), np.asarray(g)
-
-
-def _pseudo_inverse(matrix: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """The inverse of an information-like matrix, and which parameters it cannot resolve.
-
-    The matrix is first scaled to unit diagonal (the parameters' units differ by orders of
-    magnitude), then inverted by singular values with those below ``SINGULAR_RATIO`` of the
-    largest dropped (Klein & Morelli's advice for near-singular information matrices). A
-    parameter with no information, or with a share of a dropped direction, is unresolved.
-    """
-    diagonal = np.sqrt(np.maximum(np.diag(matrix), 0.0))
-    blind = diagonal <= SINGULAR_RATIO * max(float(np.max(diagonal)), 1e-300)
-    scale = np.where(blind, 1.0, diagonal)
-    scaled = matrix / np.outer(scale, scale)
-    scaled[blind, :] = 0.0
-    scaled[:, blind] = 0.0
-    U, s, Vt = np.linalg.svd(scaled)
-    keep = s > SINGULAR_RATIO * max(float(s[0]), 1e-300)
-    inverse_s = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-    inverse: FloatArray = ((Vt.T * inverse_s) @ U.T) / np.outer(scale, scale)
-    unresolved = blind | np.any(np.abs(Vt[~keep]) > 0.1, axis=0)
-    return inverse, unresolved
-
-
-def _solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
-    """``matrix^-1 rhs`` with ``_pseudo_inverse``: no step along what the data cannot tell."""
-    solution: FloatArray = _pseudo_inverse(matrix)[0] @ rhs
-    return solution
-
-
-def _colored_covariance(
-    M_inverse: FloatArray,
-    sens: list[FloatArray],
-    residuals: list[FloatArray],
-    weights: list[FloatArray],
-    R: FloatArray,
-) -> FloatArray:
-    """``M^-1 [sum_i sum_k S_i^T R^-1 Rvv(i - k) R^-1 S_k] M^-1`` (Morelli & Klein 1994).
-
-    ``Rvv`` is each output's residual autocorrelation within a record (the biased estimate,
-    which is positive semidefinite; outputs and records are taken as uncorrelated, as ``R``
-    is diagonal). The double sum is a convolution, done by FFT.
-    """
-    middle = np.zeros_like(M_inverse)
-    for S, v, w in zip(sens, residuals, weights, strict=True):
-        for j in range(v.shape[1]):
-            counted = max(float(np.sum(w[:, j])), 1.0)
-            auto = correlate(v[:, j], v[:, j], mode="full") / counted  # lags -(N-1) .. N-1
-            scaled = S[:, j, :] * (w[:, j] / R[j])[:, None]  # R^-1 S, zero where excluded
-            frames = v.shape[0]
-            smeared = fftconvolve(auto[:, None], scaled, axes=0)[frames - 1 : 2 * frames - 1]
-            middle += scaled.T @ smeared
-    covariance: FloatArray = M_inverse @ middle @ M_inverse
-    return 0.5 * (covariance + covariance.T)
-
-
 def estimate(
     model: StateSpace,
     params: Sequence[str],
@@ -157,6 +80,7 @@ def estimate(
     dt_s: float | None = None,
     outputs: Sequence[str] | None = None,
     bias: bool = True,
+    input_bias: bool = True,
     initial_state: str = "zero",
     stabilize: str = "auto",
     max_iter: int = 50,
@@ -180,6 +104,9 @@ def estimate(
     bias
         Estimate a constant bias per output and record (recommended: a trim taken from a
         short quiet stretch is itself off by the noise).
+    input_bias
+        Estimate a constant bias per input and record (the measured surface's zero off the
+        trim taken), where the records can tell it from the others (``held_input_biases``).
     initial_state
         ``"zero"``: each record starts at the trim (a maneuver window that begins quiet);
         ``"estimate"``: each record's initial state is estimated (a window cut from the
@@ -213,8 +140,15 @@ def estimate(
         return stabilizing_gain(parameterization.model_at(vector[: len(params)]))
 
     theta0 = parameterization.values()
+    held = held_input_biases(compared, selected, initial_state=initial_state) if input_bias else {}
+    free_inputs = [j for j, n in enumerate(compared.inputs) if input_bias and n not in held]
     response = RecordResponse(
-        parameterization, selected, gain=None, estimate_x0=initial_state == "estimate", bias=bias
+        parameterization,
+        selected,
+        gain=None,
+        estimate_x0=initial_state == "estimate",
+        bias=bias,
+        input_bias=free_inputs,
     )
     vector = np.concatenate([theta0, np.zeros(response.n_params - len(params))])
     response.gain = gain_at(vector)
@@ -228,30 +162,30 @@ def estimate(
         ]
 
     predicted, residuals = residuals_at(vector)
-    R = _noise_covariance(residuals, weights)
-    cost = _cost(residuals, R)
+    R = noise_covariance(residuals, weights)
+    cost = cost_of(residuals, R)
     damping = 1e-3
     converged = False
     iterations = 0
     for iterations in range(1, max_iter + 1):  # noqa: B007 (the count is reported)
         sens = response.sensitivities(vector, predicted)
-        M, g = _information(sens, residuals, weights, R)
-        bound = np.sqrt(np.maximum(np.diag(_pseudo_inverse(M)[0]), 0.0))
+        M, g = information(sens, residuals, weights, R)
+        bound = np.sqrt(np.maximum(np.diag(pseudo_inverse(M)[0]), 0.0))
         # Converged when the full Gauss-Newton step is a small fraction of the bounds: what
         # is left to gain is far inside the uncertainty.
-        newton = _solve(M, g)
+        newton = solve(M, g)
         if np.all(np.abs(newton) <= STEP_TOLERANCE * bound):
             converged = True
             break
-        step = _solve(M + damping * np.diag(np.diag(M)), g)
+        step = solve(M + damping * np.diag(np.diag(M)), g)
         for _ in range(MAX_DAMPING_TRIES):
             trial = vector + step
             trial_predicted, trial_residuals = residuals_at(trial)
-            if _cost(trial_residuals, R) < cost:
+            if cost_of(trial_residuals, R) < cost:
                 damping = max(damping / 10.0, 1e-9)
                 break
             damping *= 10.0
-            step = _solve(M + damping * np.diag(np.diag(M)), g)
+            step = solve(M + damping * np.diag(np.diag(M)), g)
         else:
             # Not even a step damped to almost nothing lowers the cost: at the minimum to
             # the precision of the simulation (data the model fits exactly end here).
@@ -262,14 +196,14 @@ def estimate(
         if stabilized:
             response.gain = gain_at(vector)
             predicted, residuals = residuals_at(vector)
-        R = _noise_covariance(residuals, weights)
-        cost = _cost(residuals, R)
+        R = noise_covariance(residuals, weights)
+        cost = cost_of(residuals, R)
 
     sens = response.sensitivities(vector, predicted)
-    M, _ = _information(sens, residuals, weights, R)
-    M_inverse, unresolved = _pseudo_inverse(M)
+    M, _ = information(sens, residuals, weights, R)
+    M_inverse, unresolved = pseudo_inverse(M)
     conventional = np.sqrt(np.maximum(np.diag(M_inverse), 0.0))
-    covariance = _colored_covariance(M_inverse, sens, residuals, weights, R)
+    covariance = colored_covariance(M_inverse, sens, residuals, weights, R)
     corrected = np.sqrt(np.maximum(np.diag(covariance), 0.0))
     # What the data cannot resolve has no finite bound (not the zero a pseudo-inverse gives).
     conventional[unresolved] = np.inf
@@ -277,8 +211,38 @@ def estimate(
     return _result(
         parameterization, response, vector, theta0, conventional, corrected, covariance,
         converged=converged, iterations=iterations, cost=cost, R=R, weights=weights,
-        stabilized=stabilized,
+        stabilized=stabilized, held_inputs=held,
     )  # fmt: skip
+
+
+def held_input_biases(
+    model: StateSpace, records: Sequence[Record], *, initial_state: str
+) -> dict[str, str]:
+    """The inputs whose bias is held at zero, each with the reason.
+
+    An input bias is a step at the record's start through the model's dynamics, which the
+    records tell from a constant output bias by the transient it drives. Two cases have no
+    transient to tell it by, and the parameters would trade exactly; a third makes it
+    trade with a derivative:
+
+    - the initial states estimated: a record starting at the equilibrium the biased input
+      holds has a constant response, the same as output biases, so every input bias is held;
+    - an input that reaches the compared outputs only straight through (a zero column of
+      ``B``): its bias is ``D b_u``, a combination of output biases, so it is held;
+    - an input that no record moves: only the product of its bias and its control
+      derivative shows, so it is held (where another record moves the input, that record
+      fixes the derivative and the step fixes the bias).
+    """
+    if initial_state == "estimate":
+        reason = "the initial state is estimated: an input bias would trade with it exactly"
+        return {n: reason for n in model.inputs}
+    held = {}
+    for j, name in enumerate(model.inputs):
+        if not np.any(model.B[:, j]):
+            held[name] = "it feeds the outputs only straight through: its bias is an output bias"
+        elif not any(np.ptp(r.u[:, j]) > 0 for r in records):
+            held[name] = "no record moves it: its bias would trade with its derivatives"
+    return held
 
 
 def _result(
@@ -296,11 +260,12 @@ def _result(
     R: FloatArray,
     weights: list[FloatArray],
     stabilized: bool,
+    held_inputs: dict[str, str],
 ) -> Estimate:
     names = parameterization.names
     n = len(names)
     model = parameterization.model
-    theta, x0s, biases = response.split(vector)
+    theta, x0s, biases, input_biases = response.split(vector)
     sd = corrected[:n]
     scale = np.where((sd > 0) & np.isfinite(sd), sd, 1.0)
     correlation = np.where(
@@ -324,6 +289,9 @@ def _result(
             f"poorly determined by these records (standard error above {POORLY_DETERMINED:.0%} "
             f"of the estimate): {poor}; hold them at the model's values"
         )
+    for why in dict.fromkeys(held_inputs.values()):
+        held = [n for n, reason in held_inputs.items() if reason == why]
+        notes.append(f"input bias of {', '.join(held)} held: {why}")
     frames = int(sum(w.shape[0] for w in weights))
     excluded = int(sum(np.sum(w == 0.0) for w in weights))
     return Estimate(
@@ -342,6 +310,10 @@ def _result(
         outputs=model.outputs,
         residual_rms={k: float(np.sqrt(v)) for k, v in zip(model.outputs, R, strict=True)},
         biases=[dict(zip(model.outputs, map(float, b), strict=True)) for b in biases],
+        input_biases=[
+            {n: float(b[j]) for j, n in enumerate(model.inputs) if n not in held_inputs}
+            for b in input_biases
+        ],
         initial_states=[dict(zip(model.states, map(float, x), strict=True)) for x in x0s],
         records=tuple(r.name for r in response.records),
         frames=frames,

@@ -1,10 +1,16 @@
 """The model's response over maneuver records, and its sensitivities to the parameters.
 
-For the parameters ``theta`` (named derivatives), and per record its initial state ``x0``
-and output biases ``b``, the predicted outputs are::
+For the parameters ``theta`` (named derivatives), and per record its initial state ``x0``,
+output biases ``b`` and input biases ``b_u``, the predicted outputs are::
 
-    dx/dt = A(theta) x + B(theta) u + K (z - b - C x - D u),   x(t0) = x0
-    y_hat = C x + D u + b
+    u' = u - b_u
+    dx/dt = A(theta) x + B(theta) u' + K (z - b - C x - D u'),   x(t0) = x0
+    y_hat = C x + D u' + b
+
+``b_u`` is how far a measured input's zero is off the trim the record's perturbations were
+taken from (the mean of a short quiet stretch, itself off by the noise and any drift): left
+out, the model answers it with a slow drift that a derivative must otherwise explain
+(Klein & Morelli 2006, ch. 6; Jategaonkar 2006, ch. 4, "bias parameters").
 
 with the inputs (and the measurements ``z`` the gain ``K`` feeds back) joined linearly
 between samples (``hold.triangle_hold``). Without stabilization ``K = 0``: the plain output
@@ -16,7 +22,7 @@ sensitivities are taken.
 
 Sensitivities to ``theta`` are forward differences of simulated outputs (one simulation per
 parameter, Klein & Morelli, *Aircraft System Identification*, AIAA 2006, ch. 6); those to
-``x0`` and ``b``, in which the response is linear, are exact.
+``x0``, ``b`` and ``b_u``, in which the response is linear, are exact.
 """
 
 from __future__ import annotations
@@ -80,6 +86,9 @@ class RecordResponse:
         estimator replaces it between iterations (as it does ``R``), never within one.
     estimate_x0, bias
         Whether each record's initial state and output biases are free parameters.
+    input_bias
+        The inputs whose bias is a free parameter of each record (indices into the model's
+        inputs; none by default).
     """
 
     def __init__(
@@ -90,6 +99,7 @@ class RecordResponse:
         gain: FloatArray | None,
         estimate_x0: bool,
         bias: bool,
+        input_bias: Sequence[int] = (),
     ) -> None:
         self.parameterization = parameterization
         self.records = tuple(records)
@@ -99,7 +109,13 @@ class RecordResponse:
         self.n_states = model.order
         self.n_outputs = len(model.outputs)
         self.n_theta = len(parameterization.names)
-        self.per_record = (self.n_states if estimate_x0 else 0) + (self.n_outputs if bias else 0)
+        self.input_bias = tuple(input_bias)
+        self.n_inputs = len(model.inputs)
+        self.per_record = (
+            (self.n_states if estimate_x0 else 0)
+            + (self.n_outputs if bias else 0)
+            + len(self.input_bias)
+        )
         self.estimate_x0 = estimate_x0
         self.bias = bias
         # What the gain feeds back: the measurements, gaps (NaN) filled by interpolation.
@@ -109,10 +125,13 @@ class RecordResponse:
     def n_params(self) -> int:
         return self.n_theta + self.per_record * len(self.records)
 
-    def split(self, vector: FloatArray) -> tuple[FloatArray, list[FloatArray], list[FloatArray]]:
-        """``(theta, x0 per record, bias per record)`` from the full parameter vector."""
+    def split(
+        self, vector: FloatArray
+    ) -> tuple[FloatArray, list[FloatArray], list[FloatArray], list[FloatArray]]:
+        """``(theta, x0, output biases, input biases)``, the last three per record, from the
+        full parameter vector (an input bias held is zero)."""
         theta = vector[: self.n_theta]
-        x0s, biases = [], []
+        x0s, biases, input_biases = [], [], []
         offset = self.n_theta
         for _ in self.records:
             if self.estimate_x0:
@@ -125,7 +144,11 @@ class RecordResponse:
                 offset += self.n_outputs
             else:
                 biases.append(np.zeros(self.n_outputs))
-        return theta, x0s, biases
+            held = np.zeros(self.n_inputs)
+            held[list(self.input_bias)] = vector[offset : offset + len(self.input_bias)]
+            offset += len(self.input_bias)
+            input_biases.append(held)
+        return theta, x0s, biases, input_biases
 
     def discrete(self, theta: FloatArray) -> StateSpace:
         """The triangle-hold model at ``theta``; inputs ``u`` then the fed-back ``z``."""
@@ -149,11 +172,11 @@ class RecordResponse:
             )
         return triangle_hold(continuous, self.dt_s)
 
-    def _drive(self, index: int, bias: FloatArray) -> FloatArray:
-        record = self.records[index]
+    def _drive(self, index: int, bias: FloatArray, input_bias: FloatArray) -> FloatArray:
+        u = self.records[index].u - input_bias
         if self.gain is None:
-            return record.u
-        return np.hstack([record.u, self._fed_back[index] - bias])
+            return u
+        return np.hstack([u, self._fed_back[index] - bias])
 
     def _run(self, discrete: StateSpace, drive: FloatArray, x0: FloatArray | None) -> FloatArray:
         """Simulate, inputs and fed-back measurements alike joined linearly between samples.
@@ -166,16 +189,16 @@ class RecordResponse:
 
     def outputs(self, vector: FloatArray) -> list[FloatArray]:
         """The predicted outputs ``y_hat`` of every record, each (frames, outputs)."""
-        theta, x0s, biases = self.split(vector)
+        theta, x0s, biases, input_biases = self.split(vector)
         discrete = self.discrete(theta)
         return [
-            self._run(discrete, self._drive(i, b), x0) + b
-            for i, (x0, b) in enumerate(zip(x0s, biases, strict=True))
+            self._run(discrete, self._drive(i, b, bu), x0) + b
+            for i, (x0, b, bu) in enumerate(zip(x0s, biases, input_biases, strict=True))
         ]
 
     def sensitivities(self, vector: FloatArray, predicted: list[FloatArray]) -> list[FloatArray]:
         """d y_hat / d parameter for every record, each (frames, outputs, n_params)."""
-        theta, _, _ = self.split(vector)
+        theta = vector[: self.n_theta]
         frames = [r.frames for r in self.records]
         sens = [np.zeros((f, self.n_outputs, self.n_params)) for f in frames]
         for k in range(self.n_theta):
@@ -185,7 +208,7 @@ class RecordResponse:
             for i, y in enumerate(self.outputs(moved)):
                 sens[i][:, :, k] = (y - predicted[i]) / step
         discrete = self.discrete(theta)
-        n_drive = len(discrete.inputs) // 2
+        n_drive = len(discrete.inputs) // 2  # the triangle hold takes each input twice
         offset = self.n_theta
         for i, record in enumerate(self.records):
             quiet = np.zeros((record.frames, n_drive))
@@ -202,10 +225,15 @@ class RecordResponse:
                     if self.gain is not None:
                         # The bias is taken off what is fed back, too.
                         drive = quiet.copy()
-                        drive[:, n_drive - self.n_outputs + j] = -1.0
+                        drive[:, self.n_inputs + j] = -1.0
                         column += self._run(discrete, drive, None)
                     sens[i][:, :, offset + j] = column
                 offset += self.n_outputs
+            for k, j in enumerate(self.input_bias):
+                drive = quiet.copy()
+                drive[:, j] = -1.0  # the model is driven by u - b_u
+                sens[i][:, :, offset + k] = self._run(discrete, drive, None)
+            offset += len(self.input_bias)
         return sens
 
 
