@@ -311,8 +311,7 @@ def _result(
         residual_rms={k: float(np.sqrt(v)) for k, v in zip(model.outputs, R, strict=True)},
         biases=[dict(zip(model.outputs, map(float, b), strict=True)) for b in biases],
         input_biases=[
-            {n: float(b[j]) for j, n in enumerate(model.inputs) if n not in held_inputs}
-            for b in input_biases
+            {model.inputs[j]: float(b[j]) for j in response.input_bias} for b in input_biases
         ],
         initial_states=[dict(zip(model.states, map(float, x), strict=True)) for x in x0s],
         records=tuple(r.name for r in response.records),
