@@ -41,6 +41,7 @@ def test_identify_a_lateral_card(demo_cards: dict[str, ModelCard], fig7_noisy: F
     assert result.spikes[0]["beta_deg"] and set(result.spikes[0]) == {"beta_deg"}
     assert result.card is not None and "identification" in result.card.provenance
     assert result.estimate.outputs == ("beta_deg", "p_dps", "r_dps")
+    assert result.estimate.start == "card" and result.estimate.start_reason == ""
 
 
 def test_identify_a_stick_driven_longitudinal_card(

@@ -62,6 +62,9 @@ class Estimate:
     biases, initial_states
         Per record: the output biases (output units) and initial states (state units), as
         estimated or as held.
+    start, start_reason
+        Where output error started: ``"card"`` (the model's values) or ``"equation
+        error"`` (``analysis.equation_error``), and why ("" from the card).
     input_biases
         Per record: the estimated input biases (input units; ``u - b_u`` drove the model),
         the held ones left out (the notes say why).
@@ -92,6 +95,8 @@ class Estimate:
     stabilized: bool
     notes: tuple[str, ...] = field(default=())
     input_biases: list[dict[str, float]] = field(default_factory=list)
+    start: str = "card"
+    start_reason: str = ""
 
     def bound_2sigma(self, name: str) -> float:
         return 2.0 * self.std[name]
@@ -185,6 +190,8 @@ class Estimate:
             "excluded": self.excluded,
             "stabilized": self.stabilized,
             "notes": list(self.notes),
+            "start": self.start,
+            "start_reason": self.start_reason or None,
         }
 
     def to_json(self) -> str:

@@ -4,19 +4,26 @@ Picks the identification model of the card's axis (``airframe.AXES``: the latera
 model of a lateral card, the short period of a longitudinal one), rebuilds its continuous
 model from the card, excludes spikes, estimates the derivatives by output error and, for a
 surface-driven card, builds the updated card.
+
+Output error starts from the card. When it does not converge from there (a card far from the
+aircraft flown: another aircraft's, a wrong sign), it starts again from equation-error
+estimates (``equation_error``: regression of the measured states' derivatives; SIDPAC's
+order), and the estimate says so (``Estimate.start``, ``start_reason``, a note).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from overplot.analysis.airframe import AXES, AxisForm, card_surface_model
 from overplot.analysis.card_update import updated_card, updated_model
+from overplot.analysis.equation_error import equation_error
 from overplot.analysis.estimate import Estimate
 from overplot.analysis.outliers import despike
 from overplot.analysis.output_error import estimate
 from overplot.analysis.records import Record
+from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
 from overplot.lti.statespace import StateSpace
 
@@ -71,14 +78,33 @@ def identify_card(
             card, states=form.states, inputs=form.inputs, outputs=form.outputs
         )
     cleaned = [despike(r) for r in records]
-    result = estimate(
-        initial,
-        form.params if params is None else params,
-        [c.record for c in cleaned],
-        outputs=form.estimation_outputs,
-        initial_state=initial_state,
-        max_iter=max_iter,
-    )
+    names = form.params if params is None else params
+    despiked = [c.record for c in cleaned]
+
+    def fit(start: dict[str, float] | None = None) -> Estimate:
+        return estimate(
+            initial,
+            names,
+            despiked,
+            outputs=form.estimation_outputs,
+            initial_state=initial_state,
+            max_iter=max_iter,
+            start=start,
+        )
+
+    result = fit()
+    if not result.converged:
+        reason = f"output error from the card did not converge in {result.iterations} iterations"
+        try:
+            start = equation_error(initial, names, despiked)
+        except ModelError as exc:
+            result = replace(result, notes=(*result.notes, f"no equation-error start: {exc}"))
+        else:
+            again = fit(start)
+            note = f"started from equation-error estimates: {reason}"
+            result = replace(
+                again, start="equation error", start_reason=reason, notes=(*again.notes, note)
+            )
     return Identification(
         form=form,
         estimate=result,

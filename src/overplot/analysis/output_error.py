@@ -22,7 +22,7 @@ which input biases are held, and why). Samples that are NaN (spikes found by
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -84,6 +84,7 @@ def estimate(
     initial_state: str = "zero",
     stabilize: str = "auto",
     max_iter: int = 50,
+    start: Mapping[str, float] | None = None,
 ) -> Estimate:
     """Estimate named derivatives of a continuous model by output error.
 
@@ -117,6 +118,10 @@ def estimate(
         to hold an unstable model (``response``, stabilized output error).
     max_iter
         Gauss-Newton iterations at most.
+    start
+        Where the parameters start (e.g. ``equation_error.equation_error``'s estimates);
+        the model's values otherwise. The estimate's ``initial`` (what a change is measured
+        from) is the model's values either way.
 
     Returns
     -------
@@ -130,8 +135,10 @@ def estimate(
         raise ModelError(f"stabilize must be 'auto', 'always' or 'never', got {stabilize!r}")
     compared, selected, _ = _prepared(model, records, outputs, dt_s)
     parameterization = Parameterization(compared, params)
+    theta0 = parameterization.values()
+    first = theta0 if start is None else np.array([float(start[n]) for n in params])
     longest_s = max(float(r.t_s[-1] - r.t_s[0]) for r in selected)
-    growth = float(np.max(compared.poles().real)) * longest_s
+    growth = float(np.max(parameterization.model_at(first).poles().real)) * longest_s
     stabilized = bool(stabilize == "always" or (stabilize == "auto" and growth > 1.0))
 
     def gain_at(vector: FloatArray) -> FloatArray | None:
@@ -139,7 +146,6 @@ def estimate(
             return None
         return stabilizing_gain(parameterization.model_at(vector[: len(params)]))
 
-    theta0 = parameterization.values()
     held = held_input_biases(compared, selected, initial_state=initial_state) if input_bias else {}
     free_inputs = [j for j, n in enumerate(compared.inputs) if input_bias and n not in held]
     response = RecordResponse(
@@ -150,7 +156,7 @@ def estimate(
         bias=bias,
         input_bias=free_inputs,
     )
-    vector = np.concatenate([theta0, np.zeros(response.n_params - len(params))])
+    vector = np.concatenate([first, np.zeros(response.n_params - len(params))])
     response.gain = gain_at(vector)
     weights = [np.isfinite(r.z).astype(np.float64) for r in selected]
     measured = [np.nan_to_num(r.z) for r in selected]

@@ -119,7 +119,7 @@ class RecordResponse:
         self.estimate_x0 = estimate_x0
         self.bias = bias
         # What the gain feeds back: the measurements, gaps (NaN) filled by interpolation.
-        self._fed_back = [_filled(r.z) for r in self.records]
+        self._fed_back = [filled(r.z) for r in self.records]
 
     @property
     def n_params(self) -> int:
@@ -237,7 +237,7 @@ class RecordResponse:
         return sens
 
 
-def _filled(z: FloatArray) -> FloatArray:
+def filled(z: FloatArray) -> FloatArray:
     """The samples with NaN gaps filled by linear interpolation (held at the ends)."""
     out = np.array(z)
     index = np.arange(out.shape[0])
