@@ -37,7 +37,7 @@ from overplot.analysis.information import (
 )
 from overplot.analysis.parameters import Parameterization
 from overplot.analysis.records import SAMPLING_TOLERANCE, Record
-from overplot.analysis.response import RecordResponse, stabilizing_gain
+from overplot.analysis.response import RecordResponse, diverges, stabilizing_gain
 from overplot.errors import ModelError
 from overplot.lti.statespace import FloatArray, StateSpace
 
@@ -137,9 +137,9 @@ def estimate(
     parameterization = Parameterization(compared, params)
     theta0 = parameterization.values()
     first = theta0 if start is None else np.array([float(start[n]) for n in params])
-    longest_s = max(float(r.t_s[-1] - r.t_s[0]) for r in selected)
-    growth = float(np.max(parameterization.model_at(first).poles().real)) * longest_s
-    stabilized = bool(stabilize == "always" or (stabilize == "auto" and growth > 1.0))
+    stabilized = stabilize == "always" or (
+        stabilize == "auto" and diverges(parameterization.model_at(first), selected)
+    )
 
     def gain_at(vector: FloatArray) -> FloatArray | None:
         if not stabilized:

@@ -46,6 +46,13 @@ STEP_FLOOR = 1e-9
 """The step of a parameter that is zero (in its own units)."""
 
 
+def diverges(model: StateSpace, records: Sequence[Record]) -> bool:
+    """Whether the model has a pole that would grow by more than a factor e over the longest
+    record: its simulation driven by measured inputs alone would leave the flight."""
+    longest_s = max(float(r.t_s[-1] - r.t_s[0]) for r in records)
+    return bool(float(np.max(model.poles().real)) * longest_s > 1.0)
+
+
 def stabilizing_gain(model: StateSpace) -> FloatArray:
     """An output-injection gain ``K`` that moves each unstable pole of ``model`` to its
     mirror image in the left half plane and leaves the stable poles where they are.
