@@ -9,6 +9,7 @@ import pytest
 
 from overplot.analysis.from_recording import maneuver_record, recording_cards
 from overplot.analysis.identify import identify_card
+from overplot.bank.bank import ModelBank
 from overplot.record import read_recording
 from overplot_command import overplot as run_overplot
 
@@ -77,3 +78,75 @@ def test_a_maneuver_out_of_range_is_one_line_naming_how_many(
     run = overplot("identify", str(recording), "--maneuver", "1,3", cwd=tmp_path)
     assert run.returncode == 1 and "different axes" in run.stderr
     assert len(run.stderr.strip().splitlines()) == 1
+
+
+TP1 = "DEMO-TP1-600FPS-H10K"
+
+
+@pytest.fixture(scope="module")
+def flight_files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """``overplot sim --out`` files: x29-fig7 at two seeds, and a pitch 3-2-1-1."""
+    out = tmp_path_factory.mktemp("flights")
+    files = {}
+    for name, script, seed in (("fig7-a", "x29-fig7", 1), ("fig7-b", "x29-fig7", 2),
+                               ("pitch", "pitch-3211", 1)):  # fmt: skip
+        path = out / f"{name}.csv"
+        run = overplot("sim", "--script", script, "--fast", "--seed", str(seed),
+                       "--out", str(path), cwd=out)  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        files[name] = path
+    return files
+
+
+def test_json_is_one_object_with_the_estimates_and_the_check(
+    flight_files: dict[str, Path], demo_bank: ModelBank, tmp_path: Path
+) -> None:
+    bank = ("--models", str(demo_bank.folder), "--testpoint", TP1)
+    alone = identify_json(str(flight_files["fig7-a"]), *bank, cwd=tmp_path)
+    assert alone["converged"] is True and alone["check"] is None and alone["start"] == "card"
+    estimates = alone["estimates"]
+    assert isinstance(estimates, dict) and set(estimates) == set(alone["parameters"])
+    for name, entry in estimates.items():
+        assert set(entry) == {"value", "initial", "bound_2sigma"}, name
+    checked = identify_json(str(flight_files["fig7-a"]), *bank,
+                            "--check", str(flight_files["fig7-b"]), cwd=tmp_path)  # fmt: skip
+    check = checked["check"]
+    assert isinstance(check, dict)
+    assert len(check["maneuvers"]) == 1 and check["maneuvers"][0]["name"].startswith("fig7-b.csv")
+    # The identified model predicts the other flight of the same aircraft (the demo card's
+    # wrong derivatives put right): Theil's U far below the 0.1 the issue asks.
+    for channel in ("beta_deg", "p_dps", "r_dps"):
+        assert check["channels"][channel]["tic"] < 0.1, channel
+        assert check["channels"][channel]["rms"] > 0.0
+    assert checked["estimates"] == estimates  # the check changes nothing of the estimates
+
+
+def test_the_check_is_printed_after_the_estimates(
+    flight_files: dict[str, Path], demo_bank: ModelBank, tmp_path: Path
+) -> None:
+    run = overplot("identify", str(flight_files["fig7-a"]), "--models", str(demo_bank.folder),
+                   "--testpoint", TP1, "--check", str(flight_files["fig7-b"]), cwd=tmp_path)  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    text = run.stdout
+    assert text.index("Output-error estimates") < text.index("derivatives the flight says")
+    assert text.index("derivatives the flight says") < text.index("Check:")
+    assert "fig7-b.csv" in text.split("Check:")[1]
+
+
+def test_the_short_period_from_a_flight_file(
+    flight_files: dict[str, Path], demo_bank: ModelBank, tmp_path: Path
+) -> None:
+    # The demo's pitch card is stick-driven and has no deliberate errors: its airframe is
+    # the aircraft's linearization, so the estimates stay near the card's; M_q excepted,
+    # whose best linear value for a maneuver moves with its amplitude (docs/identification.md).
+    data = identify_json(str(flight_files["pitch"]), "--axis", "longitudinal",
+                         "--models", str(demo_bank.folder), "--testpoint", TP1, cwd=tmp_path)  # fmt: skip
+    assert data["converged"] is True and data["stabilized"] is True
+    assert data["outputs"] == ["alpha_deg", "q_dps"]
+    estimates = data["estimates"]
+    assert isinstance(estimates, dict)
+    assert set(estimates) == {"Z_alpha", "M_alpha", "M_q", "M_de"}
+    for name in ("Z_alpha", "M_alpha", "M_de"):
+        entry = estimates[name]
+        assert entry["value"] == pytest.approx(entry["initial"], rel=0.06), name
+    assert data["moved"] in ([], ["M_q"])

@@ -173,6 +173,14 @@ class Estimate:
                 }
                 for n in self.names
             },
+            "estimates": {
+                n: {
+                    "value": self.values[n],
+                    "initial": self.initial[n],
+                    "bound_2sigma": self.bound_2sigma(n),
+                }
+                for n in self.names
+            },
             "moved": list(self.moved()),
             "poorly_determined": list(self.poorly_determined()),
             "correlation": self.correlation,
@@ -194,10 +202,12 @@ class Estimate:
             "start_reason": self.start_reason or None,
         }
 
-    def to_json(self) -> str:
-        """``to_dict`` as JSON; a bound that is infinite (a derivative the records cannot
-        resolve) is written as null."""
-        return json.dumps(_finite(self.to_dict()), indent=1, allow_nan=False) + "\n"
+    def to_json(self, **extra: Any) -> str:
+        """``to_dict`` and the ``extra`` fields (``check``, null unless given) as JSON; a
+        bound that is infinite (a derivative the records cannot resolve) is written as
+        null."""
+        document = {**self.to_dict(), "check": None, **extra}
+        return json.dumps(_finite(document), indent=1, allow_nan=False) + "\n"
 
     def table(self) -> Table:
         """A rich table: one row per derivative, the moved ones marked."""

@@ -5,11 +5,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from overplot.cli.app import JsonOpt, app, fail
+
+if TYPE_CHECKING:
+    from overplot.analysis.records import Record
+    from overplot.lti.card import ModelCard
 
 
 def _numbers(spec: str, available: Sequence[int], where: str, found: str = "") -> list[int]:
@@ -52,6 +56,13 @@ def identify(
             "default: the axis's identifiable set."
         ),
     ] = None,
+    check: Annotated[
+        list[Path] | None,
+        typer.Option(
+            help="Recordings or flight data the updated model predicts (every maneuver of the "
+            "axis): Theil's U and rms per output. Repeat for several."
+        ),
+    ] = None,
     out: Annotated[Path | None, typer.Option(help="Write the updated model card, JSON.")] = None,
     as_json: JsonOpt = False,
     models: Annotated[Path | None, typer.Option(help="Flight data: the model bank.")] = None,
@@ -65,118 +76,155 @@ def identify(
 ) -> None:
     """Which derivatives explain a mismatch: estimates, uncertainty, the updated card.
 
-    The Klein & Morelli method (Gauss-Newton output error, Cramer-Rao bounds) on one maneuver
-    of a recording, or of flight data (CSV, Parquet, MATLAB, Chapter 10; --map names its
-    parameters' channels)."""
-    from overplot.analysis.from_recording import (
-        maneuver_axis,
-        maneuver_record,
-        recording_cards,
-    )
-    from overplot.analysis.identify import identify_card
-    from overplot.analysis.records import Record
-    from overplot.lti.card import ModelCard
-    from overplot.record import read_recording
+    The Klein & Morelli method (Gauss-Newton output error, Cramer-Rao bounds) on maneuvers
+    of recordings, or of flight data (CSV, Parquet, MATLAB, Chapter 10; --map names its
+    parameters' channels), estimated jointly; --check predicts other files with the result."""
+    from overplot.analysis.identify import CARD_AXES, identify_card
 
+    source = _Source(models, testpoint, channel_map, as_json)
     chosen = axis
     card: ModelCard | None = None
     records: list[Record] = []
     labels: list[tuple[Path, list[int]]] = []
     for recording in recordings:
-        if recording.is_dir():
-            rec = read_recording(recording)
-            cards = recording_cards(rec)
-            try:
-                numbers = _numbers(maneuver, rec.maneuver_numbers, str(recording))
-                axes = {n: maneuver_axis(rec, n) for n in numbers}
-                if maneuver.strip() == "all":
-                    # every maneuver of the axis asked for, or of the first maneuver's
-                    chosen = chosen or (axes[numbers[0]] if numbers else None)
-                    numbers = [n for n in numbers if axes[n] == chosen]
-                    if not numbers:
-                        fail(f"{recording}: no {chosen} maneuver among its {len(axes)}")
-                elif chosen is None and len(set(axes.values())) > 1:
-                    fail(f"{recording}: maneuvers {numbers} exercise different axes: "
-                         "identify one axis at a time (--axis)")  # fmt: skip
-                chosen = chosen or axes[numbers[0]]
-                found = cards[chosen]
-                maneuvers = [maneuver_record(rec, n, found) for n in numbers]
-            except KeyError as exc:
-                fail(str(exc.args[0]))
-        else:
-            if models is None or testpoint is None:
-                fail("flight data needs --models DIR and --testpoint NAME (and --map MAP.toml)")
-            from overplot.analysis.airframe import AXES
-            from overplot.analysis.identify import CARD_AXES
-            from overplot.analysis.records import record_from_table
-            from overplot.analysis.windows import GAP_PERIODS, maneuver_windows, time_gaps
-            from overplot.bank.bank import ModelBank
-            from overplot.telemetry.channel_map import ChannelMap
-            from overplot.telemetry.sources import read_table
-
-            data = read_table(recording, ChannelMap.load(channel_map) if channel_map else None)
-            chosen = chosen or "lateral"
-            try:
-                found = ModelBank(models).cards(testpoint)[chosen]
-            except KeyError as exc:
-                fail(str(exc.args[0]))
-            form = AXES[CARD_AXES[chosen]]
-            movers = {c: data.channel(c) for c in form.inputs if c in data.schema}
-            windows = maneuver_windows(data.t_s, movers) if movers else []
-            gaps = time_gaps(data.t_s)  # gaps are data: no window spans one; the user is told
-            if gaps:
-                spans = ", ".join(f"{t0:g}-{t1:g} s" for t0, t1 in gaps)
-                typer.echo(
-                    f"{recording}: {len(gaps)} time gap(s) (steps over {GAP_PERIODS:g} sample "
-                    f"periods), no maneuver spans one: {spans}",
-                    err=as_json,  # stdout stays one JSON object
-                )
-            numbers = _numbers(
-                maneuver, range(1, len(windows) + 1), str(recording), " in its inputs"
-            )
-            maneuvers = [
-                record_from_table(
-                    data,
-                    inputs=form.inputs,
-                    outputs=form.outputs,
-                    start_s=windows[n - 1][0],
-                    end_s=windows[n - 1][1],
-                    name=recording.name,
-                )
-                for n in numbers
-            ]
+        found, chosen, maneuvers, numbers = source.maneuvers(recording, maneuver, chosen)
         if card is not None and found.testpoint != card.testpoint:
             fail(f"{recording}: test point {found.testpoint}, not {card.testpoint}: "
                  "identify one test point at a time")  # fmt: skip
         card = found
-        if len(recordings) > 1:  # the records' names say which file each came from
-            maneuvers = [
-                r
-                if r.name.startswith(recording.name)
-                else replace(r, name=f"{recording.name} {r.name}")
-                for r in maneuvers
-            ]
-        records += maneuvers
+        records += _named(maneuvers, recording, len(recordings) > 1)
         labels.append((recording, numbers))
     assert card is not None and chosen is not None  # typer requires one recording at least
     names = None if params is None else [p.strip() for p in params.split(",") if p.strip()]
     result = identify_card(card, records, params=names)
+    validation = None
+    if check:
+        from overplot.analysis.airframe import AXES
+        from overplot.analysis.outliers import despike
+        from overplot.analysis.validation import check_model
+
+        checked: list[Record] = []
+        for other in check:
+            found, _, maneuvers, _ = source.maneuvers(other, "all", chosen)
+            if found.testpoint != card.testpoint:
+                fail(f"--check {other}: test point {found.testpoint}, not {card.testpoint}")
+            checked += [despike(r).record for r in _named(maneuvers, other, True)]
+        validation = check_model(result.model, checked, outputs=AXES[CARD_AXES[chosen]].outputs)
     if out is not None and result.card is not None:
         result.card.save(out)
     if as_json:
-        typer.echo(result.estimate.to_json())
+        typer.echo(
+            result.estimate.to_json(check=None if validation is None else validation.to_dict())
+        )
         return
     typer.echo(f"{card.testpoint}, {chosen} axis, {_maneuvers(labels)}:")
     typer.echo(result.estimate.render())
     typer.echo(result.estimate.verdict())
     if (correlated := result.estimate.correlated_line()) is not None:
         typer.echo(correlated)
+    if validation is not None:
+        typer.echo(validation.render())
     if out is not None:
         typer.echo(
             f"updated card -> {out}"
             if result.card is not None
             else "no card written: a stick-driven card is updated by rebuilding the bank"
         )
+
+
+class _Source:
+    """Reads the maneuvers of a recording folder or a flight data file, the same way for the
+    files identified and the files checked."""
+
+    def __init__(
+        self, models: Path | None, testpoint: str | None, channel_map: Path | None, quiet: bool
+    ) -> None:
+        self.models, self.testpoint, self.channel_map, self.quiet = (
+            models, testpoint, channel_map, quiet
+        )  # fmt: skip
+
+    def maneuvers(
+        self, path: Path, spec: str, chosen: str | None
+    ) -> tuple[ModelCard, str, list[Record], list[int]]:
+        """The card, the axis, the maneuvers' records and their numbers."""
+        if path.is_dir():
+            return self._recording(path, spec, chosen)
+        return self._flight_data(path, spec, chosen)
+
+    def _recording(
+        self, path: Path, spec: str, chosen: str | None
+    ) -> tuple[ModelCard, str, list[Record], list[int]]:
+        from overplot.analysis.from_recording import maneuver_axis, maneuver_record, recording_cards
+        from overplot.record import read_recording
+
+        rec = read_recording(path)
+        cards = recording_cards(rec)
+        try:
+            numbers = _numbers(spec, rec.maneuver_numbers, str(path))
+            axes = {n: maneuver_axis(rec, n) for n in numbers}
+            if spec.strip() == "all":
+                # every maneuver of the axis asked for, or of the first maneuver's
+                chosen = chosen or (axes[numbers[0]] if numbers else None)
+                numbers = [n for n in numbers if axes[n] == chosen]
+                if not numbers:
+                    fail(f"{path}: no {chosen} maneuver among its {len(axes)}")
+            elif chosen is None and len(set(axes.values())) > 1:
+                fail(f"{path}: maneuvers {numbers} exercise different axes: "
+                     "identify one axis at a time (--axis)")  # fmt: skip
+            chosen = chosen or axes[numbers[0]]
+            found = cards[chosen]
+            return found, chosen, [maneuver_record(rec, n, found) for n in numbers], numbers
+        except KeyError as exc:
+            fail(str(exc.args[0]))
+
+    def _flight_data(
+        self, path: Path, spec: str, chosen: str | None
+    ) -> tuple[ModelCard, str, list[Record], list[int]]:
+        if self.models is None or self.testpoint is None:
+            fail("flight data needs --models DIR and --testpoint NAME (and --map MAP.toml)")
+        from overplot.analysis.airframe import AXES
+        from overplot.analysis.identify import CARD_AXES
+        from overplot.analysis.records import record_from_table
+        from overplot.analysis.windows import GAP_PERIODS, maneuver_windows, time_gaps
+        from overplot.bank.bank import ModelBank
+        from overplot.telemetry.channel_map import ChannelMap
+        from overplot.telemetry.sources import read_table
+
+        data = read_table(path, ChannelMap.load(self.channel_map) if self.channel_map else None)
+        chosen = chosen or "lateral"
+        try:
+            found = ModelBank(self.models).cards(self.testpoint)[chosen]
+        except KeyError as exc:
+            fail(str(exc.args[0]))
+        form = AXES[CARD_AXES[chosen]]
+        movers = {c: data.channel(c) for c in form.inputs if c in data.schema}
+        windows = maneuver_windows(data.t_s, movers) if movers else []
+        gaps = time_gaps(data.t_s)  # gaps are data: no window spans one; the user is told
+        if gaps:
+            spans = ", ".join(f"{t0:g}-{t1:g} s" for t0, t1 in gaps)
+            typer.echo(
+                f"{path}: {len(gaps)} time gap(s) (steps over {GAP_PERIODS:g} sample "
+                f"periods), no maneuver spans one: {spans}",
+                err=self.quiet,  # stdout stays one JSON object
+            )
+        numbers = _numbers(spec, range(1, len(windows) + 1), str(path), " in its inputs")
+        maneuvers = [
+            record_from_table(data, inputs=form.inputs, outputs=form.outputs,
+                              start_s=windows[n - 1][0], end_s=windows[n - 1][1], name=path.name)
+            for n in numbers
+        ]  # fmt: skip
+        return found, chosen, maneuvers, numbers
+
+
+def _named(maneuvers: list[Record], path: Path, several: bool) -> list[Record]:
+    """The records, named after their file when several files are read (so that each says
+    which file it came from)."""
+    if not several:
+        return maneuvers
+    return [
+        r if r.name.startswith(path.name) else replace(r, name=f"{path.name} {r.name}")
+        for r in maneuvers
+    ]
 
 
 def _maneuvers(labels: list[tuple[Path, list[int]]]) -> str:
