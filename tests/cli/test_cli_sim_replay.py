@@ -137,7 +137,8 @@ def fig7(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _close(a: object, b: object, path: str = "", *, rel: float = 1e-9) -> None:
-    """Two JSON documents equal, numbers to ``rel`` (the unit conversions round)."""
+    """Two JSON documents equal, numbers to ``rel`` (the unit conversions round), absolutely
+    near zero (a correlation of 0.007 is good to 1e-6 of its range, not of itself)."""
     if isinstance(a, dict) and isinstance(b, dict):
         assert a.keys() == b.keys(), path
         for key in a:
@@ -147,7 +148,7 @@ def _close(a: object, b: object, path: str = "", *, rel: float = 1e-9) -> None:
         for k, (x, y) in enumerate(zip(a, b, strict=True)):
             _close(x, y, f"{path}[{k}]", rel=rel)
     elif isinstance(a, float) and isinstance(b, float):
-        assert a == pytest.approx(b, rel=rel, abs=1e-9, nan_ok=True), path
+        assert a == pytest.approx(b, rel=rel, abs=rel, nan_ok=True), path
     else:
         assert a == b, path
 
