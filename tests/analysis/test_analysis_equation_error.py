@@ -9,6 +9,8 @@ to the true values within their 2-sigma bounds, and ``identify_card`` takes that
 itself and says so. (L_p x4 with N_beta x0.3 alone is not far enough: output error converges
 from the card to the truth in 8 iterations.)"""
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -21,6 +23,7 @@ from overplot.analysis.output_error import estimate
 from overplot.analysis.records import Record
 from overplot.lti.card import ModelCard
 from overplot.lti.statespace import StateSpace
+from overplot.sim.run import Flight
 
 LATERAL = AXES["lateral"]
 DT_S = 0.02
@@ -89,3 +92,18 @@ def test_identify_card_starts_from_equation_error_by_itself_and_says_so(
         assert abs(result.values[name] - derivative(other_aircraft, name)) < result.bound_2sigma(
             name
         ), name
+
+
+def test_equation_error_on_the_short_period_of_the_flown_aircraft(
+    pitch_small_noisy: Flight,
+    short_period_true: StateSpace,
+    to_record: Callable[[Flight, str], Record],
+) -> None:
+    # alpha_dot and q_dot on alpha, q and the elevator, from the simulator's noisy flight of
+    # the (unstable) demo: near the airframe's linearization, M_q least (the pitch damping's
+    # best linear value for a maneuver moves with its amplitude, docs/identification.md).
+    form = AXES["short_period"]
+    record = to_record(pitch_small_noisy, "short_period")
+    start = equation_error(short_period_true, form.params, [record])
+    for name in form.params:
+        assert start[name] == pytest.approx(derivative(short_period_true, name), rel=0.15), name

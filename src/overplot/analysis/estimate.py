@@ -241,6 +241,12 @@ class Estimate:
         console.print(self.table())
         residuals = ", ".join(f"{k} {v:.3g}" for k, v in self.residual_rms.items())
         console.print(f"residual rms: {residuals}")
+        if any(self.input_biases):
+            biases = "; ".join(
+                f"{record}: " + ", ".join(f"{k} {v:+.3g}" for k, v in b.items())
+                for record, b in zip(self.records, self.input_biases, strict=True)
+            )
+            console.print(f"input biases: {biases}")
         for note in self.notes:
             console.print(f"note: {note}")
         return console.export_text()
