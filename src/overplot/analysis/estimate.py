@@ -62,6 +62,12 @@ class Estimate:
     biases, initial_states
         Per record: the output biases (output units) and initial states (state units), as
         estimated or as held.
+    start, start_reason
+        Where output error started: ``"card"`` (the model's values) or ``"equation
+        error"`` (``analysis.equation_error``), and why ("" from the card).
+    input_biases
+        Per record: the estimated input biases (input units; ``u - b_u`` drove the model),
+        the held ones left out (the notes say why).
     records, frames, excluded
         The records' names, their samples (frames), and the output samples excluded (NaN:
         spikes, gaps; one per output and frame).
@@ -88,6 +94,9 @@ class Estimate:
     excluded: int
     stabilized: bool
     notes: tuple[str, ...] = field(default=())
+    input_biases: list[dict[str, float]] = field(default_factory=list)
+    start: str = "card"
+    start_reason: str = ""
 
     def bound_2sigma(self, name: str) -> float:
         return 2.0 * self.std[name]
@@ -164,6 +173,14 @@ class Estimate:
                 }
                 for n in self.names
             },
+            "estimates": {
+                n: {
+                    "value": self.values[n],
+                    "initial": self.initial[n],
+                    "bound_2sigma": self.bound_2sigma(n),
+                }
+                for n in self.names
+            },
             "moved": list(self.moved()),
             "poorly_determined": list(self.poorly_determined()),
             "correlation": self.correlation,
@@ -174,18 +191,23 @@ class Estimate:
             "outputs": list(self.outputs),
             "residual_rms": self.residual_rms,
             "biases": self.biases,
+            "input_biases": self.input_biases,
             "initial_states": self.initial_states,
             "records": list(self.records),
             "frames": self.frames,
             "excluded": self.excluded,
             "stabilized": self.stabilized,
             "notes": list(self.notes),
+            "start": self.start,
+            "start_reason": self.start_reason or None,
         }
 
-    def to_json(self) -> str:
-        """``to_dict`` as JSON; a bound that is infinite (a derivative the records cannot
-        resolve) is written as null."""
-        return json.dumps(_finite(self.to_dict()), indent=1, allow_nan=False) + "\n"
+    def to_json(self, **extra: Any) -> str:
+        """``to_dict`` and the ``extra`` fields (``check``, null unless given) as JSON; a
+        bound that is infinite (a derivative the records cannot resolve) is written as
+        null."""
+        document = {**self.to_dict(), "check": None, **extra}
+        return json.dumps(_finite(document), indent=1, allow_nan=False) + "\n"
 
     def table(self) -> Table:
         """A rich table: one row per derivative, the moved ones marked."""
@@ -219,6 +241,12 @@ class Estimate:
         console.print(self.table())
         residuals = ", ".join(f"{k} {v:.3g}" for k, v in self.residual_rms.items())
         console.print(f"residual rms: {residuals}")
+        if any(self.input_biases):
+            biases = "; ".join(
+                f"{record}: " + ", ".join(f"{k} {v:+.3g}" for k, v in b.items())
+                for record, b in zip(self.records, self.input_biases, strict=True)
+            )
+            console.print(f"input biases: {biases}")
         for note in self.notes:
             console.print(f"note: {note}")
         return console.export_text()
