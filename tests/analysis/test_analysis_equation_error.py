@@ -82,7 +82,9 @@ def test_from_the_card_output_error_does_not_converge_from_equation_error_it_doe
 def test_identify_card_starts_from_equation_error_by_itself_and_says_so(
     flight: list[Record], demo_cards: dict[str, ModelCard], other_aircraft: StateSpace
 ) -> None:
-    result = identify_card(demo_cards["lateral"], flight).estimate
+    # The axis's primary derivatives (with the cross control powers free as well, output
+    # error finds its way from this card by itself).
+    result = identify_card(demo_cards["lateral"], flight, params=LATERAL.params).estimate
     assert result.converged
     assert result.start == "equation error"
     assert "did not converge" in result.start_reason

@@ -45,6 +45,9 @@ class AxisForm:
     outputs: tuple[str, ...]
     estimation_outputs: tuple[str, ...]
     params: tuple[str, ...]
+    secondary: tuple[str, ...] = ()
+    """Estimated by default too, but held at the card's values when the maneuvers do not
+    determine them (``identify.identify_card``)."""
 
 
 AXES: dict[str, AxisForm] = {
@@ -62,6 +65,10 @@ AXES: dict[str, AxisForm] = {
         outputs=("beta_deg", "p_dps", "r_dps", "phi_deg", "ny_g"),
         estimation_outputs=("beta_deg", "p_dps", "r_dps"),
         params=("Y_beta", "L_beta", "L_p", "L_r", "N_beta", "N_p", "N_r", "L_da", "N_dr"),
+        # The cross control powers: held at a card of another aircraft (the F-16's L_dr is
+        # ten times a transport's), they bend every other estimate; separate aileron and
+        # rudder inputs determine them, a maneuver whose loops move both surfaces may not.
+        secondary=("L_dr", "N_da"),
     ),
     # The short period alone: speed and pitch attitude held at trim. Z_q (nearly 1: the
     # kinematics of alpha) and Z_de (tiny) are held.

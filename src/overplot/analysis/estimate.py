@@ -108,6 +108,12 @@ class Estimate:
         """The derivatives these records determine poorly (``POORLY_DETERMINED``)."""
         return tuple(n for n in self.names if poorly_determined(self.values[n], self.std[n]))
 
+    def determined(self, name: str) -> bool:
+        """Whether these records determine the derivative: resolved (a finite bound) and not
+        poorly determined."""
+        std = self.std[name]
+        return math.isfinite(std) and not poorly_determined(self.values[name], std)
+
     def moved(self, *, relative: float = MOVED_RELATIVE) -> tuple[str, ...]:
         """The derivatives whose change exceeds both the 2-sigma bound and ``relative`` of
         the initial value (``MOVED_RELATIVE``), and that the records determine well: the

@@ -66,7 +66,9 @@ def identify_card(
     records
         The maneuvers (perturbations from trim) with the axis's surfaces and outputs.
     params
-        Derivative names (the axis's defaults, ``AXES[...].params``, otherwise).
+        Derivative names; by default the axis's (``AXES[...].params``) and its secondary
+        ones (``secondary``), which are held at the card's values, and the rest estimated
+        again, when these records do not determine them (poorly determined or unresolved).
     initial_state, max_iter
         As ``output_error.estimate``.
     """
@@ -78,33 +80,20 @@ def identify_card(
             card, states=form.states, inputs=form.inputs, outputs=form.outputs
         )
     cleaned = [despike(r) for r in records]
-    names = form.params if params is None else params
     despiked = [c.record for c in cleaned]
-
-    def fit(start: dict[str, float] | None = None) -> Estimate:
-        return estimate(
-            initial,
-            names,
-            despiked,
-            outputs=form.estimation_outputs,
-            initial_state=initial_state,
-            max_iter=max_iter,
-            start=start,
-        )
-
-    result = fit()
-    if not result.converged:
-        reason = f"output error from the card did not converge in {result.iterations} iterations"
-        try:
-            start = equation_error(initial, names, despiked)
-        except ModelError as exc:
-            result = replace(result, notes=(*result.notes, f"no equation-error start: {exc}"))
-        else:
-            again = fit(start)
-            note = f"started from equation-error estimates: {reason}"
-            result = replace(
-                again, start="equation error", start_reason=reason, notes=(*again.notes, note)
+    if params is not None:
+        result = _fit(initial, form, list(params), despiked, initial_state, max_iter)
+    else:
+        names = [*form.params, *form.secondary]
+        result = _fit(initial, form, names, despiked, initial_state, max_iter)
+        undetermined = [n for n in form.secondary if not result.determined(n)]
+        if undetermined:  # held at the card's values and the rest estimated again
+            kept = [n for n in names if n not in undetermined]
+            result = _fit(initial, form, kept, despiked, initial_state, max_iter)
+            note = (
+                f"held at the card's values, not determined by these maneuvers: {undetermined}"
             )
+            result = replace(result, notes=(*result.notes, note))
     return Identification(
         form=form,
         estimate=result,
@@ -113,3 +102,37 @@ def identify_card(
         card=updated_card(card, initial, result) if card.drive == "surfaces" else None,
         spikes=[c.spikes for c in cleaned],
     )
+
+
+def _fit(
+    initial: StateSpace,
+    form: AxisForm,
+    names: Sequence[str],
+    records: Sequence[Record],
+    initial_state: str,
+    max_iter: int,
+) -> Estimate:
+    """Output error from the card, and again from equation error if that did not converge."""
+
+    def fit(start: dict[str, float] | None = None) -> Estimate:
+        return estimate(
+            initial,
+            names,
+            records,
+            outputs=form.estimation_outputs,
+            initial_state=initial_state,
+            max_iter=max_iter,
+            start=start,
+        )
+
+    result = fit()
+    if result.converged:
+        return result
+    reason = f"output error from the card did not converge in {result.iterations} iterations"
+    try:
+        start = equation_error(initial, names, records)
+    except ModelError as exc:
+        return replace(result, notes=(*result.notes, f"no equation-error start: {exc}"))
+    again = fit(start)
+    note = f"started from equation-error estimates: {reason}"
+    return replace(again, start="equation error", start_reason=reason, notes=(*again.notes, note))
