@@ -16,34 +16,24 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from overplot.analysis.records import TRIM_WINDOW_S
 from overplot.errors import ModelError
+from overplot.telemetry.resample import GAP_PERIODS as GAP_PERIODS  # re-exported: gaps, here
+from overplot.telemetry.resample import nominal_period_s
+from overplot.telemetry.resample import segment_starts as _segment_starts
 
 ACTIVE_FRACTION = 0.1
 MERGE_S = 1.5
 LEAD_S = 1.0
 DECAY_S = 4.0
-GAP_PERIODS = 3.0
-"""A time step longer than this many nominal sample periods (the median step) is a gap."""
-
-
-def nominal_period_s(t: NDArray[np.float64]) -> float:
-    """The recording's sample period, s: its median time step (gaps do not move it)."""
-    return float(np.median(np.diff(t))) if t.size > 1 else 0.0
 
 
 def time_gaps(t_s: ArrayLike) -> list[tuple[float, float]]:
     """Each gap of a recording's time, (last time before, first time after), s, in order."""
     t = np.asarray(t_s, dtype=np.float64).reshape(-1)
     return [(float(t[i - 1]), float(t[i])) for i in _segment_starts(t)[1:]]
-
-
-def _segment_starts(t: NDArray[np.float64]) -> NDArray[np.int64]:
-    """The index of each segment's first sample: 0, then the first sample after each gap."""
-    after = np.nonzero(np.diff(t) > GAP_PERIODS * nominal_period_s(t))[0] + 1
-    return np.concatenate(([0], after)).astype(np.int64)
 
 
 def maneuver_windows(

@@ -22,6 +22,7 @@ from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.intake import InputReport
 from overplot.telemetry.mat import MatWriter, read_mat
+from overplot.telemetry.resample import jitter_note, resample
 from overplot.telemetry.tables import (
     CsvWriter,
     FrameTable,
@@ -133,6 +134,8 @@ class FileFrames:
     def __init__(self, path: Path, kind: FileKind, channel_map: ChannelMap | None) -> None:
         self.path, self._kind, self._map = path, kind, channel_map
         self._table = None if kind.stream is not None else kind.table(path, channel_map)
+        if self._table is not None and (note := jitter_note(self._table.t_s)) is not None:
+            self._table.input.notes.append(note)  # the engine interpolates itself (resample)
         self._stream: CountedFrames | None = None
 
     @property
@@ -187,8 +190,9 @@ def open_frames(path: str | os.PathLike[str], channel_map: ChannelMap | None = N
 
 
 def read_table(path: str | os.PathLike[str], channel_map: ChannelMap | None = None) -> FrameTable:
-    """The whole of a CSV, Parquet, MATLAB or Chapter 10 file (of one channel set) as a table."""
-    return file_kind(path).table(Path(path), channel_map)
+    """The whole of a CSV, Parquet, MATLAB or Chapter 10 file (of one channel set) as a table,
+    on a uniform time base if its clock jitters within a few percent (``resample``)."""
+    return resample(file_kind(path).table(Path(path), channel_map))
 
 
 def open_writer(
