@@ -100,4 +100,4 @@ def test_a_uniform_file_keeps_its_bits_and_the_engine_takes_the_frames_as_record
 
 def test_the_grid_ends_at_the_last_sample_despite_rounding() -> None:
     t = np.array([0.0, 0.1, 0.2, 0.30000000000000004 - 1e-12])
-    assert uniform_grid(t, 0.1).size == 4
+    assert uniform_grid(t, 0.1).size == 4 and uniform_grid(t[:3], 0.1).size == 3

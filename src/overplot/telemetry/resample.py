@@ -52,9 +52,17 @@ def nominal_period_s(t: NDArray[np.float64]) -> float:
 
 
 def segment_starts(t: NDArray[np.float64]) -> NDArray[np.int64]:
-    """The index of each segment's first sample: 0, then the first sample after each gap."""
-    after = np.nonzero(np.diff(t) > GAP_PERIODS * nominal_period_s(t))[0] + 1
+    """The index of each segment's first sample: 0, then the first sample after each gap (or
+    each step back: the start of a new stream, as of a file of two recordings)."""
+    steps = np.diff(t)
+    after = np.nonzero((steps > GAP_PERIODS * nominal_period_s(t)) | (steps <= 0))[0] + 1
     return np.concatenate(([0], after)).astype(np.int64)
+
+
+def segments(t: NDArray[np.float64]) -> list[slice]:
+    """Each segment of ``t`` (split at its gaps and new streams), as a slice of it."""
+    starts = segment_starts(t).tolist()
+    return [slice(a, b) for a, b in zip(starts, [*starts[1:], t.size], strict=True)]
 
 
 @dataclass(frozen=True)
@@ -72,7 +80,9 @@ class Clock:
         if t.size < 3 or not period > 0:
             return cls(period, 0.0)
         steps = np.diff(t)
-        within = steps <= GAP_PERIODS * period  # a gap is not jitter
+        within = (steps > 0) & (steps <= GAP_PERIODS * period)  # a gap is not jitter
+        if not within.any():
+            return cls(period, 0.0)
         return cls(period, float(np.max(np.abs(steps[within] - period)) / period))
 
     @property
@@ -97,23 +107,17 @@ def _percent(fraction: float, decimals: int) -> str:
 
 
 def uniform_grid(t: NDArray[np.float64], period_s: float) -> NDArray[np.float64]:
-    """Each segment of ``t`` (split at its gaps) on a grid of ``period_s`` from its first
-    sample to its last (a grid time beyond the last sample by less than a millionth of a
-    period is kept: float rounding)."""
-    starts = segment_starts(t)
-    ends = np.concatenate((starts[1:] - 1, [t.size - 1]))
-    grids = []
-    for first, last in zip(starts.tolist(), ends.tolist(), strict=True):
-        n = int(np.floor((t[last] - t[first]) / period_s + UNIFORM)) + 1
-        grids.append(t[first] + period_s * np.arange(n))
-    return np.concatenate(grids)
+    """One segment's times on a grid of ``period_s`` from its first sample to its last (a grid
+    time beyond the last sample by less than ``UNIFORM`` of a period is kept: float rounding)."""
+    n = int(np.floor((t[-1] - t[0]) / period_s + UNIFORM)) + 1
+    return np.asarray(t[0] + period_s * np.arange(n), dtype=np.float64)
 
 
 def interpolate(
     t: NDArray[np.float64], values: NDArray[np.float64], grid: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """``values`` (n, channels) at ``t``, linearly interpolated at the ``grid`` times (each
-    within a segment of ``t``): from the two samples around each grid time, so a NaN in
+    """``values`` (n, channels) at ``t`` (one segment, increasing), linearly interpolated at
+    the ``grid`` times within it: from the two samples around each grid time, so a NaN in
     either gives NaN (never bridged over, as ``np.interp`` of the finite samples would)."""
     if t.size < 2:
         return values.copy()
@@ -139,12 +143,15 @@ def resample(table: FrameTable) -> FrameTable:
             "as recorded (not a uniform time base)"
         )
         return replace(table, input=replace(table.input, notes=[*table.input.notes, note]))
-    grid = uniform_grid(table.t_s, clock.period_s)
+    grids, values = [], []
+    for part in segments(table.t_s):
+        grids.append(uniform_grid(table.t_s[part], clock.period_s))
+        values.append(interpolate(table.t_s[part], table.values[part], grids[-1]))
     note = f"{clock.describe()}: resampled onto a uniform {_ms(clock.period_s)} grid"
     return FrameTable(
         table.schema,
-        grid,
-        interpolate(table.t_s, table.values, grid),
+        np.concatenate(grids),
+        np.concatenate(values),
         replace(table.input, notes=[*table.input.notes, note]),
     )
 
