@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -16,6 +16,8 @@ from overplot.compare.maneuver import MAX_MANEUVER_S
 if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
     from overplot.channels import Schema
     from overplot.lti.card import ModelCard
+    from overplot.record import Recorder
+    from overplot.report import ManeuverRecord
 
 
 @app.command()
@@ -49,10 +51,47 @@ def replay(
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Run the comparison engine over a recorded flight, as it would have run live."""
+    from overplot.record import MetaEntry, Recorder
+
+    recorder = (
+        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
+    )
+    run, printed = run_file(
+        file,
+        models=models,
+        testpoint=testpoint,
+        channel_map=channel_map,
+        init_at_s=init_at,
+        speed=speed,
+        recorder=recorder,
+        max_maneuver_s=max_maneuver,
+        hard_copies=report is not None,
+    )
+    if metrics_json is not None:
+        metrics_json.write_text(json.dumps(run, indent=1) + "\n", encoding="utf-8")
+    if report is not None:
+        _print(printed, report, "--report: no maneuver in the data to print")
+
+
+def run_file(
+    file: Path,
+    *,
+    models: Path,
+    testpoint: str,
+    channel_map: Path | None,
+    init_at_s: float | None = None,
+    speed: float = 0.0,
+    recorder: Recorder | None = None,
+    max_maneuver_s: float = MAX_MANEUVER_S,
+    hard_copies: bool = False,
+) -> tuple[dict[str, Any], list[ManeuverRecord]]:
+    """A flight file (``--map``: its parameters named) through the engine, as ``replay``
+    runs it and ``report`` of a file does: the metrics (with the reader's ``input``), printed
+    as the replay summary, and, with ``hard_copies``, every maneuver's hard-copy record."""
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
     from overplot.compare.replay import replay as run_replay
-    from overplot.record import MetaEntry, Recorder
+    from overplot.report import from_result
     from overplot.telemetry.channel_map import ChannelMap
     from overplot.telemetry.sources import open_frames
 
@@ -63,31 +102,27 @@ def replay(
     frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
     frames.check()  # a file mostly unusable is refused before a recording or metrics exist
     _check_channels(file, frames.schema(), cards)
-    recorder = (
-        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
-    )
-    from overplot.report import ManeuverRecord, from_result
-
     printed: list[ManeuverRecord] = []
     run = run_replay(
         frames,
         cards,
-        init_at_s=init_at,
+        init_at_s=init_at_s,
         speed=speed,
         recorder=recorder,
-        max_maneuver_s=max_maneuver,
-        on_maneuver=(lambda result: printed.append(from_result(result))) if report else None,
+        max_maneuver_s=max_maneuver_s,
+        on_maneuver=(lambda result: printed.append(from_result(result))) if hard_copies else None,
     )
     metrics = {**run.metrics, "input": frames.input.to_dict()}  # what the reader rejected
-    if metrics_json is not None:
-        metrics_json.write_text(json.dumps(metrics, indent=1) + "\n", encoding="utf-8")
     replay_summary(metrics)
-    if report is not None:
-        from overplot.report import write_hard_copies
+    return metrics, printed
 
-        if not printed:
-            fail("--report: no maneuver in the data to print")
-        typer.echo(f"hard copy of {len(printed)} maneuvers -> {write_hard_copies(printed, report)}")
+
+def _print(records: list[ManeuverRecord], out: Path, none: str) -> None:
+    from overplot.report import write_hard_copies
+
+    if not records:
+        fail(none)
+    typer.echo(f"hard copy of {len(records)} maneuvers -> {write_hard_copies(records, out)}")
 
 
 def _check_channels(file: Path, schema: Schema | None, cards: Mapping[str, ModelCard]) -> None:
@@ -111,17 +146,48 @@ def _check_channels(file: Path, schema: Schema | None, cards: Mapping[str, Model
 # -- hard copies ---------------------------------------------------------------------------
 @app.command("report")
 def report_command(
-    recording: Annotated[Path, typer.Argument(help="A recording folder (replay --record, demo).")],
+    source: Annotated[
+        Path,
+        typer.Argument(
+            help="A recording folder (replay --record, demo), or a flight file (.csv, "
+            ".parquet/.pq, .mat, .ch10/.c10: run through the engine, with --models and "
+            "--testpoint)."
+        ),
+    ],
     out: Annotated[Path, typer.Option("--out", help="The PDF to write.")],
     maneuver: Annotated[
         int | None, typer.Option(help="The maneuver to print (default: every one).")
     ] = None,
+    models: Annotated[Path | None, typer.Option(help="A flight file's model bank folder.")] = None,
+    testpoint: Annotated[
+        str | None, typer.Option(help="A flight file's test point, whose models to run.")
+    ] = None,
+    channel_map: Annotated[
+        Path | None,
+        typer.Option("--map", help="A flight file's parameters -> channels, TOML."),
+    ] = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
-    """Print the hard copy of a recording's maneuvers to a PDF."""
+    """Print the hard copy of a recording's maneuvers, or of a flight file's, to a PDF."""
+    if not source.is_dir():
+        if models is None or testpoint is None:
+            fail(f"{source}: a flight file needs --models DIR and --testpoint NAME (and --map)")
+        _, printed = run_file(
+            source,
+            models=models,
+            testpoint=testpoint,
+            channel_map=channel_map,
+            max_maneuver_s=max_maneuver,
+            hard_copies=True,
+        )
+        if maneuver is not None:
+            printed = [r for r in printed if r.number == maneuver]
+        _print(printed, out, f"{source}: no maneuver {maneuver or ''} in the data to print")
+        return
     from overplot.record import read_recording
     from overplot.report import from_recording, write_hard_copies
 
-    rec = read_recording(recording)
+    rec = read_recording(source)
     numbers = rec.maneuver_numbers if maneuver is None else [maneuver]
     if maneuver is None:  # every maneuver held whole; those a cut recording lost are named
         cut = {n: rec.cut_short(rec.maneuver(n)) for n in numbers}
@@ -129,7 +195,7 @@ def report_command(
             typer.echo(f"overplot: left out: {missing}", err=True)
         numbers = [n for n in numbers if cut[n] is None]
     if not numbers:
-        fail(f"{recording}: the recording has no {'whole ' * bool(rec.maneuver_numbers)}maneuver")
+        fail(f"{source}: the recording has no {'whole ' * bool(rec.maneuver_numbers)}maneuver")
     try:
         records = [from_recording(rec, n) for n in numbers]
     except KeyError as exc:

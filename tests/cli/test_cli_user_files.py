@@ -1,0 +1,99 @@
+"""A user's flight file, as a ground station writes it (its own names, its clock's jitter),
+through ``overplot identify`` and ``overplot report FILE``."""
+
+import csv
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from overplot_command import overplot
+
+CARD = """
+[[testpoint]]
+name = "TP-DEMO"
+aircraft = "demo"
+vt_fps = 600
+alt_ft = 10000
+drive = "stick"
+"""
+
+
+def _columns(run_csv: Path) -> tuple[list[str], np.ndarray]:
+    """Our CSV, read with the csv module (not overplot): its header and its numbers."""
+    with run_csv.open(newline="") as handle:
+        rows = list(csv.reader(handle))
+    return rows[0], np.array([[float(v) for v in row] for row in rows[1:]])
+
+
+def _write(path: Path, header: list[str], data: np.ndarray) -> None:
+    lines = [",".join(header)] + [",".join(map(repr, row)) for row in data.tolist()]
+    path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.fixture(scope="module")
+def fig7(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The x29-fig7 flight (run.csv), its bank, and the same flight under the ground
+    station's names (foreign.csv: every channel upper-cased with a prefix, time in ms) with
+    its map (foreign.toml)."""
+    folder = tmp_path_factory.mktemp("fig7")
+    run = overplot("sim", "--script", "x29-fig7", "--out", "run.csv", "--fast", cwd=folder)
+    assert run.returncode == 0, run.stderr
+    (folder / "cards.toml").write_text(CARD)
+    assert overplot("models", "build", "cards.toml", "--out", "bank", cwd=folder).returncode == 0
+    header, data = _columns(folder / "run.csv")
+    foreign = data.copy()
+    foreign[:, 0] *= 1000.0
+    _write(folder / "foreign.csv", ["IRIG_MS", *(f"GS_{c.upper()}" for c in header[1:])], foreign)
+    entries = "\n".join(f'GS_{c.upper()} = {{ channel = "{c}" }}' for c in header[1:])
+    (folder / "foreign.toml").write_text(
+        f'[time]\nparameter = "IRIG_MS"\nunit = "ms"\n\n[parameters]\n{entries}\n'
+    )
+    return folder
+
+
+def test_identify_takes_a_jittery_file(fig7: Path) -> None:
+    """The demo's own flight, its clock jittering by up to 2 % (seeded): the records are
+    resampled onto the 25 ms grid and the fit runs, where uniform sampling was refused."""
+    header, data = _columns(fig7 / "run.csv")
+    period_s = float(np.median(np.diff(data[:, 0])))
+    rng = np.random.default_rng(15)
+    data[:, 0] += period_s * rng.uniform(-0.01, 0.01, data.shape[0])
+    _write(fig7 / "jitter.csv", header, data)
+    common = ("--models", "bank", "--testpoint", "TP-DEMO", "--axis", "lateral", "--json")
+    run = overplot("identify", "jitter.csv", *common, cwd=fig7)
+    assert run.returncode == 0, run.stderr
+    estimate = json.loads(run.stdout)
+    assert estimate["frames"] > 100 and estimate["parameters"]
+    data[:, 0] += period_s * rng.uniform(-0.06, 0.06, data.shape[0])  # now up to 14 %
+    _write(fig7 / "rough.csv", header, data)
+    run = overplot("identify", "rough.csv", *common, cwd=fig7)
+    assert run.returncode == 1 and len(run.stderr.strip().splitlines()) == 1
+    assert "uniformly spaced" in run.stderr
+
+
+def test_report_of_a_flight_file_under_foreign_names(fig7: Path) -> None:
+    """``report FILE --map``: the file run through the engine, every maneuver printed; the
+    same maneuvers as the replay of our own file finds."""
+    common = ("--models", "bank", "--testpoint", "TP-DEMO")
+    run = overplot(
+        "report", "foreign.csv", "--map", "foreign.toml", *common, "--out", "f.pdf", cwd=fig7
+    )
+    assert run.returncode == 0, run.stderr
+    replayed = overplot("replay", "run.csv", *common, "--metrics-json", "m.json", cwd=fig7)
+    assert replayed.returncode == 0, replayed.stderr
+    maneuvers = json.loads((fig7 / "m.json").read_text())["maneuvers"]
+    assert maneuvers and f"hard copy of {len(maneuvers)} maneuvers -> f.pdf" in run.stdout
+    text = subprocess.run(
+        ["pdftotext", "-layout", str(fig7 / "f.pdf"), "-"], capture_output=True, text=True,
+        check=True,
+    ).stdout  # fmt: skip
+    for m in maneuvers:  # each maneuver's summary, at the replay's times
+        assert f"maneuver {m['number']}, {m['t_start']:.2f}" in text
+    unmapped = overplot("report", "foreign.csv", *common, "--out", "g.pdf", cwd=fig7)
+    assert unmapped.returncode == 1 and len(unmapped.stderr.strip().splitlines()) == 1
+    assert "no time parameter 't' (s)" in unmapped.stderr and not (fig7 / "g.pdf").exists()
+    bare = overplot("report", "foreign.csv", "--out", "g.pdf", cwd=fig7)
+    assert bare.returncode == 1 and "needs --models DIR and --testpoint NAME" in bare.stderr
