@@ -97,3 +97,31 @@ def test_report_of_a_flight_file_under_foreign_names(fig7: Path) -> None:
     assert "no time parameter 't' (s)" in unmapped.stderr and not (fig7 / "g.pdf").exists()
     bare = overplot("report", "foreign.csv", "--out", "g.pdf", cwd=fig7)
     assert bare.returncode == 1 and "needs --models DIR and --testpoint NAME" in bare.stderr
+
+
+def test_sim_inputs_flies_the_recorded_controls_again(tmp_path: Path) -> None:
+    """x29-fig7 flown without noise, its telemetry renamed by a map, flown again from that
+    file's pilot controls: the same controls, and the same responses (the same aircraft, the
+    same frames: to one float32 step of the channel's largest value, the telemetry's
+    resolution, where a difference of 1e-16 in a control rounds a value the other way)."""
+    flown = overplot("sim", "--script", "x29-fig7", "--no-noise", "--out", "a.csv", "--fast",
+                     cwd=tmp_path)  # fmt: skip
+    assert flown.returncode == 0, flown.stderr
+    header, data = _columns(tmp_path / "a.csv")
+    foreign = data.copy()
+    foreign[:, 0] *= 1000.0
+    _write(tmp_path / "f.csv", ["IRIG_MS", *(f"GS_{c.upper()}" for c in header[1:])], foreign)
+    entries = "\n".join(f'GS_{c.upper()} = {{ channel = "{c}" }}' for c in header[1:])
+    (tmp_path / "f.toml").write_text(
+        f'[time]\nparameter = "IRIG_MS"\nunit = "ms"\n\n[parameters]\n{entries}\n'
+    )
+    again = overplot("sim", "--inputs", "f.csv", "--map", "f.toml", "--no-noise", "--out",
+                     "b.csv", "--fast", cwd=tmp_path)  # fmt: skip
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.startswith("inputs:f.csv: 480 frames, 12 s")
+    header_b, replayed = _columns(tmp_path / "b.csv")
+    assert header_b == header and replayed.shape == data.shape
+    assert np.allclose(replayed[:, 0], data[:, 0], rtol=0, atol=1e-12)
+    float32_step = np.spacing(np.max(np.abs(data), axis=0).astype(np.float32))
+    for j, channel in enumerate(header[1:], start=1):
+        assert np.max(np.abs(replayed[:, j] - data[:, j])) <= float32_step[j], channel

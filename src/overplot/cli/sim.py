@@ -34,6 +34,13 @@ def sim(
     noise: Annotated[
         bool, typer.Option(help="Instrumentation noise, bias, spikes and quantization.")
     ] = True,
+    inputs: Annotated[
+        Path | None,
+        typer.Option(help="Fly a flight file's recorded pilot controls instead of a script."),
+    ] = None,
+    channel_map: Annotated[
+        Path | None, typer.Option("--map", help="The --inputs file's parameters -> channels, TOML.")
+    ] = None,
 ) -> None:
     """Fly a scripted maneuver with the nonlinear simulator and send out its telemetry."""
     from overplot.channels import Schema
@@ -44,8 +51,14 @@ def sim(
 
     if out is None and udp is None and ch10_udp is None:
         fail("say where the telemetry goes: --out FILE, --udp HOST:PORT or --ch10-udp HOST:PORT")
+    pilot = None
+    if inputs is not None:  # the file's controls, for its duration (sim/recorded_pilot.py)
+        from overplot.sim.recorded_pilot import RecordedPilot
+        from overplot.telemetry.channel_map import ChannelMap
+
+        pilot = RecordedPilot(inputs, ChannelMap.load(channel_map) if channel_map else None)
     try:
-        plan = named_script(script)
+        plan = pilot.script if pilot is not None else named_script(script)
     except KeyError as exc:
         fail(str(exc.args[0]))
     if not aircraft.startswith("jsbsim:"):  # known before a file is opened (JSBSim flies its own)
@@ -66,6 +79,7 @@ def sim(
             instrumented=noise,
             realtime=not fast,
             on_frame=sinks.send,
+            pilot=pilot,
         )
     finally:
         sinks.close()

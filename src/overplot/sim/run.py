@@ -7,7 +7,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from overplot.aircraft.jsbsim.flight import JSBSimFlight
 from overplot.aircraft.model import FlightCondition
@@ -18,6 +18,12 @@ from overplot.sim.measurement import Instrumentation
 from overplot.sim.pilot import Pilot, Script
 
 FrameSink = Callable[[float, dict[str, float]], None]
+
+
+class PilotControls(Protocol):
+    """Who moves the controls: ``pilot.Pilot`` (a script), ``recorded_pilot.RecordedPilot``."""
+
+    def controls(self, t_s: float) -> dict[str, float]: ...
 
 
 @dataclass
@@ -76,13 +82,16 @@ def fly(
     on_frame: FrameSink | None = None,
     t_offset_s: float = 0.0,
     stop: threading.Event | None = None,
+    pilot: PilotControls | None = None,
 ) -> Flight:
     """Fly ``plan`` from a trim at its test point.
 
     ``on_frame(t_s, values)`` receives each telemetry frame as it is made; with ``realtime``
     the frames come paced by source time (``speed`` times real time), otherwise as fast as
     the machine goes. ``t_offset_s`` starts the source clock later (a demo flying scripts
-    back to back keeps one clock); ``stop`` ends the flight at the next frame once set.
+    back to back keeps one clock); ``stop`` ends the flight at the next frame once set;
+    ``pilot`` moves the controls instead of the script's (a recorded flight's, for
+    ``plan.duration_s``).
     """
     condition = FlightCondition(alt_ft=plan.alt_ft, vt_fps=plan.vt_fps)
     sim: FlightSimulator | JSBSimFlight
@@ -102,7 +111,7 @@ def fly(
             "controls": trim_point.controls,
             "outputs": trim_point.outputs,
         }
-    pilot = Pilot(plan, dt_s=dt_s, seed=seed)
+    pilot = pilot or Pilot(plan, dt_s=dt_s, seed=seed)
     instruments = Instrumentation(seed=seed + 1, enabled=instrumented)
     flight = Flight(channels=TELEMETRY_CHANNELS)
     frames = round(plan.duration_s / dt_s)
