@@ -14,7 +14,8 @@ def test_controls_are_the_file_s_interpolated_and_a_missing_one_is_zero(tmp_path
     pitch, roll = np.sin(3 * t), np.cos(2 * t)
     pitch[7] = np.nan  # a dropout: its neighbours bridge it
     rows = ["t,stick_pitch_in,stick_roll_in"] + [
-        f"{a!r},{b!r},{c!r}" for a, b, c in zip((t + 100.0).tolist(), pitch.tolist(), roll.tolist(), strict=True)
+        f"{a!r},{b!r},{c!r}"
+        for a, b, c in zip((t + 100.0).tolist(), pitch.tolist(), roll.tolist(), strict=True)
     ]
     (tmp_path / "c.csv").write_text("\n".join(rows) + "\n")
     pilot = RecordedPilot(tmp_path / "c.csv")
