@@ -54,6 +54,27 @@ def serve(
             "--ch10-udp", help="Receive Chapter 10 over UDP on this port.", callback=valid_port
         ),
     ] = None,
+    replay: Annotated[
+        Path | None,
+        typer.Option(
+            help="Play a flight file as the telemetry: .csv, .parquet/.pq, .mat or .ch10/.c10."
+        ),
+    ] = None,
+    speed: Annotated[
+        float,
+        typer.Option(
+            help="--replay: 1 real time, X times real time, 0 as fast as possible.",
+            callback=non_negative,
+        ),
+    ] = 1.0,
+    channel_map: Annotated[
+        Path | None,
+        typer.Option(
+            "--map",
+            help="Parameters -> channels, TOML: the --replay file's, the --ch10-udp stream's "
+            "TMATS measurements.",
+        ),
+    ] = None,
     host: Annotated[str, typer.Option(help="Address to serve on.")] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="Port of the web display.", callback=valid_port)] = 8040,
     testpoint: Annotated[str | None, typer.Option(help="The test point selected at start.")] = None,
@@ -75,7 +96,9 @@ def serve(
     from overplot.compare.replay import make_session
     from overplot.server.run import demo_bank
     from overplot.server.run import serve as run_server
+    from overplot.telemetry.channel_map import ChannelMap
 
+    cmap = ChannelMap.load(channel_map) if channel_map is not None else None  # before serving
     bank = ModelBank(models) if models is not None else demo_bank()
     run_server(
         bank=bank,
@@ -83,6 +106,9 @@ def serve(
         port=port,
         udp_port=udp,
         ch10_udp_port=ch10_udp,
+        channel_map=cmap,
+        replay_path=replay,
+        replay_speed=speed,
         operator_token=token,
         report_dir=reports,
         testpoint=testpoint,

@@ -7,6 +7,12 @@ telemetry into the data pool, all in one event loop.
   ``await stop()``); ``ServerThread`` runs one in a thread of its own, for tests, benchmarks
   and a demo whose main thread flies the simulator.
 - ``resolve_operator_token`` and ``demo_bank`` give the defaults of the command line.
+
+Besides the UDP receivers, a file (``--replay``: CSV, Parquet, MATLAB, Chapter 10, through
+``sources.open_frames`` with its channel map) may be the telemetry: played into the same pool
+at the pace of its source time (``telemetry/replay.py``, the one pacing clock), so the page
+shows it as a live stream; when it ends the server keeps serving. The channel map also
+names a Chapter 10 stream's TMATS measurements (``--ch10-udp``).
 """
 
 from __future__ import annotations
@@ -17,8 +23,10 @@ import os
 import secrets
 import socket
 import threading
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Unpack
 
@@ -27,15 +35,20 @@ from starlette.applications import Starlette
 
 from overplot.bank.bank import ModelBank
 from overplot.bank.cache import demo_bank as cached_demo_bank
+from overplot.errors import DecodeError
 from overplot.pool import DataPool
 from overplot.server.app import create_app
 from overplot.server.display import Display
 from overplot.server.live import LiveOptions
 from overplot.server.telemetry_stats import Source
+from overplot.telemetry.ch10_decoder import Ch10Decoder
 from overplot.telemetry.ch10_udp import Ch10UdpStream
+from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.datagram_stream import DatagramStream
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.receiver import UdpReceiver, open_udp_receiver
+from overplot.telemetry.replay import replay
+from overplot.telemetry.sources import FileFrames, open_frames
 
 log = logging.getLogger(__name__)
 
@@ -73,6 +86,11 @@ class DisplayServer:
     udp_port, ch10_udp_port
         Receive overplot datagrams / Chapter 10 over UDP on these ports of ``host`` (0: any
         free port; None: not at all), publishing the frames into the app's data pool.
+    channel_map
+        A Chapter 10 stream's (and the replayed file's) parameters -> channels.
+    replay_path, replay_speed
+        A file played into the pool at ``replay_speed`` times real time (0: at once), from
+        ``start``; ``announce`` says when it has ended.
     """
 
     app: Starlette
@@ -80,7 +98,12 @@ class DisplayServer:
     port: int = 8040
     udp_port: int | None = None
     ch10_udp_port: int | None = None
+    channel_map: ChannelMap | None = None
+    replay_path: Path | None = None
+    replay_speed: float = 1.0
+    announce: Callable[[str], None] = log.info
     receivers: dict[str, UdpReceiver] = field(default_factory=dict)
+    _replay: asyncio.Task[None] | None = None
     _server: uvicorn.Server | None = None
     _task: asyncio.Task[None] | None = None
     _bound: tuple[str, int] | None = None
@@ -98,12 +121,22 @@ class DisplayServer:
         return f"http://{self._bound[0]}:{self._bound[1]}/"
 
     async def start(self) -> None:
-        """Open the receivers, bind the web port and serve until ``stop``."""
+        """Open the receivers (and the file to replay), bind the web port and serve until
+        ``stop``.
+
+        Raises
+        ------
+        DecodeError
+            For a file to replay that cannot be read (before anything is bound).
+        """
         pool = self.display.pool
-        for name, port, decoder in (
-            ("udp", self.udp_port, DatagramStream),
-            ("ch10-udp", self.ch10_udp_port, Ch10UdpStream),
-        ):
+        frames = (
+            None if self.replay_path is None else open_frames(self.replay_path, self.channel_map)
+        )
+        ch10 = partial(Ch10UdpStream, partial(Ch10Decoder, channel_map=self.channel_map))
+        decoders: tuple[tuple[str, int | None, Callable[[], DatagramStream | Ch10UdpStream]], ...]
+        decoders = (("udp", self.udp_port, DatagramStream), ("ch10-udp", self.ch10_udp_port, ch10))
+        for name, port, decoder in decoders:
             if port is None:
                 continue
             receiver = await open_udp_receiver(decoder(), pool.publish, host=self.host, port=port)
@@ -143,6 +176,26 @@ class DisplayServer:
                 await self._task  # raises what stopped it
                 raise RuntimeError("the display server stopped while starting")
             await asyncio.sleep(0.01)
+        if frames is not None:
+            self._replay = asyncio.create_task(self._play(frames))
+
+    async def _play(self, frames: FileFrames) -> None:
+        """The file's frames into the pool, paced; then a line saying it has ended (a file
+        found unusable at its end, a streamed Chapter 10, is that line)."""
+        played: Counter[str] = Counter()
+        self.display.add_source(
+            Source("replay", str(frames.path), lambda: {**played, **frames.input.rejected})
+        )
+        try:
+            async for frame in replay(frames, speed=self.replay_speed):
+                self.display.pool.publish(frame)
+                played["frames"] += 1
+        except DecodeError as exc:
+            self.announce(f"replay of {frames.path} stopped: {exc}")
+            return
+        self.announce(
+            f"replay of {frames.path} ended: {frames.input.describe()}; the display keeps serving"
+        )
 
     @property
     def running(self) -> bool:
@@ -161,6 +214,8 @@ class DisplayServer:
         self._close_receivers()
 
     def _close_receivers(self) -> None:
+        if self._replay is not None:
+            self._replay.cancel()
         for receiver in self.receivers.values():
             receiver.close()
 
@@ -184,6 +239,9 @@ def serve(
     port: int = 8040,
     udp_port: int | None = None,
     ch10_udp_port: int | None = None,
+    channel_map: ChannelMap | None = None,
+    replay_path: Path | None = None,
+    replay_speed: float = 1.0,
     operator_token: str | None = None,
     report_dir: Path = Path("out/reports"),
     hard_copies: bool = True,
@@ -193,9 +251,10 @@ def serve(
 ) -> None:
     """Serve the display until Ctrl-C (or until ``stop`` is set): what ``overplot serve``
     runs. ``frames`` is the data pool to display (a new one when None, fed by the UDP
-    receivers); ``operator_token`` None takes ``OVERPLOT_OPERATOR_TOKEN`` or makes
-    one. ``announce`` gets the lines to show the user (the URL; the token if generated).
-    The other options are ``create_app``'s (and, through it, the live session's).
+    receivers and the file ``replay_path``, with ``channel_map``); ``operator_token`` None
+    takes ``OVERPLOT_OPERATOR_TOKEN`` or makes one. ``announce`` gets the lines to show the
+    user (the URL; the token if generated; the replay's end). The other options are
+    ``create_app``'s (and, through it, the live session's).
 
     Raises
     ------
@@ -212,7 +271,15 @@ def serve(
         **options,
     )
     server = DisplayServer(
-        app, host=host, port=port, udp_port=udp_port, ch10_udp_port=ch10_udp_port
+        app,
+        host=host,
+        port=port,
+        udp_port=udp_port,
+        ch10_udp_port=ch10_udp_port,
+        channel_map=channel_map,
+        replay_path=replay_path,
+        replay_speed=replay_speed,
+        announce=announce,
     )
 
     async def main() -> None:
@@ -220,6 +287,8 @@ def serve(
         announce(f"overplot display: {server.url} (watch)")
         for name in server.receivers:
             announce("telemetry {}: listening on {}:{}".format(name, *server.udp_address(name)))
+        if replay_path is not None:
+            announce(f"telemetry replay: {replay_path} at {replay_speed:g}x")
         if origin == "generated":
             announce(f"operator: {server.url}?token={token} (token {token})")
         else:
