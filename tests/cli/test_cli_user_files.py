@@ -1,7 +1,6 @@
 """A user's flight file, as a ground station writes it (its own names, its clock's jitter),
 through ``overplot identify`` and ``overplot report FILE``."""
 
-import csv
 import json
 import subprocess
 from pathlib import Path
@@ -9,6 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from foreign_names import read_columns as _columns
+from foreign_names import rename
+from foreign_names import write_columns as _write
 from overplot_command import overplot
 
 CARD = """
@@ -21,18 +23,6 @@ drive = "stick"
 """
 
 
-def _columns(run_csv: Path) -> tuple[list[str], np.ndarray]:
-    """Our CSV, read with the csv module (not overplot): its header and its numbers."""
-    with run_csv.open(newline="") as handle:
-        rows = list(csv.reader(handle))
-    return rows[0], np.array([[float(v) for v in row] for row in rows[1:]])
-
-
-def _write(path: Path, header: list[str], data: np.ndarray) -> None:
-    lines = [",".join(header)] + [",".join(map(repr, row)) for row in data.tolist()]
-    path.write_text("\n".join(lines) + "\n")
-
-
 @pytest.fixture(scope="module")
 def fig7(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The x29-fig7 flight (run.csv), its bank, and the same flight under the ground
@@ -43,14 +33,7 @@ def fig7(tmp_path_factory: pytest.TempPathFactory) -> Path:
     assert run.returncode == 0, run.stderr
     (folder / "cards.toml").write_text(CARD)
     assert overplot("models", "build", "cards.toml", "--out", "bank", cwd=folder).returncode == 0
-    header, data = _columns(folder / "run.csv")
-    foreign = data.copy()
-    foreign[:, 0] *= 1000.0
-    _write(folder / "foreign.csv", ["IRIG_MS", *(f"GS_{c.upper()}" for c in header[1:])], foreign)
-    entries = "\n".join(f'GS_{c.upper()} = {{ channel = "{c}" }}' for c in header[1:])
-    (folder / "foreign.toml").write_text(
-        f'[time]\nparameter = "IRIG_MS"\nunit = "ms"\n\n[parameters]\n{entries}\n'
-    )
+    rename(folder / "run.csv", folder / "foreign.csv", folder / "foreign.toml")
     return folder
 
 
@@ -107,14 +90,8 @@ def test_sim_inputs_flies_the_recorded_controls_again(tmp_path: Path) -> None:
     flown = overplot("sim", "--script", "x29-fig7", "--no-noise", "--out", "a.csv", "--fast",
                      cwd=tmp_path)  # fmt: skip
     assert flown.returncode == 0, flown.stderr
+    rename(tmp_path / "a.csv", tmp_path / "f.csv", tmp_path / "f.toml")
     header, data = _columns(tmp_path / "a.csv")
-    foreign = data.copy()
-    foreign[:, 0] *= 1000.0
-    _write(tmp_path / "f.csv", ["IRIG_MS", *(f"GS_{c.upper()}" for c in header[1:])], foreign)
-    entries = "\n".join(f'GS_{c.upper()} = {{ channel = "{c}" }}' for c in header[1:])
-    (tmp_path / "f.toml").write_text(
-        f'[time]\nparameter = "IRIG_MS"\nunit = "ms"\n\n[parameters]\n{entries}\n'
-    )
     again = overplot("sim", "--inputs", "f.csv", "--map", "f.toml", "--no-noise", "--out",
                      "b.csv", "--fast", cwd=tmp_path)  # fmt: skip
     assert again.returncode == 0, again.stderr
