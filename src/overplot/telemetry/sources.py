@@ -1,7 +1,7 @@
 """The one registry from a file's kind (its suffix) to its reader and its writer.
 
-Every command that reads a user's file (replay, identify) opens it here, with the one channel
-map format (``channel_map``); every command that writes telemetry to a file (``sim --out``)
+Every command that reads a user's file (replay, identify, report, sim --inputs, serve
+--replay) opens it here, with the one channel map format (``channel_map``); every command that writes telemetry to a file (``sim --out``)
 gets its writer here. A new file format is one ``FileKind`` in ``KINDS``: its reader gives a
 ``FrameTable`` (or streams frames), its writer takes frames one at a time.
 """
