@@ -16,7 +16,6 @@ from overplot.compare.maneuver import MAX_MANEUVER_S
 if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
     from overplot.channels import Schema
     from overplot.lti.card import ModelCard
-    from overplot.record import Recorder
     from overplot.report import ManeuverRecord
 
 
@@ -51,11 +50,6 @@ def replay(
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Run the comparison engine over a recorded flight, as it would have run live."""
-    from overplot.record import MetaEntry, Recorder
-
-    recorder = (
-        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
-    )
     run, printed = run_file(
         file,
         models=models,
@@ -63,7 +57,7 @@ def replay(
         channel_map=channel_map,
         init_at_s=init_at,
         speed=speed,
-        recorder=recorder,
+        record=record,
         max_maneuver_s=max_maneuver,
         hard_copies=report is not None,
     )
@@ -81,16 +75,18 @@ def run_file(
     channel_map: Path | None,
     init_at_s: float | None = None,
     speed: float = 0.0,
-    recorder: Recorder | None = None,
+    record: Path | None = None,
     max_maneuver_s: float = MAX_MANEUVER_S,
     hard_copies: bool = False,
 ) -> tuple[dict[str, Any], list[ManeuverRecord]]:
     """A flight file (``--map``: its parameters named) through the engine, as ``replay``
     runs it and ``report`` of a file does: the metrics (with the reader's ``input``), printed
-    as the replay summary, and, with ``hard_copies``, every maneuver's hard-copy record."""
+    as the replay summary, and, with ``hard_copies``, every maneuver's hard-copy record;
+    ``record``, the folder to record the session to (made once the file is found usable)."""
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
     from overplot.compare.replay import replay as run_replay
+    from overplot.record import MetaEntry, Recorder
     from overplot.report import from_result
     from overplot.telemetry.channel_map import ChannelMap
     from overplot.telemetry.sources import open_frames
@@ -102,6 +98,9 @@ def run_file(
     frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
     frames.check()  # a file mostly unusable is refused before a recording or metrics exist
     _check_channels(file, frames.schema(), cards)
+    recorder = (
+        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
+    )
     printed: list[ManeuverRecord] = []
     run = run_replay(
         frames,
