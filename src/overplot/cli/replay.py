@@ -181,7 +181,8 @@ def report_command(
         )
         if maneuver is not None:
             printed = [r for r in printed if r.number == maneuver]
-        _print(printed, out, f"{source}: no maneuver {maneuver or ''} in the data to print")
+        which = "" if maneuver is None else f" {maneuver}"
+        _print(printed, out, f"{source}: no maneuver{which} in the data to print")
         return
     from overplot.record import read_recording
     from overplot.report import from_recording, write_hard_copies
