@@ -1,9 +1,10 @@
 """The one registry from a file's kind (its suffix) to its reader and its writer.
 
-Every command that reads a user's file (replay, identify, report, sim --inputs, serve
---replay) opens it here, with the one channel map format (``channel_map``); every command that writes telemetry to a file (``sim --out``)
-gets its writer here. A new file format is one ``FileKind`` in ``KINDS``: its reader gives a
-``FrameTable`` (or streams frames), its writer takes frames one at a time.
+Every command that reads a user's file (replay, identify, report, inspect, sim --inputs,
+serve --replay) opens it here, with the one channel map format (``channel_map``); every
+command that writes telemetry to a file (``sim --out``) gets its writer here. A new file
+format is one ``FileKind`` in ``KINDS``: its reader gives a ``FrameTable`` (or streams
+frames), its writer takes frames one at a time.
 """
 
 from __future__ import annotations
@@ -189,10 +190,17 @@ def open_frames(path: str | os.PathLike[str], channel_map: ChannelMap | None = N
     return FileFrames(Path(path), file_kind(path), channel_map)
 
 
-def read_table(path: str | os.PathLike[str], channel_map: ChannelMap | None = None) -> FrameTable:
+def read_table(
+    path: str | os.PathLike[str],
+    channel_map: ChannelMap | None = None,
+    *,
+    as_recorded: bool = False,
+) -> FrameTable:
     """The whole of a CSV, Parquet, MATLAB or Chapter 10 file (of one channel set) as a table,
-    on a uniform time base if its clock jitters within a few percent (``resample``)."""
-    return resample(file_kind(path).table(Path(path), channel_map))
+    on a uniform time base if its clock jitters within a few percent (``resample``), or
+    ``as_recorded`` (what ``inspect`` shows: the clock as it is)."""
+    table = file_kind(path).table(Path(path), channel_map)
+    return table if as_recorded else resample(table)
 
 
 def open_writer(
