@@ -21,14 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from overplot.analysis.sign_check import SurfaceCheck, card_control_derivatives, check_surfaces
-from overplot.analysis.windows import (
-    ACTIVE_FRACTION,
-    GAP_PERIODS,
-    LEAD_S,
-    maneuver_windows,
-    nominal_period_s,
-    time_gaps,
-)
+from overplot.analysis.windows import ACTIVE_FRACTION, LEAD_S, maneuver_windows, time_gaps
 from overplot.channels import PILOT_CONTROLS, SURFACES, validate_name
 from overplot.errors import DecodeError
 from overplot.lti.card import ModelCard
@@ -36,6 +29,7 @@ from overplot.telemetry.ch10_reader import Ch10Reader
 from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, MapEntry
 from overplot.telemetry.intake import InputReport
 from overplot.telemetry.inventory import Ch10Listing, ch10_listing, file_parameters
+from overplot.telemetry.resample import GAP_PERIODS, nominal_period_s
 from overplot.telemetry.sources import file_kind, read_table
 from overplot.telemetry.tables import FrameTable
 
@@ -161,7 +155,7 @@ def _read(path: Path, channel_map: ChannelMap | None) -> FrameTable:
     """The file's data; a Chapter 10 file's channels overplot cannot read are skipped (its
     listing names them), not a refusal of the whole file."""
     if file_kind(path).stream is None:
-        return read_table(path, channel_map)
+        return read_table(path, channel_map, as_recorded=True)  # its clock as it is
     reader = Ch10Reader(path, channel_map=channel_map, skip_unsupported=True)
     frames = list(reader)
     return FrameTable.of(frames, what=str(path), report=reader.input)

@@ -8,7 +8,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Protocol
 
 from overplot.aircraft.atmosphere import mach_to_vt_fps
 from overplot.aircraft.jsbsim.flight import JSBSimFlight
@@ -54,6 +54,12 @@ def level_condition(plan: Script, condition: FlightCondition | None) -> FlightCo
         return condition
     assert condition.mach is not None  # FlightCondition guarantees one of the two
     return replace(condition, vt_fps=mach_to_vt_fps(condition.mach, condition.alt_ft), mach=None)
+
+
+class PilotControls(Protocol):
+    """Who moves the controls: ``pilot.Pilot`` (a script), ``recorded_pilot.RecordedPilot``."""
+
+    def controls(self, t_s: float) -> dict[str, float]: ...
 
 
 @dataclass
@@ -115,6 +121,7 @@ def fly(
     stop: threading.Event | None = None,
     condition: FlightCondition | None = None,
     rate_hz: float | None = None,
+    pilot: PilotControls | None = None,
 ) -> Flight:
     """Fly ``plan`` from a trim at ``condition`` (None: the script's test point).
 
@@ -122,7 +129,9 @@ def fly(
     a second (None: the aircraft's own, ``frame_period_s``); with ``realtime``
     the frames come paced by source time (``speed`` times real time), otherwise as fast as
     the machine goes. ``t_offset_s`` starts the source clock later (a demo flying scripts
-    back to back keeps one clock); ``stop`` ends the flight at the next frame once set.
+    back to back keeps one clock); ``stop`` ends the flight at the next frame once set;
+    ``pilot`` moves the controls instead of the script's (a recorded flight's, for
+    ``plan.duration_s``).
     """
     flown = level_condition(plan, condition)
     dt_s = frame_period_s(aircraft, rate_hz)
@@ -140,7 +149,7 @@ def fly(
             "controls": trim_point.controls,
             "outputs": trim_point.outputs,
         }
-    pilot = Pilot(plan, dt_s=dt_s, seed=seed)
+    pilot = pilot or Pilot(plan, dt_s=dt_s, seed=seed)
     instruments = Instrumentation(seed=seed + 1, enabled=instrumented)
     flight = Flight(channels=TELEMETRY_CHANNELS)
     frames = round(plan.duration_s / dt_s)

@@ -1,9 +1,10 @@
 """The one registry from a file's kind (its suffix) to its reader and its writer.
 
-Every command that reads a user's file (replay, identify) opens it here, with the one channel
-map format (``channel_map``); every command that writes telemetry to a file (``sim --out``)
-gets its writer here. A new file format is one ``FileKind`` in ``KINDS``: its reader gives a
-``FrameTable`` (or streams frames), its writer takes frames one at a time.
+Every command that reads a user's file (replay, identify, report, inspect, sim --inputs,
+serve --replay) opens it here, with the one channel map format (``channel_map``); every
+command that writes telemetry to a file (``sim --out``) gets its writer here. A new file
+format is one ``FileKind`` in ``KINDS``: its reader gives a ``FrameTable`` (or streams
+frames), its writer takes frames one at a time.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.intake import InputReport
 from overplot.telemetry.mat import MatWriter, read_mat
+from overplot.telemetry.resample import jitter_note, resample
 from overplot.telemetry.tables import (
     CsvWriter,
     FrameTable,
@@ -133,6 +135,8 @@ class FileFrames:
     def __init__(self, path: Path, kind: FileKind, channel_map: ChannelMap | None) -> None:
         self.path, self._kind, self._map = path, kind, channel_map
         self._table = None if kind.stream is not None else kind.table(path, channel_map)
+        if self._table is not None and (note := jitter_note(self._table.t_s)) is not None:
+            self._table.input.notes.append(note)  # the engine interpolates itself (resample)
         self._stream: CountedFrames | None = None
 
     @property
@@ -186,9 +190,17 @@ def open_frames(path: str | os.PathLike[str], channel_map: ChannelMap | None = N
     return FileFrames(Path(path), file_kind(path), channel_map)
 
 
-def read_table(path: str | os.PathLike[str], channel_map: ChannelMap | None = None) -> FrameTable:
-    """The whole of a CSV, Parquet, MATLAB or Chapter 10 file (of one channel set) as a table."""
-    return file_kind(path).table(Path(path), channel_map)
+def read_table(
+    path: str | os.PathLike[str],
+    channel_map: ChannelMap | None = None,
+    *,
+    as_recorded: bool = False,
+) -> FrameTable:
+    """The whole of a CSV, Parquet, MATLAB or Chapter 10 file (of one channel set) as a table,
+    on a uniform time base if its clock jitters within a few percent (``resample``), or
+    ``as_recorded`` (what ``inspect`` shows: the clock as it is)."""
+    table = file_kind(path).table(Path(path), channel_map)
+    return table if as_recorded else resample(table)
 
 
 def open_writer(
