@@ -4,12 +4,14 @@ measurements, and attributes given twice (listed with notes, never a refusal).""
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from overplot.analysis.inspection import inspect_file
 from overplot.telemetry.ch10_packet import read_packets
 from overplot.telemetry.ch10_writer import PCM_CHANNEL_ID, TIME_CHANNEL_ID, Ch10Writer
 from overplot.telemetry.inventory import NO_MEASUREMENTS, ch10_listing, file_parameters
+from overplot.telemetry.sources import open_frames, read_table
 from overplot.telemetry.tmats import write_pcm_setup
 
 from .conftest import synthetic_run
@@ -80,4 +82,22 @@ def test_a_recorders_file_is_inspected_not_refused(tmp_path: Path, ch10: type) -
     assert [p.name for p in summary.parameters] == file_parameters(path)
     document = summary.to_dict()["chapter10"]
     assert {c["id"] for c in document["channels"]} == {1, 2, 5, 6, 7, 8, 9}
-    assert document["tmats_notes"] == list(summary.input.notes)
+    notes = list(summary.input.notes)
+    assert notes[: len(document["tmats_notes"])] == document["tmats_notes"]
+    assert "packets of channels overplot does not read" in notes[-1]
+
+
+def test_a_recorders_file_is_read_for_replay_and_identify_not_refused(
+    tmp_path: Path, ch10: type
+) -> None:
+    """The engine's and the analysis's readers skip (and say so) the channels overplot does
+    not read: the PCM channel's frames all arrive, the bus packets are counted."""
+    path = recorders_file(tmp_path / "gss.ch10", ch10)
+    expected = synthetic_run(80, RATE_HZ)
+    table = read_table(path)
+    assert table.t_s.size == len(expected)
+    np.testing.assert_allclose(table.values[:, 0], [f.values[0] for f in expected], rtol=1e-6)
+    frames = open_frames(path)
+    assert len(list(frames)) == len(expected)
+    assert sum(frames.input.rejected.values()) == 0
+    assert any("2 packets of channels overplot does not read" in n for n in frames.input.notes)

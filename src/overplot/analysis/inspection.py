@@ -25,7 +25,6 @@ from overplot.analysis.windows import ACTIVE_FRACTION, LEAD_S, maneuver_windows,
 from overplot.channels import PILOT_CONTROLS, SURFACES, validate_name
 from overplot.errors import DecodeError
 from overplot.lti.card import ModelCard
-from overplot.telemetry.ch10_reader import Ch10Reader
 from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, MapEntry
 from overplot.telemetry.intake import InputReport
 from overplot.telemetry.inventory import Ch10Listing, ch10_listing, file_parameters
@@ -152,13 +151,9 @@ def _moved(
 
 
 def _read(path: Path, channel_map: ChannelMap | None) -> FrameTable:
-    """The file's data; a Chapter 10 file's channels overplot cannot read are skipped (its
-    listing names them), not a refusal of the whole file."""
-    if file_kind(path).stream is None:
-        return read_table(path, channel_map, as_recorded=True)  # its clock as it is
-    reader = Ch10Reader(path, channel_map=channel_map, skip_unsupported=True)
-    frames = list(reader)
-    return FrameTable.of(frames, what=str(path), report=reader.input)
+    """The file's data with its clock as recorded (a Chapter 10 file's channels overplot
+    cannot read are skipped by the reader; the listing names them)."""
+    return read_table(path, channel_map, as_recorded=True)
 
 
 def _parameters(names: list[str], channel_map: ChannelMap | None) -> list[Parameter]:

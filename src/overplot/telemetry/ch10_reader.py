@@ -23,6 +23,8 @@ from overplot.telemetry.intake import TIME_NOT_INCREASING, InputReport
 
 REJECTED = (TIME_NOT_INCREASING, "pcm_sync_errors")
 """The decoder's counters of frames it dropped: a file's rejected frames."""
+SKIPPED = ("unsupported_skipped", "undescribed_skipped")
+"""The decoder's counters of packets it skipped (``skip_unsupported``): a note, not a loss."""
 
 
 class Ch10Reader:
@@ -71,12 +73,15 @@ class Ch10Reader:
         """The frames read and those rejected so far, by reason (``intake``)."""
         counters = self.decoder.counters
         rejected = Counter({r: counters[r] for r in REJECTED if counters[r]})
-        return InputReport(
-            counters["frames"] + sum(rejected.values()),
-            rejected,
-            self._first,
-            list(self.decoder.tmats_notes),
-        )
+        skipped = sum(counters[r] for r in SKIPPED)
+        notes = list(self.decoder.tmats_notes)
+        if skipped:
+            notes.append(
+                f"{skipped} packets of channels overplot does not read (MIL-STD-1553, video, "
+                "a setup record's undescribed channel...) skipped; `overplot inspect` lists them"
+            )
+        frames_read = counters["frames"] + sum(rejected.values())
+        return InputReport(frames_read, rejected, self._first, notes)
 
     def __iter__(self) -> Iterator[Frame]:
         """The frames; at the end, the file is refused if it held none or most were rejected

@@ -65,12 +65,15 @@ class CountedFrames(Protocol):
     def input(self) -> InputReport: ...
 
 
+# A recorder's file carries channels overplot does not read (1553 buses, video, ...) beside
+# the PCM and analog ones it does: those packets are counted and skipped, with a note, never
+# a refusal of the whole file (issue 15: a Heim GSS-100's recordings).
 def _ch10_frames(path: Path, channel_map: ChannelMap | None) -> CountedFrames:
-    return Ch10Reader(path, channel_map=channel_map)
+    return Ch10Reader(path, channel_map=channel_map, skip_unsupported=True)
 
 
 def _ch10_table(path: Path, channel_map: ChannelMap | None) -> FrameTable:
-    reader = Ch10Reader(path, channel_map=channel_map)
+    reader = Ch10Reader(path, channel_map=channel_map, skip_unsupported=True)
     frames = list(reader)  # checked at the end (intake)
     return FrameTable.of(frames, what=str(path), report=reader.input)
 
