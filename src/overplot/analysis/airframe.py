@@ -48,6 +48,8 @@ class AxisForm:
     secondary: tuple[str, ...] = ()
     """Estimated by default too, but held at the card's values when the maneuvers do not
     determine them (``identify.identify_card``)."""
+    controls: tuple[str, ...] = ()
+    """The pilot's controls of the axis, whose inputs mark its maneuvers in a flight file."""
 
 
 AXES: dict[str, AxisForm] = {
@@ -69,6 +71,7 @@ AXES: dict[str, AxisForm] = {
         # ten times a transport's), they bend every other estimate; separate aileron and
         # rudder inputs determine them, a maneuver whose loops move both surfaces may not.
         secondary=("L_dr", "N_da"),
+        controls=("stick_roll_in", "pedal_in"),
     ),
     # The short period alone: speed and pitch attitude held at trim. Z_q (nearly 1: the
     # kinematics of alpha) and Z_de (tiny) are held.
@@ -78,6 +81,7 @@ AXES: dict[str, AxisForm] = {
         outputs=("alpha_deg", "q_dps"),
         estimation_outputs=("alpha_deg", "q_dps"),
         params=("Z_alpha", "M_alpha", "M_q", "M_de"),
+        controls=("stick_pitch_in",),
     ),
 }
 

@@ -28,7 +28,7 @@ from overplot.lti.card import ModelCard
 from overplot.telemetry.channel_map import DEFAULT_TIME, ChannelMap, MapEntry
 from overplot.telemetry.intake import InputReport
 from overplot.telemetry.inventory import Ch10Listing, ch10_listing, file_parameters
-from overplot.telemetry.resample import GAP_PERIODS, nominal_period_s
+from overplot.telemetry.resample import Clock, nominal_period_s
 from overplot.telemetry.sources import file_kind, read_table
 from overplot.telemetry.tables import FrameTable
 
@@ -115,19 +115,6 @@ class FileSummary:
 def _finite(value: float) -> float | None:
     """A number for JSON: None for a channel with no finite sample (JSON has no NaN)."""
     return value if np.isfinite(value) else None
-
-
-def clock_jitter(t_s: NDArray[np.float64]) -> tuple[float, float | None]:
-    """The largest deviation of a time step from the nominal period, % of the period, over
-    the steps that are not gaps, and the time the worst step ends at (None: no steps)."""
-    steps = np.diff(t_s)
-    period = nominal_period_s(t_s)
-    if steps.size == 0 or period <= 0:
-        return 0.0, None
-    inside = steps <= GAP_PERIODS * period
-    deviation = np.where(inside, np.abs(steps - period), 0.0)
-    worst = int(np.argmax(deviation))
-    return float(deviation[worst] / period * 100.0), float(t_s[worst + 1])
 
 
 def _moved(
@@ -236,7 +223,8 @@ def inspect_file(
     summary.period_s = nominal_period_s(t)
     summary.span_s = (float(t[0]), float(t[-1]))
     summary.gaps = time_gaps(t)
-    summary.jitter_pct, summary.jitter_at_s = clock_jitter(t)
+    clock = Clock.of(t)
+    summary.jitter_pct, summary.jitter_at_s = 100.0 * clock.jitter, clock.worst_at_s
     channels = {name: table.channel(name) for name in table.schema.names}
     for name, values in channels.items():
         unit = validate_name(name)

@@ -197,7 +197,12 @@ class _Source:
         except KeyError as exc:
             fail(str(exc.args[0]))
         form = AXES[CARD_AXES[chosen]]
-        movers = {c: data.channel(c) for c in form.inputs if c in data.schema}
+        for note in data.input.notes:  # a resampled clock, skipped channels: the user is told
+            typer.echo(f"{path}: {note}", err=self.quiet)
+        # The pilot's controls of the axis mark its maneuvers where recorded (surfaces that a
+        # flight-control system moves stay active longer, and close maneuvers merge).
+        controls = [c for c in form.controls if c in data.schema] or list(form.inputs)
+        movers = {c: data.channel(c) for c in controls if c in data.schema}
         windows = maneuver_windows(data.t_s, movers) if movers else []
         gaps = time_gaps(data.t_s)  # gaps are data: no window spans one; the user is told
         if gaps:

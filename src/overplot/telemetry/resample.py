@@ -68,10 +68,12 @@ def segments(t: NDArray[np.float64]) -> list[slice]:
 @dataclass(frozen=True)
 class Clock:
     """A time column's period (s) and its jitter: the largest departure of a step within a
-    segment from the period, as a fraction of it."""
+    segment from the period, as a fraction of it, and the time that step ends at
+    (``worst_at_s``, None without one)."""
 
     period_s: float
     jitter: float
+    worst_at_s: float | None = None
 
     @classmethod
     def of(cls, t_s: NDArray[np.float64]) -> Clock:
@@ -83,7 +85,9 @@ class Clock:
         within = (steps > 0) & (steps <= GAP_PERIODS * period)  # a gap is not jitter
         if not within.any():
             return cls(period, 0.0)
-        return cls(period, float(np.max(np.abs(steps[within] - period)) / period))
+        departure = np.where(within, np.abs(steps - period), 0.0)
+        worst = int(np.argmax(departure))
+        return cls(period, float(departure[worst]) / period, float(t[worst + 1]))
 
     @property
     def uniform(self) -> bool:
