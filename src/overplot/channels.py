@@ -26,6 +26,10 @@ STANDARD_CHANNELS: tuple[str, ...] = (
 
 # The pilot's controls, in inches: what a maneuver's inputs and the control laws read.
 PILOT_CONTROLS: tuple[str, ...] = ("stick_pitch_in", "stick_roll_in", "pedal_in")
+MANEUVER_QUIET_S = 3.0
+"""A maneuver ends when its inputs have been quiet this long, s: inputs closer than this are
+one maneuver (Fig. 7's pulse and doublets), live (``compare.maneuver``) and in a file's
+windows (``analysis.windows``) alike, so both number a flight's maneuvers the same way."""
 # The primary surfaces, degrees: the F-16's (and the demonstrator's) three, which the
 # simulator and the nonlinear predictor fly.
 PRIMARY_SURFACES: tuple[str, ...] = ("elevator_deg", "aileron_deg", "rudder_deg")

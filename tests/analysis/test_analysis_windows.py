@@ -89,7 +89,8 @@ def test_identify_on_the_maneuver_after_the_gap(
     result = json.loads(run.stdout)
     assert result["converged"]
     # The same window of the second flight recorded alone (its own time) gives the same fit.
-    start, end = maneuver_windows(t, {c: values[c] for c in LATERAL.inputs})[1]
+    # (found, as identify finds them, by the pilot's controls of the axis)
+    start, end = maneuver_windows(t, {c: values[c] for c in LATERAL.controls})[1]
     t2, v2 = _channels(two_flights[1])
     # the window's samples, found in the file's time, taken from the flight by index
     keep = ((t >= start) & (t < end))[t.size - t2.size :]
@@ -100,3 +101,31 @@ def test_identify_on_the_maneuver_after_the_gap(
     direct = identify_card(demo_cards["lateral"], [alone]).estimate
     for name, entry in result["parameters"].items():
         assert entry["estimate"] == pytest.approx(direct.values[name], rel=1e-5), name
+
+
+def test_an_input_that_was_not_flown_does_not_make_the_record_a_maneuver() -> None:
+    """A stick left alone reads its sensor's noise: its largest departure is noise, and a
+    fraction of it is crossed everywhere. It must not turn the whole record into one
+    maneuver (what inspect and identify listed on a lateral file with a pitch stick)."""
+    rng = np.random.default_rng(11)
+    t = np.arange(0.0, 60.0, 0.04)
+    doublet = np.where((t >= 10.0) & (t < 11.0), 0.8, 0.0) - np.where(
+        (t >= 11.0) & (t < 12.0), 0.8, 0.0
+    )
+    flown = doublet + 0.005 * rng.standard_normal(t.size)
+    untouched = 0.005 * rng.standard_normal(t.size)
+    alone = maneuver_windows(t, {"stick_roll_in": flown})
+    assert alone == [(pytest.approx(9.0), pytest.approx(16.0, abs=0.05))]
+    assert maneuver_windows(t, {"stick_roll_in": flown, "stick_pitch_in": untouched}) == alone
+
+
+def test_noise_sigma_is_the_sensor_noise_under_a_maneuver() -> None:
+    from overplot.analysis.windows import noise_sigma
+
+    rng = np.random.default_rng(12)
+    t = np.arange(0.0, 60.0, 0.04)
+    sigma = 0.05
+    trace = 2.0 * np.sin(2 * np.pi * 0.1 * t) * (t > 20) + sigma * rng.standard_normal(t.size)
+    # The median absolute deviation's standard error is about 1.67 sigma / sqrt(n) for a
+    # Gaussian: 4 % at 1,500 samples; the sine's own steps (at most 0.05 a sample) add a bias.
+    assert noise_sigma(trace) == pytest.approx(sigma, rel=0.12)

@@ -16,16 +16,17 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from overplot.analysis.records import TRIM_WINDOW_S
+from overplot.channels import MANEUVER_QUIET_S
 from overplot.errors import ModelError
 from overplot.telemetry.resample import GAP_PERIODS as GAP_PERIODS  # re-exported: gaps, here
 from overplot.telemetry.resample import nominal_period_s
 from overplot.telemetry.resample import segment_starts as _segment_starts
 
 ACTIVE_FRACTION = 0.1
-MERGE_S = 1.5
+MERGE_S = MANEUVER_QUIET_S
 LEAD_S = 1.0
 DECAY_S = 4.0
 
@@ -34,6 +35,22 @@ def time_gaps(t_s: ArrayLike) -> list[tuple[float, float]]:
     """Each gap of a recording's time, (last time before, first time after), s, in order."""
     t = np.asarray(t_s, dtype=np.float64).reshape(-1)
     return [(float(t[i - 1]), float(t[i])) for i in _segment_starts(t)[1:]]
+
+
+NOISE_SIGMAS = 5.0
+"""An input is active only where it departs from trim by more than this many of its noise
+sigmas: below, the departure is the instrument's noise (five sigma: about one false sample in
+two million), and a trace that never departs further was not flown at all."""
+
+
+def noise_sigma(trace: NDArray[np.float64]) -> float:
+    """A trace's white-noise sigma from its first differences (the median absolute one,
+    scaled to a Gaussian's sigma and divided by sqrt 2): a maneuver's few large steps do not
+    move a median, and a slow motion's small ones hardly do."""
+    steps = np.diff(trace[np.isfinite(trace)])
+    if steps.size == 0:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(steps - np.median(steps))) / np.sqrt(2.0))
 
 
 def maneuver_windows(
@@ -55,8 +72,9 @@ def maneuver_windows(
             raise ModelError(f"input {name!r} has {trace.size} samples, time {t.size}")
         departure = np.abs(trace - float(np.nanmean(trace[quiet])))
         largest = float(np.nanmax(departure))
-        if largest > 0:
-            active |= departure > ACTIVE_FRACTION * largest
+        floor = NOISE_SIGMAS * noise_sigma(trace)
+        if largest > floor:  # an input that never left its noise (a stick not flown) is quiet
+            active |= departure > max(ACTIVE_FRACTION * largest, floor)
     period = nominal_period_s(t)
     # Segment bounds: a window starts no earlier than its segment's first sample and ends no
     # later than one period after its last, so none spans a gap.

@@ -14,6 +14,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from overplot.channels import MANEUVER_QUIET_S
+
 # What counts as an input: beyond the stick deadband with margin, or a surface moved.
 DEFAULT_THRESHOLDS = {
     "stick_pitch_in": 0.1,
@@ -81,7 +83,7 @@ class ManeuverTracker:
     their thresholds (else a held pedal would make a maneuver every ``max_s``).
     """
 
-    quiet_s: float = 3.0
+    quiet_s: float = MANEUVER_QUIET_S
     thresholds: Mapping[str, float] = field(default_factory=lambda: dict(DEFAULT_THRESHOLDS))
     max_s: float = MAX_MANEUVER_S
     state: ManeuverState = ManeuverState.IDLE
