@@ -10,21 +10,33 @@ zero-order hold must reproduce the card's discrete matrices.
 
 The axis's names are parameters (a card's own, by default); ``AXES`` gives the forms that
 identification uses when asked for an axis by name.
+
+A maneuver is rarely flown exactly at its card's condition (the demo flies x29-fig7 in the
+phugoid that x29-fig6's pitch inputs leave: 1 % fast and 170 ft low on average). Output error
+holds every derivative it does not estimate at the starting model's value, so a model at the
+card's condition holds the secondary control derivatives at the card's dynamic pressure; the
+free ones then absorb the difference, and the small ones the most (the demo's ``N_p`` moved
+by 35 %, twice its 2-sigma bound, for a 2.6 % difference in dynamic pressure). Hence
+``card_surface_model(card, condition=flown_condition(card, samples))``: the card's model, its
+deliberate errors and identified derivatives included, rebuilt at the condition flown, and
+``transfer_changes`` to give the estimates' changes at the card's own condition.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from overplot.aircraft.derivatives import resolve, scale_derivatives
+from overplot.aircraft.derivatives import derivative, resolve, scale_derivatives
 from overplot.aircraft.linearize import LATERAL_INPUTS, LATERAL_STATES
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import linearize_aircraft, make_aircraft, trim_aircraft
 from overplot.analysis.card_update import identified_derivatives
+from overplot.analysis.estimate import Estimate
 from overplot.analysis.parameters import set_derivatives
 from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
@@ -158,6 +170,7 @@ def card_surface_model(
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
     with_model_errors: bool = True,
+    condition: FlightCondition | None = None,
 ) -> StateSpace:
     """The continuous surface-driven model of a card's test point and axis.
 
@@ -170,6 +183,12 @@ def card_surface_model(
     A card updated by identification (``card_update.updated_card``) gets its identified
     derivatives set after the deliberate errors, as it was built. ``with_model_errors=False``
     gives the model with neither: the linearization of the aircraft itself.
+
+    ``condition`` (``flown_condition``): the model at another flight condition, the one a
+    maneuver was flown at. The aircraft is linearized there and the card's deliberate errors
+    scale it as they scale the card; an identified derivative keeps its identified change
+    from the card's condition (``value there + identified - card's value``). There is no
+    card to check it against.
     """
     aircraft = card.provenance.get("aircraft")
     if not aircraft:
@@ -181,17 +200,30 @@ def card_surface_model(
             "states, inputs and outputs (e.g. AXES['short_period'])"
         )
     names = card.model
-    model = surface_driven_model(
-        aircraft,
-        card_condition(card),
-        states=names.states if states is None else states,
-        inputs=names.inputs if inputs is None else inputs,
-        outputs=names.outputs if outputs is None else outputs,
-        model_errors=card_model_errors(card) if with_model_errors else None,
-    )
+
+    def linearized(at: FlightCondition) -> StateSpace:
+        return surface_driven_model(
+            aircraft,
+            at,
+            states=names.states if states is None else states,
+            inputs=names.inputs if inputs is None else inputs,
+            outputs=names.outputs if outputs is None else outputs,
+            model_errors=card_model_errors(card) if with_model_errors else None,
+        )
+
+    own = card_condition(card)
+    model = linearized(own if condition is None else condition)
     identified = identified_derivatives(card) if with_model_errors else {}
+    if identified and condition is not None:
+        # The identified change from the card's condition, carried to the one flown.
+        unidentified = linearized(own)
+        identified = {
+            n: derivative(model, n) + v - derivative(unidentified, n) for n, v in identified.items()
+        }
     if identified:
         model = set_derivatives(model, identified)
+    if condition is not None:
+        return model
     same_names = (model.states, model.inputs, model.outputs) == (
         names.states,
         names.inputs,
@@ -200,6 +232,37 @@ def card_surface_model(
     if surface_card and same_names and with_model_errors:
         _check_against_card(card, model)
     return model
+
+
+def flown_condition(card: ModelCard, samples: Mapping[str, ArrayLike]) -> FlightCondition | None:
+    """The condition a card's maneuvers were flown at: the card's, with the mean of the
+    measured speed and altitude over the maneuvers (``samples["vt_fps"]``, ``["alt_ft"]``,
+    absolute, in those units). None when either is missing or has no finite sample (flight
+    data without them is taken as flown at the card's condition).
+    """
+    means = {}
+    for channel in ("vt_fps", "alt_ft"):
+        if channel not in samples:
+            return None
+        values = np.asarray(samples[channel], dtype=np.float64).reshape(-1)
+        finite = values[np.isfinite(values)]
+        if finite.size == 0:
+            return None
+        means[channel] = float(np.mean(finite))
+    return replace(card_condition(card), vt_fps=means["vt_fps"], alt_ft=means["alt_ft"])
+
+
+def transfer_changes(estimate: Estimate, model: StateSpace, note: str | None = None) -> Estimate:
+    """An estimate made from one model with its changes carried onto another's values of the
+    same derivatives: ``initial`` becomes ``model``'s, ``values`` that plus the change. For
+    an estimate made at the condition flown, given at the card's condition: the flight's
+    correction, which is what the card has wrong, and what ``moved`` judges. Bounds,
+    correlations and the rest are the estimate's own; ``note`` is added to its notes.
+    """
+    initial = {n: derivative(model, n) for n in estimate.names}
+    values = {n: initial[n] + estimate.change(n) for n in estimate.names}
+    notes = estimate.notes if note is None else (*estimate.notes, note)
+    return replace(estimate, values=values, initial=initial, notes=notes)
 
 
 def _check_against_card(card: ModelCard, model: StateSpace) -> None:
