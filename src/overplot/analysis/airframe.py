@@ -45,6 +45,8 @@ from overplot.lti.statespace import StateSpace
 
 CARD_MATCH_RTOL = 1e-9
 """How closely the rebuilt model's zero-order hold must reproduce a card's matrices."""
+FLOWN_CHANNELS = ("vt_fps", "alt_ft")
+"""The measured channels that say where a maneuver was flown (``flown_condition``)."""
 
 
 @dataclass(frozen=True)
@@ -186,9 +188,8 @@ def card_surface_model(
 
     ``condition`` (``flown_condition``): the model at another flight condition, the one a
     maneuver was flown at. The aircraft is linearized there and the card's deliberate errors
-    scale it as they scale the card; an identified derivative keeps its identified change
-    from the card's condition (``value there + identified - card's value``). There is no
-    card to check it against.
+    scale it as they scale the card; an identified derivative keeps its ratio to the
+    card's condition's value (``carried``). There is no card to check it against.
     """
     aircraft = card.provenance.get("aircraft")
     if not aircraft:
@@ -215,10 +216,11 @@ def card_surface_model(
     model = linearized(own if condition is None else condition)
     identified = identified_derivatives(card) if with_model_errors else {}
     if identified and condition is not None:
-        # The identified change from the card's condition, carried to the one flown.
+        # What was identified at the card's condition, carried to the one flown.
         unidentified = linearized(own)
         identified = {
-            n: derivative(model, n) + v - derivative(unidentified, n) for n, v in identified.items()
+            n: carried(v, derivative(unidentified, n), derivative(model, n))
+            for n, v in identified.items()
         }
     if identified:
         model = set_derivatives(model, identified)
@@ -241,7 +243,7 @@ def flown_condition(card: ModelCard, samples: Mapping[str, ArrayLike]) -> Flight
     data without them is taken as flown at the card's condition).
     """
     means = {}
-    for channel in ("vt_fps", "alt_ft"):
+    for channel in FLOWN_CHANNELS:
         if channel not in samples:
             return None
         values = np.asarray(samples[channel], dtype=np.float64).reshape(-1)
@@ -252,17 +254,38 @@ def flown_condition(card: ModelCard, samples: Mapping[str, ArrayLike]) -> Flight
     return replace(card_condition(card), vt_fps=means["vt_fps"], alt_ft=means["alt_ft"])
 
 
+def carried(value: float, source: float, target: float) -> float:
+    """A derivative's ``value`` relative to a model's ``source`` value, carried to another
+    model whose value is ``target``: in proportion (dimensional derivatives scale with the
+    dynamic pressure, so the ratio to the model is what a condition does not change), or,
+    where the source is zero, as a difference."""
+    if source == 0.0:
+        return target + value - source
+    return value * target / source
+
+
 def transfer_changes(estimate: Estimate, model: StateSpace, note: str | None = None) -> Estimate:
-    """An estimate made from one model with its changes carried onto another's values of the
-    same derivatives: ``initial`` becomes ``model``'s, ``values`` that plus the change. For
-    an estimate made at the condition flown, given at the card's condition: the flight's
-    correction, which is what the card has wrong, and what ``moved`` judges. Bounds,
-    correlations and the rest are the estimate's own; ``note`` is added to its notes.
+    """An estimate made from one model, carried onto another's values of the same
+    derivatives (``carried``): ``initial`` becomes ``model``'s, ``values``, ``std`` and
+    ``cramer_rao`` scale with it (so ``moved`` judges alike). For an estimate made at the
+    condition flown, given at the card's condition: what the card has wrong. Correlations
+    and the rest are the estimate's own; ``note`` is added to its notes.
     """
-    initial = {n: derivative(model, n) for n in estimate.names}
-    values = {n: initial[n] + estimate.change(n) for n in estimate.names}
-    notes = estimate.notes if note is None else (*estimate.notes, note)
-    return replace(estimate, values=values, initial=initial, notes=notes)
+    names = estimate.names
+    initial = {n: derivative(model, n) for n in names}
+    values = {n: carried(estimate.values[n], estimate.initial[n], initial[n]) for n in names}
+    scale = {
+        n: abs(initial[n] / estimate.initial[n]) if estimate.initial[n] != 0.0 else 1.0
+        for n in names
+    }
+    return replace(
+        estimate,
+        values=values,
+        initial=initial,
+        std={n: estimate.std[n] * scale[n] for n in names},
+        cramer_rao={n: estimate.cramer_rao[n] * scale[n] for n in names},
+        notes=estimate.notes if note is None else (*estimate.notes, note),
+    )
 
 
 def _check_against_card(card: ModelCard, model: StateSpace) -> None:
