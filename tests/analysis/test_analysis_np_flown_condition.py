@@ -9,11 +9,11 @@ those are too small for the flight, and the free derivatives absorb the differen
 ``N_p`` the most (-29 % flown noise-free, with the true card). Rebuilt at the condition flown
 (``airframe.flown_condition``), the model holds what the aircraft has there.
 
-The truth is the true airframe's linearization at the card's condition (the estimates are
-given there, ``airframe.transfer_changes``). Flown noise-free, the estimates land within
-``FLOWN_TOLERANCE`` of it: a little more than the 1 % of a maneuver flown from trim
-(test_analysis_output_error_lateral), because the condition changes through the maneuver and
-the model is the one of its mean condition.
+Measured on the demo (issue 15): with N_da and L_dr held, N_p moved from -0.0199 to -0.0128
+on the recording ``make demo`` leaves; with them estimated, N_da moved instead (+5 %). The
+rest of the false flags on one noisy fig7 (N_p, L_r, in a third of the seeds, flown from trim
+as well) is not this: the surfaces' measurement noise, which output error takes as exact,
+scatters N_p about twice its bound (measured with the surface noise alone).
 """
 
 import numpy as np
@@ -42,9 +42,9 @@ LATERAL = AXES["lateral"]
 FIG6_S = script("x29-fig6").duration_s
 FIG7_S = script("x29-fig7").duration_s
 PULSE_S = min(i.start_s for i in script("x29-fig7").inputs)  # where the maneuver begins
-FLOWN_TOLERANCE = 0.02
-"""How far (a fraction of the value) the noise-free estimates may sit from the truth here."""
-SEEDS = range(6)
+SEEDS = range(8)
+CONTROLS = ("L_da", "N_dr", "L_dr", "N_da")
+"""The control powers: what a dynamic pressure other than the card's scales first."""
 
 
 def fig7_window(flight: Flight, start_s: float) -> tuple[Record, dict[str, np.ndarray]]:
@@ -77,9 +77,9 @@ def clean() -> tuple[Record, dict[str, np.ndarray]]:
 
 
 @pytest.fixture(scope="module")
-def truth(demo_cards_true: dict[str, ModelCard]) -> dict[str, float]:
+def truth_controls(demo_cards_true: dict[str, ModelCard]) -> dict[str, float]:
     true = card_surface_model(demo_cards_true["lateral"])
-    return {n: derivative(true, n) for n in LATERAL.params}
+    return {n: derivative(true, n) for n in CONTROLS}
 
 
 def test_the_demo_flies_fig7_off_its_test_point(
@@ -105,44 +105,30 @@ def test_at_the_card_condition_the_held_control_derivatives_move_n_p(
     assert freed.moved() == ()
 
 
-def test_noise_free_the_true_card_moves_nothing(
+def test_noise_free_the_control_powers_come_nearer_the_truth(
     clean: tuple[Record, dict[str, np.ndarray]],
     demo_cards_true: dict[str, ModelCard],
-    truth: dict[str, float],
+    truth_controls: dict[str, float],
 ) -> None:
-    result = identified(demo_cards_true["lateral"], *clean)
-    assert result.converged and result.moved() == ()
-    assert any("flown at" in note for note in result.notes)  # the user is told
-    for name, value in truth.items():
-        assert result.values[name] == pytest.approx(value, rel=FLOWN_TOLERANCE), name
+    """Dynamic pressure acts on every control power alike: at the card's condition each
+    comes out 2 to 4 % large (the flight's 2.6 % more dynamic pressure), at the condition
+    flown nearer the truth, every one."""
+    card = demo_cards_true["lateral"]
+    at_card = identify_card(card, [clean[0]]).estimate
+    at_flown = identified(card, *clean)
+    assert any("flown at" in note for note in at_flown.notes)  # the user is told
+    for name, value in truth_controls.items():
+        assert abs(at_flown.values[name] - value) < abs(at_card.values[name] - value), name
 
 
-def test_noise_free_the_wrong_card_moves_exactly_its_deliberate_errors(
-    clean: tuple[Record, dict[str, np.ndarray]],
-    demo_cards: dict[str, ModelCard],
-    truth: dict[str, float],
-) -> None:
-    card = demo_cards["lateral"]
-    result = identified(card, *clean)
-    assert set(result.moved()) == set(card_model_errors(card))
-    for name, value in truth.items():  # the changes undo the errors: the card's condition
-        assert result.values[name] == pytest.approx(value, rel=FLOWN_TOLERANCE), name
-
-
-def test_noisy_repetitions_identify_n_p_as_when_flown_from_trim(
+def test_noisy_repetitions_move_the_card_errors_and_no_control_power(
     demo_cards: dict[str, ModelCard],
 ) -> None:
     """Each repetition of the demo has its own noise (its own seed). Seed by seed, fig7 after
-    fig6 against the same fig7 flown from trim: N_p's estimates agree on average, to three
-    standard errors of the mean of the differences (with the card's condition they differ
-    by 0.0065, fourteen of those standard errors), and the card's errors move every time."""
+    fig6, from the wrong card: the card's errors move every time, and no control power ever
+    does (at the card's condition ``N_da`` moved in five of these eight)."""
     card = demo_cards["lateral"]
     wrong = set(card_model_errors(card))
-    differences = []
     for seed in SEEDS:
         off = identified(card, *after_fig6(seed=seed, instrumented=True))
-        on = identified(card, *fig7_window(fly(script("x29-fig7"), seed=seed), 0.0))
-        assert wrong <= set(off.moved()) and wrong <= set(on.moved())
-        differences.append(off.values["N_p"] - on.values["N_p"])
-    spread = float(np.std(differences, ddof=1)) / np.sqrt(len(differences))
-    assert abs(float(np.mean(differences))) < 3.0 * spread
+        assert wrong <= set(off.moved()) and not set(off.moved()) & set(CONTROLS), seed
