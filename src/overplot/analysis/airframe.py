@@ -16,7 +16,8 @@ phugoid that x29-fig6's pitch inputs leave: 1 % fast and 170 ft low on average).
 holds every derivative it does not estimate at the starting model's value, so a model at the
 card's condition holds the secondary control derivatives at the card's dynamic pressure; the
 free ones then absorb the difference, and the small ones the most (the demo's ``N_p`` moved
-by 35 %, twice its 2-sigma bound, for a 2.6 % difference in dynamic pressure). Hence
+by 35 %, twice its 2-sigma bound, for a 2.6 % difference in dynamic pressure; with those
+estimated, ``N_da`` moved instead, by 5 %). Hence
 ``card_surface_model(card, condition=flown_condition(card, samples))``: the card's model, its
 deliberate errors and identified derivatives included, rebuilt at the condition flown, and
 ``transfer_changes`` to give the estimates' changes at the card's own condition.
