@@ -22,11 +22,12 @@ def channels(flight: Flight) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 def test_windows_follow_the_pilots_inputs(fig7_noisy: Flight) -> None:
     t, values = channels(fig7_noisy)
     windows = maneuver_windows(t, {c: values[c] for c in ("stick_roll_in", "pedal_in")})
-    # The pulse at 2.5 s; the lateral doublet (4.8 s) and the rudder doublet (7.5 s) follow
-    # each other too closely to be told apart, so they are one maneuver.
-    assert windows == [pytest.approx((1.5, 3.8)), pytest.approx((3.8, 12.0))]
+    # The pulse at 2.5 s, the lateral doublet (4.8 s) and the rudder doublet (7.5 s) follow
+    # each other closer than the engine's quiet period (MANEUVER_QUIET_S), so they are one
+    # maneuver, as the engine finds it live: from a second before the pulse to the end.
+    assert windows == [pytest.approx((1.5, 12.0))]
     truth = fig7_noisy.truth["maneuvers"]
-    assert windows[0][0] < truth[0]["t_start"] and truth[0]["t_end"] <= windows[0][1]
+    assert windows[0][0] < truth[0]["t_start"] and truth[-1]["t_end"] <= windows[0][1]
     with pytest.raises(ModelError, match="no input traces"):
         maneuver_windows(t, {})
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from overplot.analysis.airframe import AXES
+from overplot.analysis.airframe import AXES, FLOWN_CHANNELS, flown_condition
 from overplot.analysis.identify import identify_card
 from overplot.analysis.records import record_from_channels
 from overplot.analysis.windows import GAP_PERIODS, maneuver_windows, time_gaps
@@ -98,7 +98,9 @@ def test_identify_on_the_maneuver_after_the_gap(
     alone = record_from_channels(
         t2[keep], {c: v2[c][keep] for c in v2}, inputs=LATERAL.inputs, outputs=LATERAL.outputs
     )
-    direct = identify_card(demo_cards["lateral"], [alone]).estimate
+    # As the command does: the card's model rebuilt where the window was flown.
+    flown = flown_condition(demo_cards["lateral"], {c: v2[c][keep] for c in FLOWN_CHANNELS})
+    direct = identify_card(demo_cards["lateral"], [alone], condition=flown).estimate
     for name, entry in result["parameters"].items():
         assert entry["estimate"] == pytest.approx(direct.values[name], rel=1e-5), name
 

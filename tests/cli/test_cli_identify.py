@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from overplot.analysis.from_recording import maneuver_record, recording_cards
+from overplot.analysis.airframe import flown_condition
+from overplot.analysis.from_recording import flown_samples, maneuver_record, recording_cards
 from overplot.analysis.identify import identify_card
 from overplot.bank.bank import ModelBank
 from overplot.record import read_recording
@@ -56,7 +57,8 @@ def test_several_recordings_are_the_records_passed_directly(
     rec = read_recording(recording)
     card = recording_cards(rec)["lateral"]
     record = maneuver_record(rec, 3, card)
-    direct = identify_card(card, [record, record]).estimate
+    flown = flown_condition(card, flown_samples(rec, [3, 3]))  # as the command does
+    direct = identify_card(card, [record, record], condition=flown).estimate
     parameters = joint["parameters"]
     assert isinstance(parameters, dict)
     assert {n: p["estimate"] for n, p in parameters.items()} == pytest.approx(direct.values)

@@ -131,7 +131,9 @@ def test_identify_names_the_wrong_derivatives_of_the_demo_card(demo: Path, tmp_p
     assert run.returncode == 0, run.stderr
     found = json.loads(run.stdout)["parameters"]
     moved = {name for name, p in found.items() if p["moved"]}
-    assert {"L_beta", "N_beta", "N_r"} <= moved  # the card's deliberate errors
+    # The card's deliberate errors, and nothing else: fig7 is flown in the phugoid fig6 leaves
+    # (off the test point), and identified at the condition flown (issue 15: N_p was flagged).
+    assert moved == {"L_beta", "N_beta", "N_r"}
     # The card had them at 0.5, 0.6 and 1.6 times the truth: the estimates undo the scales.
     for name, scale in (("L_beta", 0.5), ("N_beta", 0.6), ("N_r", 1.6)):
         assert found[name]["estimate"] == pytest.approx(found[name]["initial"] / scale, rel=0.1)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from overplot.analysis.airframe import AXES
+from overplot.analysis.airframe import AXES, FLOWN_CHANNELS
 from overplot.analysis.identify import CARD_AXES
 from overplot.analysis.records import Record, record_from_channels
 from overplot.errors import ModelError
@@ -61,3 +61,16 @@ def maneuver_record(recording: Recording, number: int, card: ModelCard) -> Recor
         trim=trim,
         name=f"maneuver {number}",
     )
+
+
+def flown_samples(recording: Recording, numbers: list[int]) -> dict[str, np.ndarray]:
+    """The measured speed and altitude (``airframe.FLOWN_CHANNELS``, absolute) over the
+    maneuvers ``numbers``, for ``airframe.flown_condition``; a channel the recording lacks
+    is left out."""
+    t = recording.frames["t"]
+    spans = [recording.whole_maneuver(n, stream="frames").span(t) for n in numbers]
+    return {
+        c: np.concatenate([recording.frames[c][span] for span in spans])
+        for c in FLOWN_CHANNELS
+        if c in recording.frames
+    }

@@ -9,6 +9,11 @@ Output error starts from the card. When it does not converge from there (a card 
 aircraft flown: another aircraft's, a wrong sign), it starts again from equation-error
 estimates (``equation_error``: regression of the measured states' derivatives; SIDPAC's
 order), and the estimate says so (``Estimate.start``, ``start_reason``, a note).
+
+Given the condition the maneuvers were flown at (``airframe.flown_condition``), the estimation
+starts from the card's model rebuilt there, so that the derivatives it holds are the
+aircraft's at that condition, and the estimates are carried back to the card's condition
+(``airframe.transfer_changes``).
 """
 
 from __future__ import annotations
@@ -16,7 +21,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-from overplot.analysis.airframe import AXES, AxisForm, card_surface_model
+from overplot.aircraft.model import FlightCondition
+from overplot.analysis.airframe import (
+    AXES,
+    AxisForm,
+    card_condition,
+    card_surface_model,
+    transfer_changes,
+)
 from overplot.analysis.card_update import updated_card, updated_model
 from overplot.analysis.equation_error import equation_error
 from overplot.analysis.estimate import Estimate
@@ -56,6 +68,7 @@ def identify_card(
     params: Sequence[str] | None = None,
     initial_state: str = "zero",
     max_iter: int = 50,
+    condition: FlightCondition | None = None,
 ) -> Identification:
     """Identify the derivatives of a card's axis from maneuver records.
 
@@ -71,29 +84,46 @@ def identify_card(
         again, when these records do not determine them (poorly determined or unresolved).
     initial_state, max_iter
         As ``output_error.estimate``.
+    condition
+        Where the records were flown (``airframe.flown_condition``), when known; None: at the
+        card's condition.
     """
     form = AXES[CARD_AXES[card.axis]]
-    if card.drive == "surfaces":
-        initial = card_surface_model(card)
-    else:
-        initial = card_surface_model(
-            card, states=form.states, inputs=form.inputs, outputs=form.outputs
+
+    def model_at(at: FlightCondition | None) -> StateSpace:
+        if card.drive == "surfaces":
+            return card_surface_model(card, condition=at)
+        return card_surface_model(
+            card, states=form.states, inputs=form.inputs, outputs=form.outputs, condition=at
         )
+
+    initial = model_at(None)
+    flown = initial if condition is None else model_at(condition)
     cleaned = [despike(r) for r in records]
     despiked = [c.record for c in cleaned]
     if params is not None:
-        result = _fit(initial, form, list(params), despiked, initial_state, max_iter)
+        result = _fit(flown, form, list(params), despiked, initial_state, max_iter)
     else:
         names = [*form.params, *form.secondary]
-        result = _fit(initial, form, names, despiked, initial_state, max_iter)
+        result = _fit(flown, form, names, despiked, initial_state, max_iter)
         undetermined = [n for n in form.secondary if not result.determined(n)]
         if undetermined:  # held at the card's values and the rest estimated again
             kept = [n for n in names if n not in undetermined]
-            result = _fit(initial, form, kept, despiked, initial_state, max_iter)
+            result = _fit(flown, form, kept, despiked, initial_state, max_iter)
             note = (
-                f"held at the card's values, not determined by these maneuvers: {undetermined}"
+                f"held at the card's model's values, not determined by these maneuvers: "
+                f"{undetermined}"
             )
             result = replace(result, notes=(*result.notes, note))
+    if condition is not None:
+        own = card_condition(card)
+        result = transfer_changes(
+            result,
+            initial,
+            f"flown at {condition.vt_fps:.1f} ft/s and {condition.alt_ft:,.0f} ft (the card: "
+            f"{own.vt_fps:g} ft/s, {own.alt_ft:,.0f} ft): the derivatives held are the "
+            "aircraft's there; the estimates are carried to the card's condition in proportion",
+        )
     return Identification(
         form=form,
         estimate=result,

@@ -12,6 +12,8 @@ import typer
 from overplot.cli.app import JsonOpt, app, fail
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from overplot.analysis.records import Record
     from overplot.lti.card import ModelCard
 
@@ -79,6 +81,9 @@ def identify(
     The Klein & Morelli method (Gauss-Newton output error, Cramer-Rao bounds) on maneuvers
     of recordings, or of flight data (CSV, Parquet, MATLAB, Chapter 10; --map names its
     parameters' channels), estimated jointly; --check predicts other files with the result."""
+    import numpy as np
+
+    from overplot.analysis.airframe import flown_condition
     from overplot.analysis.identify import CARD_AXES, identify_card
 
     source = _Source(models, testpoint, channel_map, as_json)
@@ -86,8 +91,12 @@ def identify(
     card: ModelCard | None = None
     records: list[Record] = []
     labels: list[tuple[Path, list[int]]] = []
+    # Where the maneuvers were flown: the card's model is rebuilt there (airframe).
+    flown: dict[str, list[np.ndarray]] = {}
     for recording in recordings:
         found, chosen, maneuvers, numbers = source.maneuvers(recording, maneuver, chosen)
+        for c, values in source.flown.items():
+            flown.setdefault(c, []).append(values)
         if card is not None and found.testpoint != card.testpoint:
             fail(f"{recording}: test point {found.testpoint}, not {card.testpoint}: "
                  "identify one test point at a time")  # fmt: skip
@@ -96,7 +105,9 @@ def identify(
         labels.append((recording, numbers))
     assert card is not None and chosen is not None  # typer requires one recording at least
     names = None if params is None else [p.strip() for p in params.split(",") if p.strip()]
-    result = identify_card(card, records, params=names)
+    samples = {c: np.concatenate(v) for c, v in flown.items()}
+    condition = flown_condition(card, samples)
+    result = identify_card(card, records, params=names, condition=condition)
     validation = None
     if check:
         from overplot.analysis.airframe import AXES
@@ -142,6 +153,8 @@ class _Source:
         self.models, self.testpoint, self.channel_map, self.quiet = (
             models, testpoint, channel_map, quiet
         )  # fmt: skip
+        # The last maneuvers' measured speed and altitude (airframe.FLOWN_CHANNELS).
+        self.flown: dict[str, np.ndarray] = {}
 
     def maneuvers(
         self, path: Path, spec: str, chosen: str | None
@@ -154,7 +167,12 @@ class _Source:
     def _recording(
         self, path: Path, spec: str, chosen: str | None
     ) -> tuple[ModelCard, str, list[Record], list[int]]:
-        from overplot.analysis.from_recording import maneuver_axis, maneuver_record, recording_cards
+        from overplot.analysis.from_recording import (
+            flown_samples,
+            maneuver_axis,
+            maneuver_record,
+            recording_cards,
+        )
         from overplot.record import read_recording
 
         rec = read_recording(path)
@@ -173,6 +191,7 @@ class _Source:
                      "identify one axis at a time (--axis)")  # fmt: skip
             chosen = chosen or axes[numbers[0]]
             found = cards[chosen]
+            self.flown = flown_samples(rec, numbers)
             return found, chosen, [maneuver_record(rec, n, found) for n in numbers], numbers
         except KeyError as exc:
             fail(str(exc.args[0]))
@@ -182,7 +201,9 @@ class _Source:
     ) -> tuple[ModelCard, str, list[Record], list[int]]:
         if self.models is None or self.testpoint is None:
             fail("flight data needs --models DIR and --testpoint NAME (and --map MAP.toml)")
-        from overplot.analysis.airframe import AXES
+        import numpy as np
+
+        from overplot.analysis.airframe import AXES, FLOWN_CHANNELS
         from overplot.analysis.identify import CARD_AXES
         from overplot.analysis.records import record_from_table
         from overplot.analysis.windows import GAP_PERIODS, maneuver_windows, time_gaps
@@ -218,6 +239,12 @@ class _Source:
                               start_s=windows[n - 1][0], end_s=windows[n - 1][1], name=path.name)
             for n in numbers
         ]  # fmt: skip
+        kept = [(data.t_s >= windows[n - 1][0]) & (data.t_s < windows[n - 1][1]) for n in numbers]
+        self.flown = {
+            c: np.concatenate([data.channel(c)[keep] for keep in kept])
+            for c in FLOWN_CHANNELS
+            if c in data.schema and kept
+        }
         return found, chosen, maneuvers, numbers
 
 
