@@ -30,8 +30,7 @@ from overplot.aircraft.derivatives import derivative, resolve
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import linearize_aircraft, make_aircraft, trim_aircraft
 from overplot.analysis.airframe import AXES
-from overplot.analysis.records import record_from_table
-from overplot.analysis.windows import maneuver_windows
+from overplot.analysis.from_file import file_maneuvers
 from overplot.lti.statespace import StateSpace
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.sources import read_table
@@ -74,20 +73,18 @@ def linearization() -> StateSpace:
 
 def _rms_motion(path: Path, axis: str) -> dict[str, float]:
     """The rms of each equation variable over the file's maneuvers (perturbations from trim,
-    in the equations' units)."""
-    form = AXES[axis]
-    data = read_table(path, ChannelMap.load(MAP))
-    windows = maneuver_windows(data.t_s, {c: data.channel(c) for c in form.controls})
-    channels = [c for c, _ in SIGNALS.values() if c in data.schema]
-    records = [
-        record_from_table(data, inputs=channels, outputs=channels, start_s=a, end_s=b)
-        for a, b in windows
-    ]
+    in the equations' units), the maneuvers found as identify finds them."""
+    found = file_maneuvers(read_table(path, ChannelMap.load(MAP)), AXES[axis])
+    records = found.records(list(range(1, len(found.windows) + 1)))
     rms = {}
     for variable, (channel, factor) in SIGNALS.items():
-        if channel in channels:
+        if channel in records[0].inputs:
+            samples = np.concatenate([r.input(channel) for r in records])
+        elif channel in records[0].outputs:
             samples = np.concatenate([r.output(channel) for r in records])
-            rms[variable] = factor * float(np.sqrt(np.nanmean(samples**2)))
+        else:
+            continue
+        rms[variable] = factor * float(np.sqrt(np.nanmean(samples**2)))
     return rms
 
 

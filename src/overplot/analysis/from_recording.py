@@ -16,10 +16,6 @@ from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
 from overplot.record import Recording
 
-# The pilot's controls of each axis: a maneuver's axis is the one whose controls moved most.
-PITCH = ("stick_pitch_in",)
-LATERAL = ("stick_roll_in", "pedal_in")
-
 
 def recording_cards(recording: Recording) -> dict[str, ModelCard]:
     """The session's model cards, by axis, as the recording keeps them."""
@@ -42,7 +38,8 @@ def maneuver_axis(recording: Recording, number: int) -> str:
             default=0.0,
         )
 
-    return "longitudinal" if movement(PITCH) >= movement(LATERAL) else "lateral"
+    pitch, lateral = (AXES[CARD_AXES[axis]].controls for axis in ("longitudinal", "lateral"))
+    return "longitudinal" if movement(pitch) >= movement(lateral) else "lateral"
 
 
 def maneuver_record(recording: Recording, number: int, card: ModelCard) -> Record:

@@ -201,12 +201,10 @@ class _Source:
     ) -> tuple[ModelCard, str, list[Record], list[int]]:
         if self.models is None or self.testpoint is None:
             fail("flight data needs --models DIR and --testpoint NAME (and --map MAP.toml)")
-        import numpy as np
-
-        from overplot.analysis.airframe import AXES, FLOWN_CHANNELS
+        from overplot.analysis.airframe import AXES
+        from overplot.analysis.from_file import file_maneuvers
         from overplot.analysis.identify import CARD_AXES
-        from overplot.analysis.records import record_from_table
-        from overplot.analysis.windows import GAP_PERIODS, maneuver_windows, time_gaps
+        from overplot.analysis.windows import GAP_PERIODS
         from overplot.bank.bank import ModelBank
         from overplot.telemetry.channel_map import ChannelMap
         from overplot.telemetry.sources import read_table
@@ -217,34 +215,19 @@ class _Source:
             found = ModelBank(self.models).cards(self.testpoint)[chosen]
         except KeyError as exc:
             fail(str(exc.args[0]))
-        form = AXES[CARD_AXES[chosen]]
         for note in data.input.notes:  # a resampled clock, skipped channels: the user is told
             typer.echo(f"{path}: {note}", err=self.quiet)
-        # The pilot's controls of the axis mark its maneuvers where recorded (surfaces that a
-        # flight-control system moves stay active longer, and close maneuvers merge).
-        controls = [c for c in form.controls if c in data.schema] or list(form.inputs)
-        movers = {c: data.channel(c) for c in controls if c in data.schema}
-        windows = maneuver_windows(data.t_s, movers) if movers else []
-        gaps = time_gaps(data.t_s)  # gaps are data: no window spans one; the user is told
-        if gaps:
-            spans = ", ".join(f"{t0:g}-{t1:g} s" for t0, t1 in gaps)
+        file = file_maneuvers(data, AXES[CARD_AXES[chosen]])
+        if file.gaps:  # gaps are data: no maneuver spans one; the user is told
+            spans = ", ".join(f"{t0:g}-{t1:g} s" for t0, t1 in file.gaps)
             typer.echo(
-                f"{path}: {len(gaps)} time gap(s) (steps over {GAP_PERIODS:g} sample "
+                f"{path}: {len(file.gaps)} time gap(s) (steps over {GAP_PERIODS:g} sample "
                 f"periods), no maneuver spans one: {spans}",
                 err=self.quiet,  # stdout stays one JSON object
             )
-        numbers = _numbers(spec, range(1, len(windows) + 1), str(path), " in its inputs")
-        maneuvers = [
-            record_from_table(data, inputs=form.inputs, outputs=form.outputs,
-                              start_s=windows[n - 1][0], end_s=windows[n - 1][1], name=path.name)
-            for n in numbers
-        ]  # fmt: skip
-        kept = [(data.t_s >= windows[n - 1][0]) & (data.t_s < windows[n - 1][1]) for n in numbers]
-        self.flown = {
-            c: np.concatenate([data.channel(c)[keep] for keep in kept])
-            for c in FLOWN_CHANNELS
-            if c in data.schema and kept
-        }
+        numbers = _numbers(spec, range(1, len(file.windows) + 1), str(path), " in its inputs")
+        self.flown = file.flown_samples(numbers)
+        maneuvers = file.records(numbers, name=path.name)
         return found, chosen, maneuvers, numbers
 
 
