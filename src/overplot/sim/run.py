@@ -16,7 +16,7 @@ from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
 from overplot.errors import AircraftError
 from overplot.fcs.demo import flight_control_system
-from overplot.sim.flight import TELEMETRY_CHANNELS, FlightSimulator
+from overplot.sim.flight import TELEMETRY_CHANNELS, FlightSimulator, LimitRecord
 from overplot.sim.measurement import Instrumentation
 from overplot.sim.pilot import Pilot, Script
 
@@ -137,8 +137,8 @@ def fly(
     dt_s = frame_period_s(aircraft, rate_hz)
     sim: FlightSimulator | JSBSimFlight
     if aircraft.startswith("jsbsim:"):
-        # JSBSim flies its own flight-control system: no overplot FCS, no limit record.
-        sim = JSBSimFlight(aircraft, flown, dt_s=dt_s)
+        # JSBSim flies its own flight-control system; its actuators' limits are its XML's.
+        sim = JSBSimFlight(aircraft, flown, dt_s=dt_s, limits=LimitRecord())
         trim: dict[str, Any] = {"commands": sim.trim_commands}
     else:
         model = make_aircraft(aircraft, xcg=flown.xcg, weight_lb=flown.weight_lb)
@@ -170,7 +170,8 @@ def fly(
         sim.advance_frame(controls)
         if not sim.finite:
             raise RuntimeError(f"the simulation diverged at t = {t_s:.3f} s")
-    limits = sim.limits.intervals if isinstance(sim, FlightSimulator) else {}
+    assert isinstance(sim.limits, LimitRecord)  # both simulators record into one
+    limits = sim.limits.intervals
     assert flown.vt_fps is not None  # level_condition gives a true airspeed
     asked = {"vt_fps": flown.vt_fps, "alt_ft": flown.alt_ft}
     asked |= {k: v for k in ("xcg", "weight_lb") if (v := getattr(flown, k)) is not None}

@@ -11,12 +11,20 @@ or pedal = 1). Signs: overplot's ``stick_pitch_in`` is positive aft (nose up) an
 elevator command positive nose down, so it is negated; ``stick_roll_in`` positive right rolls
 right, as JSBSim's aileron command; ``pedal_in`` positive right yaws nose right, which is
 JSBSim's negative rudder command.
+
+The truth of the actuators: given a ``limits`` record (``sim.flight.LimitRecord``), each
+integration step at which a surface moved by its rate limit times the step (to
+``RATE_TOLERANCE``) is noted from the step's start to its end, and each step's end at which it
+sat on a travel limit (to ``STOP_TOLERANCE_DEG``); the limits are the FCS XML's
+(``actuators.actuator_limits``).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
+from overplot.aircraft.jsbsim.actuators import actuator_limits
 from overplot.aircraft.jsbsim.fdm import new_fdm, quiet
 from overplot.aircraft.jsbsim.mapping import (
     OUTPUT_NAMES,
@@ -26,7 +34,7 @@ from overplot.aircraft.jsbsim.mapping import (
 )
 from overplot.aircraft.jsbsim.trim import run_level_trim
 from overplot.aircraft.model import FlightCondition
-from overplot.errors import TrimError
+from overplot.errors import AircraftError, TrimError
 
 STICK_PITCH_TRAVEL_IN = 5.0
 STICK_ROLL_TRAVEL_IN = 4.0
@@ -36,12 +44,30 @@ COMMANDS = {  # pilot control -> (JSBSim command, sign times 1/travel)
     "stick_roll_in": ("fcs/aileron-cmd-norm", 1.0 / STICK_ROLL_TRAVEL_IN),
     "pedal_in": ("fcs/rudder-cmd-norm", -1.0 / PEDAL_TRAVEL_IN),
 }
+# A step moving by at least (1 - RATE_TOLERANCE) of rate limit x step is on the rate limit:
+# JSBSim's kinematic moves by exactly rate x step, up to round-off; a step that reaches its
+# target moves less.
+RATE_TOLERANCE = 1e-6
+STOP_TOLERANCE_DEG = 1e-6
+
+
+class LimitNotes(Protocol):
+    """Where the limits reached are noted (``sim.flight.LimitRecord``)."""
+
+    def note(self, surface: str, kind: str, active: bool, t_s: float) -> None: ...
 
 
 class JSBSimFlight:
     """A JSBSim aircraft trimmed straight and level at ``condition``, flown frame by frame."""
 
-    def __init__(self, name: str, condition: FlightCondition, *, dt_s: float = 0.025) -> None:
+    def __init__(
+        self,
+        name: str,
+        condition: FlightCondition,
+        *,
+        dt_s: float = 0.025,
+        limits: LimitNotes | None = None,
+    ) -> None:
         self.name = name.removeprefix("jsbsim:")
         with quiet():
             fdm = new_fdm(self.name)
@@ -58,6 +84,16 @@ class JSBSimFlight:
         self.trim_commands = {cmd: float(fdm[cmd]) for cmd, _ in COMMANDS.values()}
         self.throttle = float(fdm["fcs/throttle-cmd-norm"])
         self._links = surface_links(fdm)
+        self.step_s = dt_s / self._steps
+        self.t_s = 0.0  # the end of the last integration step, from the trim
+        self.limits = limits
+        self.actuators = {}
+        if limits is not None:
+            try:
+                self.actuators = actuator_limits(self.name)
+            except AircraftError:  # an FCS whose limits are not read: no truth of them
+                pass
+        self._positions = surface_deflections_deg(fdm, self._links)
 
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
         """The standard channels now, with the surfaces and the pilot's controls."""
@@ -76,6 +112,26 @@ class JSBSimFlight:
         with quiet():
             for _ in range(self._steps):
                 self.fdm.run()
+                self._note_limits()
+
+    def _note_limits(self) -> None:
+        """Note the limits reached in the step just run (JSBSim's own integration step)."""
+        start_s = self.t_s
+        self.t_s += self.step_s
+        if self.limits is None:
+            return
+        now = surface_deflections_deg(self.fdm, self._links)
+        for surface, limit in self.actuators.items():
+            if limit.rate_dps is not None:
+                moved = abs(now[surface] - self._positions[surface])
+                on_rate = moved >= limit.rate_dps * self.step_s * (1.0 - RATE_TOLERANCE)
+                self.limits.note(surface, "rate", on_rate, start_s)
+                self.limits.note(surface, "rate", on_rate, self.t_s)
+            on_stop = not (
+                limit.min + STOP_TOLERANCE_DEG < now[surface] < limit.max - STOP_TOLERANCE_DEG
+            )
+            self.limits.note(surface, "position", on_stop, self.t_s)
+        self._positions = now
 
     @property
     def finite(self) -> bool:
