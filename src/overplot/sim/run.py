@@ -179,4 +179,9 @@ def fly(
         asked["mach"] = condition.mach  # the speed as asked, beside the vt it was flown at
     flight.truth = _truth(plan, aircraft, asked, trim, limits, instruments, seed)
     flight.truth["rate_hz"] = 1.0 / dt_s
+    if isinstance(sim, JSBSimFlight):  # the limits judged against (none: not read)
+        flight.truth["actuator_limits"] = {
+            s: {"min": lim.min, "max": lim.max, "rate_dps": lim.rate_dps}
+            for s, lim in sim.actuators.items()
+        }
     return flight

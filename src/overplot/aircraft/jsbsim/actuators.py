@@ -104,7 +104,8 @@ def _aerosurface_scale(component: ET.Element, upstream: _Limits, where: str) -> 
         return upstream.scaled(up)
     if upstream.rate is not None:  # one rate limit would be two surface rates
         raise AircraftError(f"{where}: a rate limit through an asymmetric scale is not read")
-    return _Limits(*(x * (up if x > 0 else down) for x in (upstream.lo, upstream.hi)), None)
+    lo, hi = (x * (up if x > 0 else down) for x in (upstream.lo, upstream.hi))
+    return _Limits(lo, hi, None)
 
 
 def _trace(components: dict[str, ET.Element], prop: str, where: str, depth: int = 0) -> _Limits:

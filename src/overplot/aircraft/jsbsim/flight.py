@@ -22,6 +22,7 @@ sat on a travel limit (to ``STOP_TOLERANCE_DEG``); the limits are the FCS XML's
 from __future__ import annotations
 
 import math
+from contextlib import suppress
 from typing import Protocol
 
 from overplot.aircraft.jsbsim.actuators import actuator_limits
@@ -35,6 +36,7 @@ from overplot.aircraft.jsbsim.mapping import (
 from overplot.aircraft.jsbsim.trim import run_level_trim
 from overplot.aircraft.model import FlightCondition
 from overplot.errors import AircraftError, TrimError
+from overplot.lti.card import SurfaceLimits
 
 STICK_PITCH_TRAVEL_IN = 5.0
 STICK_ROLL_TRAVEL_IN = 4.0
@@ -87,12 +89,10 @@ class JSBSimFlight:
         self.step_s = dt_s / self._steps
         self.t_s = 0.0  # the end of the last integration step, from the trim
         self.limits = limits
-        self.actuators = {}
+        self.actuators: dict[str, SurfaceLimits] = {}
         if limits is not None:
-            try:
+            with suppress(AircraftError):  # an FCS whose limits are not read: no truth of them
                 self.actuators = actuator_limits(self.name)
-            except AircraftError:  # an FCS whose limits are not read: no truth of them
-                pass
         self._positions = surface_deflections_deg(fdm, self._links)
 
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
