@@ -87,7 +87,7 @@ class JSBSimFlight:
         self.throttle = float(fdm["fcs/throttle-cmd-norm"])
         self._links = surface_links(fdm)
         self.step_s = dt_s / self._steps
-        self.t_s = 0.0  # the end of the last integration step, from the trim
+        self._step = 0  # integration steps run since the trim
         self.limits = limits
         self.actuators: dict[str, SurfaceLimits] = {}
         if limits is not None:
@@ -116,8 +116,9 @@ class JSBSimFlight:
 
     def _note_limits(self) -> None:
         """Note the limits reached in the step just run (JSBSim's own integration step)."""
-        start_s = self.t_s
-        self.t_s += self.step_s
+        start_s = self._step * self.step_s
+        self._step += 1
+        end_s = self._step * self.step_s  # counted, not summed: no round-off creeps in
         if self.limits is None:
             return
         now = surface_deflections_deg(self.fdm, self._links)
@@ -126,11 +127,11 @@ class JSBSimFlight:
                 moved = abs(now[surface] - self._positions[surface])
                 on_rate = moved >= limit.rate_dps * self.step_s * (1.0 - RATE_TOLERANCE)
                 self.limits.note(surface, "rate", on_rate, start_s)
-                self.limits.note(surface, "rate", on_rate, self.t_s)
+                self.limits.note(surface, "rate", on_rate, end_s)
             on_stop = not (
                 limit.min + STOP_TOLERANCE_DEG < now[surface] < limit.max - STOP_TOLERANCE_DEG
             )
-            self.limits.note(surface, "position", on_stop, self.t_s)
+            self.limits.note(surface, "position", on_stop, end_s)
         self._positions = now
 
     @property
