@@ -215,8 +215,6 @@ class _Source:
             found = ModelBank(self.models).cards(self.testpoint)[chosen]
         except KeyError as exc:
             fail(str(exc.args[0]))
-        for note in data.input.notes:  # a resampled clock, skipped channels: the user is told
-            typer.echo(f"{path}: {note}", err=self.quiet)
         file = file_maneuvers(data, AXES[CARD_AXES[chosen]])
         if file.gaps:  # gaps are data: no maneuver spans one; the user is told
             spans = ", ".join(f"{t0:g}-{t1:g} s" for t0, t1 in file.gaps)
@@ -228,6 +226,10 @@ class _Source:
         numbers = _numbers(spec, range(1, len(file.windows) + 1), str(path), " in its inputs")
         self.flown = file.flown_samples(numbers)
         maneuvers = file.records(numbers, name=path.name)
+        # A resampled clock, skipped channels: the user is told, once the file is usable (a
+        # file refused says why in its one line).
+        for note in data.input.notes:
+            typer.echo(f"{path}: {note}", err=self.quiet)
         return found, chosen, maneuvers, numbers
 
 
