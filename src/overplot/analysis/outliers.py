@@ -1,116 +1,16 @@
-"""Spikes: isolated samples that leave a smooth trace and come straight back.
-
-The seed paper's sideslip trace carried such spikes ("the result of noisy aircraft
-measurements"); one 2.5 deg spike weighs in a least-squares fit as much as thousands of
-samples of ordinary noise, so they are found and excluded before any estimation.
-
-A sample is compared with the cubic through its four neighbours (two each side, itself left
-out), ``y_hat[k] = (-y[k-2] + 4 y[k-1] + 4 y[k+1] - y[k+2]) / 6``. On a smooth trace the
-difference is tiny (fourth-order in the sample interval); on noise it is about 1.4 times the
-noise; a spike shows in full at its own sample (and at 2/3 of its size beside it). A sample is
-a spike when its difference is the largest within two samples each side, exceeds both
-
-- ``THRESHOLD_SIGMA`` times the robust scale of all the differences (1.4826 times their
-  median absolute deviation, so a few spikes do not raise the scale they are judged by), and
-- ``FLOOR_FRACTION`` of the trace's spread (noise-free data have a robust scale near zero),
-
-and the sample jumps away from both neighbours, in the same direction, by more than
-``RETURN_RATIO`` times the step between each neighbour and the next one out. The last test
-tells a spike from a sharp corner of the signal itself: where a surface reverses at its rate
-limit, or starts to move, the jumps beside the corner are no larger than the steps before
-and after it (a corner is a change of slope, a spike a departure and a return).
-
-Found spikes are replaced by the prediction and the search repeated, so that two spikes close
-together are both found. The first and last two samples are never judged.
-
-References
-----------
-F. R. Hampel, "The influence curve and its role in robust estimation", JASA 69, 1974 (the
-median absolute deviation as a robust scale); R. K. Pearson, "Outliers in process modeling and
-identification", IEEE TCST 10(1), 2002 (outlier identifiers for dynamic data).
-"""
+"""Despiking a record before an identification: its output spikes excluded, its input spikes
+mended. The rule that finds a spike is ``telemetry.spikes`` (shared with the comparison's
+verdicts)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from overplot.analysis.records import Record
-from overplot.lti.statespace import FloatArray
-
-THRESHOLD_SIGMA = 6.0
-"""How many robust standard deviations make a spike (Gaussian noise: about 2e-9 per sample)."""
-FLOOR_FRACTION = 0.02
-"""The smallest spike, as a fraction of the trace's spread (0.5 to 99.5 percentile)."""
-MAD_TO_SIGMA = 1.4826
-"""The median absolute deviation of Gaussian noise times this is its standard deviation."""
-RETURN_RATIO = 3.0
-"""How much larger than the neighbouring steps the jumps to and from a spike must be."""
-MAX_PASSES = 10
-
-
-def _leave_one_out_residual(y: FloatArray) -> FloatArray:
-    """``y[k]`` minus the cubic through ``y[k-2], y[k-1], y[k+1], y[k+2]``; NaN at the ends."""
-    residual = np.full(y.shape, np.nan)
-    residual[2:-2] = y[2:-2] - (-y[:-4] + 4.0 * y[1:-3] + 4.0 * y[3:-1] - y[4:]) / 6.0
-    return residual
-
-
-def _departs_and_returns(y: FloatArray, residual: FloatArray, ratio: float) -> NDArray[np.bool_]:
-    """Where ``y[k]`` jumps from both neighbours in its residual's direction by more than
-    ``ratio`` times the neighbours' own steps outward."""
-    result = np.zeros(y.shape, dtype=bool)
-    centre = y[2:-2]
-    before, after = centre - y[1:-3], centre - y[3:-1]
-    outward = np.maximum(np.abs(y[1:-3] - y[:-4]), np.abs(y[4:] - y[3:-1]))
-    sign = np.sign(residual[2:-2])
-    jump = np.minimum(sign * before, sign * after)
-    with np.errstate(invalid="ignore"):
-        result[2:-2] = jump > ratio * outward
-    return result
-
-
-def find_spikes(
-    y: ArrayLike,
-    *,
-    threshold_sigma: float = THRESHOLD_SIGMA,
-    floor_fraction: float = FLOOR_FRACTION,
-    return_ratio: float = RETURN_RATIO,
-) -> NDArray[np.bool_]:
-    """Which samples of the trace ``y`` are spikes (module docstring). NaN samples are
-    ignored and never reported."""
-    trace = np.array(y, dtype=np.float64).reshape(-1)
-    spikes = np.zeros(trace.shape, dtype=bool)
-    finite = trace[np.isfinite(trace)]
-    if finite.size < 8:
-        return spikes
-    spread = float(np.percentile(finite, 99.5) - np.percentile(finite, 0.5))
-    for _ in range(MAX_PASSES):
-        residual = _leave_one_out_residual(trace)
-        judged = np.isfinite(residual)
-        if not np.any(judged):
-            break
-        values = residual[judged]
-        scale = MAD_TO_SIGMA * float(np.median(np.abs(values - np.median(values))))
-        limit = max(threshold_sigma * scale, floor_fraction * spread)
-        size = np.where(judged, np.abs(residual), 0.0)
-        padded = np.pad(size, 2)
-        neighbourhood = np.max(
-            np.stack([padded[i : i + size.size] for i in range(5)]), axis=0
-        )  # the largest |residual| within two samples each side
-        found = (
-            (size > limit)
-            & (size >= neighbourhood)
-            & _departs_and_returns(trace, residual, return_ratio)
-        )
-        if not np.any(found):
-            break
-        spikes |= found
-        trace = trace.copy()
-        trace[found] -= residual[found]  # replaced by the prediction from the neighbours
-    return spikes
+from overplot.telemetry.spikes import find_spikes as find_spikes
+from overplot.telemetry.spikes import leave_one_out_residual
 
 
 @dataclass(frozen=True)
@@ -144,7 +44,7 @@ def despike(record: Record, *, inputs: bool = True, **options: float) -> Despike
         for j, name in enumerate(record.inputs):
             mask = find_spikes(u[:, j], **options)
             if np.any(mask):
-                u[mask, j] -= _leave_one_out_residual(u[:, j])[mask]
+                u[mask, j] -= leave_one_out_residual(u[:, j])[mask]
                 found[name] = [float(t) for t in record.t_s[mask]]
     mended = Record(record.t_s, record.inputs, record.outputs, u, z, record.name)
     return Despiked(mended, found)

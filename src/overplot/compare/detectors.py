@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from overplot.compare.noise import widened
 from overplot.lti.card import SurfaceLimits, Tolerance
 
 RATE_MARGIN = 0.10  # a rate within 10 % of the limit counts as on it (sensor noise, lag)
@@ -119,9 +120,12 @@ def on_position_limit(position: float, limits: SurfaceLimits) -> bool:
 @dataclass
 class ToleranceBand:
     """A channel's live tolerance band: the less restrictive of the absolute tolerance and
-    the relative one times the largest measured magnitude so far in the maneuver."""
+    the relative one times the largest measured magnitude so far in the maneuver, widened by
+    the channel's measured noise (``noise`` rms, from the trim window; ``compare.noise.
+    widened``, the rule the verdicts use), so that noise is never taken for a divergence."""
 
     tolerance: Tolerance
+    noise: float = math.nan  # no estimate: the card's band alone
     peak: float = 0.0
 
     def reset(self) -> None:
@@ -130,7 +134,7 @@ class ToleranceBand:
     def width(self, measured: float) -> float:
         if math.isfinite(measured):
             self.peak = max(self.peak, abs(measured))
-        return max(self.tolerance.abs, self.tolerance.rel * self.peak)
+        return widened(max(self.tolerance.abs, self.tolerance.rel * self.peak), self.noise)
 
 
 def divergence(

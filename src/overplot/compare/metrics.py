@@ -7,6 +7,15 @@ References
 - 14 CFR Part 60, Appendix A, Table A2A: a tolerance in percent applies to the parameter's
   maximum in the maneuver; where two are given, the less restrictive may be used.
 - E. A. Morelli, SIDPAC ``estlag``: a pure time shift by cross-correlation.
+
+The verdict (``agrees``, ``disagrees``, ``not excited``) is judged against the measured
+noise (``compare.noise``): isolated spikes of the flight trace are excluded first
+(``telemetry.spikes``, the rule identification uses), the band is widened by the noise, and
+a channel whose flight did not move beyond the noise (``compare.noise.EXCITED_SIGMA``) is
+``not excited``: its U (of noise against a prediction of next to nothing) and tolerance check
+say nothing and are left out, unless the prediction left the band all the same (a model that
+departs from a quiet flight is wrong: ``disagrees``). A prediction that drifts inside the band
+(a lateral model integrating the surfaces' noise in a pitch maneuver) excites nothing.
 """
 
 from __future__ import annotations
@@ -18,27 +27,36 @@ import numpy as np
 from numpy.typing import NDArray
 
 from overplot.compare.detectors import DIVERGENCE_HOLD_S
+from overplot.compare.noise import excited, noise_rms, widened
 from overplot.lti.card import Tolerance
 from overplot.lti.statespace import FloatArray
+from overplot.telemetry.spikes import find_spikes
+
+AGREES, DISAGREES, NOT_EXCITED = "agrees", "disagrees", "not excited"
 
 
 @dataclass(frozen=True)
 class Agreement:
     """How well a prediction follows the flight on one channel over one span of frames."""
 
-    tic: float  # Theil's inequality coefficient U: 0 perfect, 1 no agreement
+    tic: float  # Theil's inequality coefficient U: 0 perfect, 1 no agreement; NaN unexcited
     bias_proportion: float
     variance_proportion: float
     covariance_proportion: float
     rms: float  # rms of measured - predicted, the channel's unit
     max_abs: float  # largest |measured - predicted|
-    tolerance: float  # the band applied: max(abs, rel * max |measured|)
+    tolerance: float  # the band applied: max(abs, rel * max |measured|) widened by the noise
     longest_outside_s: float  # the longest time the residual stayed outside the band
-    within_tolerance: bool  # never outside the band longer than the divergence hold time
+    # never outside the band longer than the divergence hold time; None when not excited
+    within_tolerance: bool | None
     lag_s: float  # best shift of the prediction onto the flight; > 0: the flight lags
     frames: int
+    noise_rms: float = math.nan  # the residual's noise (compare.noise), the channel's unit
+    excited: bool = True  # the flight left trim by more than the noise
+    verdict: str = AGREES  # agrees | disagrees | not excited
+    spikes_excluded: int = 0  # flight samples left out as isolated spikes
 
-    def to_dict(self) -> dict[str, float | bool | int]:
+    def to_dict(self) -> dict[str, float | bool | int | str | None]:
         return asdict(self)
 
 
@@ -122,31 +140,46 @@ def agreement(
     tolerance: Tolerance | None,
     hold_s: float = DIVERGENCE_HOLD_S,
 ) -> Agreement:
-    """The agreement figures of one channel (measured and predicted both minus trim).
+    """The agreement figures and verdict of one channel (measured and predicted both minus
+    trim; the module docstring says how the noise enters).
 
     Within tolerance means the residual never stays outside the band for longer than
-    ``hold_s``, as the divergence detector judges it: an isolated spike of a noisy sensor (the
-    paper's sideslip) is not a model that is wrong.
+    ``hold_s``, as the divergence detector judges it.
     """
-    measured = np.asarray(measured, dtype=np.float64)
+    measured = np.array(measured, dtype=np.float64)
     predicted = np.asarray(predicted, dtype=np.float64)
+    spikes = find_spikes(measured)
+    measured[spikes] = np.nan  # excluded: a spike is the sensor, not the aircraft
     flown = np.isfinite(measured)
     # A prediction that is no number where the flight is one has diverged past the largest
     # float (an unstable model): outside any band, never left out of the verdict.
     diverged = flown & ~np.isfinite(predicted)
     keep = flown & ~diverged
-    band = tolerance_band(tolerance, measured[keep] if keep.any() else measured[flown])
+    spiked = int(np.count_nonzero(spikes))
     if not keep.any():
         nan = math.nan
-        outside_s = longest_run(diverged) * dt_s if diverged.any() else nan
-        return Agreement(nan, nan, nan, nan, nan, nan, band, outside_s, False, nan, 0)
+        band = tolerance_band(tolerance, measured[flown])
+        lost = bool(diverged.any())
+        outside_s = longest_run(diverged) * dt_s if lost else nan
+        verdict = DISAGREES if lost else NOT_EXCITED
+        judged = False if lost else None
+        return Agreement(
+            nan, nan, nan, nan, nan, nan, band, outside_s, judged, nan, 0, nan,
+            lost, verdict, spiked,
+        )  # fmt: skip
+    with np.errstate(over="ignore", invalid="ignore"):  # past the largest float: infinite
+        residual = np.where(keep, measured - np.where(keep, predicted, 0.0), np.nan)
+    noise = noise_rms(residual)
+    moved = bool(diverged.any()) or excited(measured[keep], noise)
+    band = widened(tolerance_band(tolerance, measured[keep]), noise)
     scale = _scale(measured[keep], predicted[keep])
-    with np.errstate(over="ignore"):  # a difference past the largest float is infinite
-        error = np.abs(measured - np.where(keep, predicted, 0.0))
+    error = np.abs(residual)
     outside = diverged | (keep & (error > band))
     outside_s = longest_run(outside[flown]) * dt_s
+    within = outside_s <= hold_s
+    judged = moved or not within  # a model that leaves a quiet flight is wrong all the same
     measured, predicted, error = measured[keep], predicted[keep], error[keep]
-    u, bias, variance, covariance = theil(measured, predicted)
+    u, bias, variance, covariance = theil(measured, predicted) if judged else (math.nan,) * 4
     return Agreement(
         tic=u,
         bias_proportion=bias,
@@ -156,7 +189,11 @@ def agreement(
         max_abs=float(np.max(error)),
         tolerance=band,
         longest_outside_s=outside_s,
-        within_tolerance=outside_s <= hold_s,
+        within_tolerance=within if judged else None,
         lag_s=best_lag_s(measured, predicted, dt_s),
         frames=int(measured.size),
+        noise_rms=noise,
+        excited=moved,
+        verdict=NOT_EXCITED if not judged else AGREES if within else DISAGREES,
+        spikes_excluded=spiked,
     )

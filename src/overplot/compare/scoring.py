@@ -52,6 +52,8 @@ def _json_number(value: float) -> float | None:
 
 
 def _brief(a: Agreement) -> dict[str, Any]:
+    """A channel's figures as the metrics JSON has them: ``tic`` and ``within_tolerance``
+    null where the channel was not excited (``verdict`` ``not excited``)."""
     return {
         key: _json_number(v) if isinstance(v, float) else v
         for key, v in {
@@ -64,6 +66,10 @@ def _brief(a: Agreement) -> dict[str, Any]:
             "variance_proportion": a.variance_proportion,
             "covariance_proportion": a.covariance_proportion,
             "lag_s": a.lag_s,
+            "noise_rms": a.noise_rms,
+            "excited": a.excited,
+            "verdict": a.verdict,
+            "spikes_excluded": a.spikes_excluded,
         }.items()
     }
 

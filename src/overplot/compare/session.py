@@ -58,6 +58,7 @@ from overplot.compare.maneuver import (
     ManeuverState,
     ManeuverTracker,
 )
+from overplot.compare.noise import noise_rms
 from overplot.compare.predictors import LinearPredictor, Predictor
 from overplot.compare.rates import SlopeEstimator
 from overplot.lti.card import ModelCard, SurfaceLimits, Tolerance
@@ -115,6 +116,7 @@ class ComparisonSession:
         self.lost_after_s = lost_after_s
         self.history: deque[Frame] = deque(maxlen=max(2, round(history_s / self.dt_s) * 2))
         self.trim: dict[str, float] = {}
+        self.noise: dict[str, float] = {}  # rms per channel, from the trim window
         self.t_init: float | None = None
         self.maneuvers = ManeuverTracker(quiet_s=quiet_s, max_s=max_maneuver_s)
         self.finished: list[Maneuver] = []
@@ -176,6 +178,9 @@ class ComparisonSession:
             name: float(np.nanmean([f.values[f.schema.index(name)] for f in span]))
             for name in schema.names
             if name in wanted
+        }
+        self.noise = {
+            name: noise_rms([f.values[f.schema.index(name)] for f in span]) for name in self.trim
         }
         for predictor in self.predictors:
             predictor.reset(self.trim)
@@ -240,6 +245,7 @@ class ComparisonSession:
         self._finish(self.maneuvers.new_stream(self._last.t_s if self._last else math.nan))
         self.history.clear()
         self.trim = {}
+        self.noise = {}
         self.t_init = None
         self._next_tick = 0
         self._last = None
@@ -311,7 +317,9 @@ class ComparisonSession:
             s: position_limit(s, lim, dt_s=dt) for s, lim in surfaces.items()
         }
         self._bands = {
-            c: ToleranceBand(t) for c, t in self._tolerances.items() if c in self.channels
+            c: ToleranceBand(t, self.noise.get(c, math.nan))
+            for c, t in self._tolerances.items()
+            if c in self.channels
         }
         self._divergence: dict[tuple[str, str], SpanDetector] = {
             (source, c): divergence(c, source, hold_s=self._divergence_hold_s, dt_s=dt)

@@ -114,9 +114,14 @@ class Score:
     max_abs: float
     tolerance: float
     longest_outside_s: float
-    within_tolerance: bool
+    within_tolerance: bool | None  # None: the channel was not excited
     lag_s: float
     frames: int
+    # the verdict against the noise (recordings from before it have none: NaN, "")
+    noise_rms: float = math.nan
+    excited: bool = True
+    verdict: str = ""
+    spikes_excluded: int = 0
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Score:
@@ -248,6 +253,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
     "int": (int,),
     "float": (int, float),
     "bool": (bool,),
+    "bool | None": (bool, type(None)),
     "float | None": (int, float, type(None)),
     "int | None": (int, type(None)),
 }
