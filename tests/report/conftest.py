@@ -3,12 +3,14 @@ second-order mode, with its model card, scores and events made up here, not flow
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 import pytest
 from scipy import signal
 
+from overplot.compare.metrics import AGREES, DISAGREES, NOT_EXCITED
 from overplot.lti.card import ModelCard, SurfaceLimits, Tolerance
 from overplot.lti.statespace import StateSpace
 from overplot.record import EventEntry, Score
@@ -44,11 +46,14 @@ def make_card(axis: str = "longitudinal") -> ModelCard:
     )
 
 
-def make_score(tic: float, *, within: bool, tolerance: float = 0.5) -> Score:
+def make_score(tic: float, *, within: bool | None, tolerance: float = 0.5) -> Score:
+    """A made-up score; ``within`` None is a channel not excited (no U, no check)."""
+    verdict = {None: NOT_EXCITED, True: AGREES, False: DISAGREES}[within]
     return Score(
         tic=tic, bias_proportion=0.1, variance_proportion=0.2, covariance_proportion=0.7,
         rms=0.25, max_abs=0.75, tolerance=tolerance, longest_outside_s=0.0,
-        within_tolerance=within, lag_s=0.0, frames=200,
+        within_tolerance=within, lag_s=0.0, frames=200, noise_rms=0.02,
+        excited=within is not None, verdict=verdict, spikes_excluded=0,
     )  # fmt: skip
 
 
@@ -98,6 +103,7 @@ def record() -> ManeuverRecord:
             "linear": {
                 "q_dps": make_score(0.21, within=False),
                 "nz_g": make_score(0.05, within=True),
+                "beta_deg": make_score(math.nan, within=None),
             },
             "nonlinear": {
                 "q_dps": make_score(0.01, within=True),

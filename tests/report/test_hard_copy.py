@@ -51,10 +51,15 @@ def test_the_summary_lists_every_event_and_every_score(
     assert "rate limit 60 deg/s" in saturation
     divergence = next(line for line in lines if "divergence" in line)
     assert "1.200 to open s" in divergence  # still open when the maneuver ended
-    for heading in ("linear U", "linear rms", "nonlinear U", "nonlinear tol"):
+    for heading in ("linear verdict", "linear U", "linear noise", "nonlinear U", "nonlinear max"):
         assert heading in summary
     q_row = next(line for line in lines if line.split()[:1] == ["q_dps"])
-    assert q_row.split()[1:] == ["0.210", "0.25", "0.75", "NO", "0.010", "0.25", "0.75", "yes"]
+    assert q_row.split()[1:] == [
+        "disagrees", "0.210", "0.25", "0.02", "0.75", "agrees", "0.010", "0.25", "0.02", "0.75"
+    ]  # fmt: skip
+    # Not excited: the verdict says so and U is left blank (a U of noise says nothing).
+    beta_row = next(line for line in lines if line.split()[:1] == ["beta_deg"])
+    assert beta_row.split()[1:] == ["not", "excited", "0.25", "0.02", "0.75"]
 
 
 def test_a_record_without_events_says_so(record: ManeuverRecord, tmp_path: Path) -> None:

@@ -21,6 +21,7 @@ from rich.table import Table
 
 from overplot.aircraft.model import TrimPoint
 from overplot.compare.maneuver import CUT_SHORT, describe_ending
+from overplot.compare.metrics import AGREES, DISAGREES, NOT_EXCITED
 from overplot.lti.statespace import StateSpace
 
 console = Console()
@@ -210,17 +211,27 @@ def _initialized(times: Sequence[float]) -> str:
 
 
 def _verdict(maneuver: Mapping[str, Any]) -> str:
-    """A maneuver's verdict on its linear prediction, and what ended it when that cut it
-    short (its scores then cover only what was flown before)."""
+    """A maneuver's verdict on its linear prediction (the channels that disagree, and those
+    not excited), and what ended it when that cut it short (its scores then cover only what
+    was flown before)."""
     linear = maneuver["sources"].get("linear", {})
-    failing = [c for c, v in linear.items() if not v["within_tolerance"]]
-    verdict = (
-        "[green]agrees[/]" if not failing else f"[red]outside tolerance: {', '.join(failing)}[/]"
-    )
+    failing = [c for c, v in linear.items() if v.get("verdict") == DISAGREES]
+    quiet = [c for c, v in linear.items() if v.get("verdict") == NOT_EXCITED]
+    verdict = f"[red]disagrees: {', '.join(failing)}[/]" if failing else "[green]agrees[/]"
+    if quiet:
+        verdict += f"; not excited: {', '.join(quiet)}"
     halted_by = maneuver.get("halted_by", "")
     if halted_by not in CUT_SHORT:
         return verdict
     return f"[yellow]{describe_ending(halted_by)}[/]; up to then {verdict}"
+
+
+def _figure(value: float | None, spec: str) -> str:
+    """A metric as the table prints it: blank where it is null (not excited, undefined)."""
+    return "" if value is None else format(value, spec)
+
+
+VERDICT_STYLE = {AGREES: "green", DISAGREES: "red", NOT_EXCITED: "dim"}
 
 
 def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
@@ -241,14 +252,20 @@ def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
             out.print(f"input note: {note}", markup=False)
     for source, channels in metrics["sources"].items():
         table = Table(title=f"agreement, {source} prediction, whole run", title_justify="left")
-        for col in ("channel", "Theil U", "rms", "max |err|", "tolerance", "within"):
-            table.add_column(col, justify="right" if col != "channel" else "left", no_wrap=True)
+        columns = ("channel", "verdict", "U", "rms", "noise", "max |err|", "band")
+        for col in columns:
+            table.add_column(col, justify="left" if col in columns[:2] else "right", no_wrap=True)
         for channel, m in channels.items():
-            banded = m["tolerance"] is not None
-            ok = ("[green]yes[/]" if m["within_tolerance"] else "[red]no[/]") if banded else ""
-            band = f"{m['tolerance']:.3g}" if banded else "none"
+            band = f"{m['tolerance']:.3g}" if m["tolerance"] is not None else "none"
+            verdict = m["verdict"]
             table.add_row(
-                channel, f"{m['tic']:.3f}", f"{m['rms']:.3g}", f"{m['max_abs']:.3g}", band, ok
+                channel,
+                f"[{VERDICT_STYLE.get(verdict, 'default')}]{verdict}[/]",
+                _figure(m["tic"], ".3f"),
+                _figure(m["rms"], ".3g"),
+                _figure(m["noise_rms"], ".2g"),
+                _figure(m["max_abs"], ".3g"),
+                band,
             )
         out.print(table)
     events = Table(title="events", title_justify="left")

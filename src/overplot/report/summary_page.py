@@ -8,11 +8,13 @@ import math
 from matplotlib.figure import Figure
 
 from overplot.compare.maneuver import describe_ending
+from overplot.compare.metrics import DISAGREES, NOT_EXCITED
 from overplot.report.events import event_lines
 from overplot.report.maneuver import ManeuverRecord
 
-SCORE_HEADINGS = ("U", "rms", "max", "tol")
+SCORE_HEADINGS = ("verdict", "U", "rms", "noise", "max")
 FAILED_FILL = "#f4c7c3"
+QUIET_COLOUR = "#777777"  # a channel not excited: nothing judged, printed grey
 
 
 def summary_text(record: ManeuverRecord) -> list[str]:
@@ -36,20 +38,25 @@ def summary_text(record: ManeuverRecord) -> list[str]:
 
 
 def agreement_rows(record: ManeuverRecord) -> tuple[list[str], list[list[str]]]:
-    """The table's column headings and rows: per channel, each source's U, rms, max error
-    and whether it stayed within tolerance (``-`` when the channel has no band)."""
+    """The table's column headings and rows: per channel, each source's verdict, then U,
+    rms, noise and max error; U is blank where the channel was not excited (a U of noise
+    says nothing), and the verdict is ``-`` from a recording made before verdicts."""
     rows = []
     for channel in record.compared:
         row = [channel]
         for source in record.predicted:
             m = record.score(source, channel)
             if m is None:
-                row += ["", "", "", ""]
+                row += [""] * len(SCORE_HEADINGS)
                 continue
-            within = "yes" if m.within_tolerance else "NO"
-            if not (m.tolerance and math.isfinite(m.tolerance)):  # no band, or a zero one
-                within = "-"
-            row += [f"{m.tic:.3f}", f"{m.rms:.3g}", f"{m.max_abs:.3g}", within]
+            judged = m.verdict != NOT_EXCITED
+            row += [
+                m.verdict or "-",
+                f"{m.tic:.3f}" if judged and math.isfinite(m.tic) else "",
+                f"{m.rms:.3g}",
+                f"{m.noise_rms:.2g}" if math.isfinite(m.noise_rms) else "",
+                f"{m.max_abs:.3g}",
+            ]
         rows.append(row)
     columns = ["channel"] + [f"{s} {h}" for s in record.predicted for h in SCORE_HEADINGS]
     return columns, rows
@@ -61,7 +68,8 @@ def draw_summary(fig: Figure, record: ManeuverRecord) -> None:
     ax = fig.add_axes((0.03, 0.05, 0.94, 0.42))
     ax.axis("off")
     ax.set_title(
-        "Agreement (Theil's U, rms and max error of measured minus predicted, within tolerance)",
+        "Agreement: the verdict against the tolerance widened by the measured noise; Theil's U,"
+        " rms and max error of measured minus predicted",
         fontsize=9,
         loc="left",
     )
@@ -70,5 +78,8 @@ def draw_summary(fig: Figure, record: ManeuverRecord) -> None:
     table.set_fontsize(7.5)
     table.scale(1.0, 1.25)
     for (r, _), cell in table.get_celld().items():
-        if r > 0 and cell.get_text().get_text() == "NO":
+        text = cell.get_text()
+        if r > 0 and text.get_text() == DISAGREES:
             cell.set_facecolor(FAILED_FILL)
+        elif r > 0 and text.get_text() == NOT_EXCITED:
+            text.set_color(QUIET_COLOUR)
