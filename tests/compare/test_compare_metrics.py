@@ -50,7 +50,9 @@ def test_an_isolated_spike_is_not_out_of_tolerance() -> None:
     spiked = Y.copy()
     spiked[100] += 5.0
     result = agreement(spiked, Y, dt_s=0.025, tolerance=Tolerance(abs=0.5))
-    assert result.max_abs == pytest.approx(5.0) and result.within_tolerance
+    # Excluded before anything is scored, and counted.
+    assert result.spikes_excluded == 1 and result.frames == Y.size - 1
+    assert result.max_abs == 0.0 and result.within_tolerance and result.verdict == "agrees"
 
 
 def test_slope_is_exact_on_a_ramp_and_dated_at_the_window_centre() -> None:

@@ -72,8 +72,9 @@ def test_theils_u_of_an_offset_prediction_is_its_closed_form() -> None:
     assert tic(SINE, SINE + offset) == pytest.approx(expected, rel=1e-9)
 
 
-def within(residual: np.ndarray, *, hold_s: float, **tolerance: float) -> bool:
-    measured = np.zeros(len(residual))
+def within(residual: np.ndarray, *, hold_s: float, **tolerance: float) -> bool | None:
+    # A ramp: excited (a flight at trim would have no tolerance check), and no noise.
+    measured = 0.25 * np.arange(len(residual))  # exact in binary, as are the sums
     scores = score(
         paired(measured, {"linear": measured + residual}),
         channels=["q_dps"],

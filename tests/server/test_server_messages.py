@@ -169,10 +169,12 @@ def test_events_give_kind_channel_span_and_detail() -> None:
 
 
 def test_the_replies_and_the_pushed_messages() -> None:
-    assert json.loads(messages.quicklook(2, ("a", "b"))) == {
+    verdict = {"channel": "q_dps", "source": "linear", "verdict": "agrees", "tic": 0.1}
+    assert json.loads(messages.quicklook(2, ("a", "b"), [verdict])) == {
         "type": "quicklook",
         "maneuver": 2,
         "lines": ["a", "b"],
+        "verdicts": [verdict],
     }
     assert json.loads(messages.status({"viewers": 1})) == {"type": "status", "viewers": 1}
     assert json.loads(messages.pong(7, server_time_s=12.5)) == {

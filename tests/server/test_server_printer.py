@@ -11,7 +11,7 @@ import pytest
 
 from overplot.bank.bank import ModelBank
 from overplot.compare.replay import Engine, ManeuverResult, make_session
-from overplot.report import ManeuverRecord, from_result, quick_look_lines
+from overplot.report import ManeuverRecord, from_result, quick_look_lines, verdicts
 from overplot.server.printer import Printer, print_maneuver
 from overplot.telemetry.frame import Frame
 
@@ -42,7 +42,12 @@ def test_the_quick_look_is_the_maneuver_s(record: ManeuverRecord, tmp_path: Path
         "type": "quicklook",
         "maneuver": record.number,
         "lines": quick_look_lines(record),
+        "verdicts": verdicts(record),
     }
+    # Every compared channel has its verdict on the linear prediction, as its score says.
+    assert [v["channel"] for v in message["verdicts"]] == record.compared
+    for v in message["verdicts"]:
+        assert v["verdict"] == record.metrics["linear"][v["channel"]].verdict
 
 
 def test_a_hard_copy_is_renamed_into_place_when_whole(

@@ -11,7 +11,7 @@ from overplot.report.hard_copy import (
     write_hard_copies,
     write_hard_copy,
 )
-from overplot.report.maneuver import ManeuverRecord, from_recording, from_result
+from overplot.report.maneuver import ManeuverRecord, from_recording, from_result, verdicts
 from overplot.report.quicklook_page import quick_look_lines
 
 __all__ = [
@@ -21,6 +21,7 @@ __all__ = [
     "hard_copy_name",
     "quick_look_lines",
     "session_name",
+    "verdicts",
     "write_hard_copies",
     "write_hard_copy",
 ]

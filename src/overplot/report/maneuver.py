@@ -6,9 +6,11 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from overplot.compare.metrics import NOT_EXCITED
 from overplot.compare.rates import SlopeEstimator
 from overplot.compare.replay import ManeuverResult, event_entry
 from overplot.lti.card import ModelCard, SurfaceLimits
@@ -61,6 +63,29 @@ class ManeuverRecord:
 
     def score(self, source: str, channel: str) -> Score | None:
         return self.metrics.get(source, {}).get(channel)
+
+
+def verdicts(record: ManeuverRecord) -> list[dict[str, Any]]:
+    """Each compared channel's verdict on the primary prediction (the linear one, as the
+    metrics JSON's ``channels``), with its U (None where not excited) and noise: what the
+    page's quick look shows beside the hard copy's table."""
+    source = "linear" if "linear" in record.metrics else next(iter(record.metrics), None)
+    rows = []
+    for channel in record.compared:
+        m = record.score(source, channel) if source is not None else None
+        if m is None:
+            continue
+        judged = m.verdict != NOT_EXCITED and math.isfinite(m.tic)
+        rows.append(
+            {
+                "channel": channel,
+                "source": source,
+                "verdict": m.verdict or None,
+                "tic": m.tic if judged else None,
+                "noise_rms": m.noise_rms if math.isfinite(m.noise_rms) else None,
+            }
+        )
+    return rows
 
 
 def tolerance_bands(metrics: Scores) -> dict[str, float]:

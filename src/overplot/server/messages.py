@@ -20,8 +20,9 @@ go to every viewer (a text frame would be re-encoded per connection). The types:
 ``events``
     ``events``: the detector events of the session (kind, channel, t_start, t_end, detail).
 ``quicklook``
-    ``maneuver`` (its number) and ``lines``: the quick look of a maneuver that ended, once the
-    printer has worked it out.
+    ``maneuver`` (its number), ``lines`` and ``verdicts`` (per compared channel: ``channel``,
+    ``source``, ``verdict``, ``tic`` (null where not excited), ``noise_rms``): the quick look
+    of a maneuver that ended, once the printer has worked it out.
 ``status``
     The body of ``GET /api/status``.
 ``pong`` / ``error``
@@ -191,9 +192,20 @@ def events(shown: Sequence[Event]) -> bytes:
     )
 
 
-def quicklook(maneuver: int, lines: Sequence[str]) -> bytes:
-    """The ``quicklook`` message of maneuver number ``maneuver``."""
-    return encode({"type": "quicklook", "maneuver": maneuver, "lines": list(lines)})
+def quicklook(
+    maneuver: int, lines: Sequence[str], verdicts: Sequence[Mapping[str, Any]] = ()
+) -> bytes:
+    """The ``quicklook`` message of maneuver number ``maneuver``: its text ``lines`` and the
+    channels' ``verdicts`` (``report.maneuver.verdicts``: channel, source, verdict, tic,
+    noise_rms)."""
+    return encode(
+        {
+            "type": "quicklook",
+            "maneuver": maneuver,
+            "lines": list(lines),
+            "verdicts": [dict(v) for v in verdicts],
+        }
+    )
 
 
 def status(body: Mapping[str, Any]) -> bytes:

@@ -148,6 +148,29 @@ function addFrame(frame) {
   return store.add(frame);
 }
 
+// The quick look's verdict per channel (server/messages.py quicklook): U is blank where the
+// channel was not excited, as in the hard copy's table.
+function showVerdicts(verdicts) {
+  const table = $("quicklook-verdicts");
+  table.replaceChildren();
+  if (!verdicts.length) return;
+  const head = table.insertRow();
+  for (const name of ["channel", "verdict", "U", "noise"]) {
+    const th = document.createElement("th");
+    th.textContent = name;
+    head.append(th);
+  }
+  for (const v of verdicts) {
+    const row = table.insertRow();
+    row.dataset.channel = v.channel;
+    const verdict = v.verdict ?? "-";
+    const cells = [v.channel, verdict, v.tic === null ? "" : v.tic.toFixed(3),
+      v.noise_rms === null ? "" : v.noise_rms.toPrecision(2)];
+    for (const text of cells) row.insertCell().textContent = text;
+    row.cells[1].className = `verdict-${verdict.replace(" ", "-")}`;
+  }
+}
+
 function onMessage(message) {
   let taken = false;  // a frame added to the store
   switch (message.type) {
@@ -172,6 +195,7 @@ function onMessage(message) {
       break;
     case "quicklook":
       $("quicklook-title").textContent = `Maneuver ${message.maneuver}, quick look`;
+      showVerdicts(message.verdicts ?? []);
       $("quicklook").textContent = message.lines.join("\n");
       $("quicklook-box").hidden = false;
       break;
