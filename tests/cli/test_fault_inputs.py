@@ -187,8 +187,8 @@ def test_bad_replays_fail_in_one_line_and_write_nothing(
 
 
 def test_a_huge_cell_is_scored_not_a_traceback(flown: Path) -> None:
-    """1e155 and -1.7e308 in the flight: the figures are finite where they can be, the
-    channels are outside tolerance (Theil's U scaled, so no square overflows)."""
+    """1e155 and -1.7e308 in the flight, one cell each: isolated, they are spikes, left out
+    of the figures (which stay finite) and counted."""
     name = _csv_variant(flown, "huge.csv", "huge")
     run = overplot(
         "replay", name, "--models", "bank", "--testpoint", "TP", "--metrics-json", "huge.json",
@@ -198,9 +198,8 @@ def test_a_huge_cell_is_scored_not_a_traceback(flown: Path) -> None:
     channels = json.loads((flown / "huge.json").read_text())["channels"]
     for channel in ("q_dps", "alpha_deg"):
         figures = channels[channel]
-        assert 0.0 <= figures["tic"] <= 1.0 and np.isfinite(figures["rms"])
-        assert figures["max_abs"] >= 1e155
-    assert channels["q_dps"]["within_tolerance"] is False  # its band: 2 deg/s
+        assert figures["spikes_excluded"] >= 1 and np.isfinite(figures["rms"])
+        assert figures["max_abs"] < 1e3
 
 
 def test_an_unstable_model_is_reported_as_outside_tolerance(flown: Path) -> None:
@@ -221,4 +220,4 @@ def test_an_unstable_model_is_reported_as_outside_tolerance(flown: Path) -> None
     metrics = json.loads((flown / "unstable.json").read_text())
     for maneuver in metrics["maneuvers"]:
         assert maneuver["sources"]["linear"]["q_dps"]["within_tolerance"] is False
-    assert "agrees" not in run.stdout
+    assert not re.search(r"\bagrees\b", run.stdout.split("maneuver 1")[-1])  # "disagrees"

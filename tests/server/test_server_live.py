@@ -4,6 +4,7 @@ initialize, the tolerance bands, the events against the simulator's truth, the a
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
@@ -13,6 +14,7 @@ import pytest
 
 from overplot.bank.bank import ModelBank
 from overplot.channels import Schema
+from overplot.compare.noise import BAND_NOISE_SIGMA
 from overplot.compare.replay import make_session
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard, Tolerance
@@ -91,10 +93,14 @@ def test_initialize_zeroes_the_offsets_and_starts_the_predictions(
         linear = np.array([f["pred"]["linear"][k] for f in after])
         assert abs(flight.mean()) < 0.05 * max(1.0, abs(trim[channel])), channel
         assert np.all(np.abs(linear) < 0.05), channel  # no input yet: the models stay at zero
-    # the tolerance band: the card's absolute tolerance while the measured peak is small
+    # the tolerance band: the card's absolute tolerance while the measured peak is small,
+    # widened by the gyro's noise measured in the trim window (root-sum-square, 3 sigma)
     tolerance = {c["name"]: c["tolerance"] for c in session["channels"]}
     k = column(after[0], session, "q_dps")
-    assert after[-1]["w"][k] == tolerance["q_dps"]["abs"] == 2.0
+    noise = live.engine.session.noise["q_dps"]
+    assert 0.02 < noise < 0.1  # the simulator's gyro: 0.05 deg/s
+    assert tolerance["q_dps"]["abs"] == 2.0
+    assert after[-1]["w"][k] == pytest.approx(math.hypot(2.0, BAND_NOISE_SIGMA * noise), abs=2e-5)
 
 
 def test_the_rap_s_rate_saturation_is_sent_where_the_simulator_saw_it(
@@ -217,7 +223,8 @@ def test_the_bands_are_the_card_s_tolerances_about_each_maneuver_s_peak(
     bank: ModelBank, flight_frames: list[Frame]
 ) -> None:
     """Each paired frame's ``w`` is max(abs, rel * the largest measured magnitude so far),
-    the peak counted from initialize and again from each maneuver's first tick on. The cards'
+    widened by the channel's noise from the trim window (``compare.noise.widened``), the
+    peak counted from initialize and again from each maneuver's first tick on. The cards'
     relative tolerances are made the wider here, so that the peak and its restarts show."""
     tolerances: dict[str, Tolerance] = {}
 
@@ -251,7 +258,8 @@ def test_the_bands_are_the_card_s_tolerances_about_each_maneuver_s_peak(
                 peak = 0.0
             maneuver = f["m"]
             peak = max(peak, abs(f["flight"][k]))
-            expected = max(tol.abs, tol.rel * peak)
+            noise = BAND_NOISE_SIGMA * live.engine.session.noise[channel]
+            expected = math.hypot(max(tol.abs, tol.rel * peak), noise)
             assert f["w"][k] == pytest.approx(expected, abs=2e-5), (channel, f["t"])
             relative += tol.rel * peak > tol.abs
     assert relative > 0 and restarted > 0  # the relative band was the wider, and was restarted
