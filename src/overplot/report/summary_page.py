@@ -15,6 +15,7 @@ from overplot.report.maneuver import ManeuverRecord
 SCORE_HEADINGS = ("verdict", "U", "rms", "noise", "max")
 FAILED_FILL = "#f4c7c3"
 QUIET_COLOUR = "#777777"  # a channel not excited: nothing judged, printed grey
+TABLE_TOP, TABLE_BOTTOM, MIN_TABLE_HEIGHT = 0.47, 0.05, 0.2  # fractions of the page height
 
 
 def summary_text(record: ManeuverRecord) -> list[str]:
@@ -63,9 +64,14 @@ def agreement_rows(record: ManeuverRecord) -> tuple[list[str], list[list[str]]]:
 
 
 def draw_summary(fig: Figure, record: ManeuverRecord) -> None:
-    fig.text(0.03, 0.93, "\n".join(summary_text(record)), fontsize=8, va="top", family="monospace")
+    text = fig.text(
+        0.03, 0.93, "\n".join(summary_text(record)), fontsize=8, va="top", family="monospace"
+    )
     columns, rows = agreement_rows(record)
-    ax = fig.add_axes((0.03, 0.05, 0.94, 0.42))
+    # The table starts under the text, however many events it lists (its title clear of them).
+    text_bottom = text.get_window_extent().transformed(fig.transFigure.inverted()).y0
+    top = max(min(TABLE_TOP, text_bottom - 0.05), TABLE_BOTTOM + MIN_TABLE_HEIGHT)
+    ax = fig.add_axes((0.03, TABLE_BOTTOM, 0.94, top - TABLE_BOTTOM))
     ax.axis("off")
     ax.set_title(
         "Agreement: the verdict against the tolerance widened by the measured noise; Theil's U,"
