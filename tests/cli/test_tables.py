@@ -156,7 +156,8 @@ def test_trim_values_too_wide_side_by_side_are_stacked() -> None:
 
 def test_replay_summary_fits_with_long_names_and_details() -> None:
     channel = {"tic": 0.1234, "rms": 1.234e-5, "max_abs": -3.21e-5, "tolerance": 0.5,
-               "within_tolerance": False}  # fmt: skip
+               "within_tolerance": False, "noise_rms": 1.234e-6, "excited": True,
+               "verdict": "not excited", "spikes_excluded": 0}  # fmt: skip
     names = ["alpha_deg", "nz_sensor_g", "elevator_rate_dps", "stick_pitch_in"]
     metrics = {
         "testpoint": "TP-A-LONG-TEST-POINT-NAME",

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from rich import box
 from rich.console import Console, Group, RenderableType
 from rich.measure import Measurement
 from rich.table import Table
@@ -251,7 +252,14 @@ def replay_summary(metrics: dict[str, Any], *, out: Console = console) -> None:
         for note in metrics["input"].get("notes", []):
             out.print(f"input note: {note}", markup=False)
     for source, channels in metrics["sources"].items():
-        table = Table(title=f"agreement, {source} prediction, whole run", title_justify="left")
+        # Seven columns in 80: a rule under the head, the columns two spaces apart.
+        table = Table(
+            title=f"agreement, {source} prediction, whole run",
+            title_justify="left",
+            box=box.SIMPLE_HEAD,
+            show_edge=False,
+            padding=(0, 0, 0, 1),
+        )
         columns = ("channel", "verdict", "U", "rms", "noise", "max |err|", "band")
         for col in columns:
             table.add_column(col, justify="left" if col in columns[:2] else "right", no_wrap=True)
