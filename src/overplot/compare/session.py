@@ -40,17 +40,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES
-from overplot.compare.detectors import (
-    DIVERGENCE_HOLD_S,
-    Event,
-    SpanDetector,
-    ToleranceBand,
-    divergence,
-    on_position_limit,
-    on_rate_limit,
-    position_limit,
-    rate_saturation,
-)
+from overplot.compare.detection import Detection
+from overplot.compare.detectors import DIVERGENCE_HOLD_S, Event
 from overplot.compare.maneuver import (
     END_OF_DATA,
     MAX_MANEUVER_S,
@@ -59,7 +50,6 @@ from overplot.compare.maneuver import (
     ManeuverTracker,
 )
 from overplot.compare.predictors import LinearPredictor, Predictor
-from overplot.compare.rates import SlopeEstimator
 from overplot.lti.card import ModelCard, SurfaceLimits, Tolerance
 from overplot.telemetry.continuity import Continuity, Verdict
 from overplot.telemetry.frame import Frame
@@ -125,21 +115,28 @@ class ComparisonSession:
         self.verdict = Verdict.TAKEN  # on the last frame processed
         # the first of ``events`` and of ``finished`` in the current stream
         self._stream_events_from = self._stream_finished_from = 0
-        self._divergence_hold_s = divergence_hold_s
         self._next_tick = 0
         self._last: Frame | None = None
-        self._limits: dict[str, SurfaceLimits] = {}
-        self._tolerances: dict[str, Tolerance] = {}
+        limits: dict[str, SurfaceLimits] = {}
+        tolerances: dict[str, Tolerance] = {}
         for card in cards.values():
-            self._limits |= card.limits
-            self._tolerances |= card.tolerances
+            limits |= card.limits
+            tolerances |= card.tolerances
         self.channels = tuple(
             dict.fromkeys(
                 c for p in self.predictors for c in p.outputs if not c.endswith("_rate_dps")
             )
         )
         self.sources = tuple(dict.fromkeys(p.source for p in self.predictors))
-        self._reset_detectors()
+        self.detection = Detection(
+            limits,
+            tolerances,
+            channels=self.channels,
+            sources=self.sources,
+            dt_s=self.dt_s,
+            divergence_hold_s=divergence_hold_s,
+        )
+        self.rate_delay_s = self.detection.rate_delay_s
 
     @property
     def flight_channels(self) -> tuple[str, ...]:
@@ -150,7 +147,7 @@ class ComparisonSession:
     @property
     def rate_surfaces(self) -> tuple[str, ...]:
         """The surfaces whose rates are estimated (those with limits on a card)."""
-        return tuple(self._rate_estimators)
+        return self.detection.rate_surfaces
 
     # -- the operator's actions ----------------------------------------------------------
     def initialize(self, t_s: float | None = None, *, window_s: float = 0.5) -> dict[str, float]:
@@ -181,7 +178,7 @@ class ComparisonSession:
             predictor.reset(self.trim)
         self.t_init = t_s
         self._next_tick = 0
-        self._reset_detectors()
+        self.detection.reset()
         self.initializations.append(t_s)
         return dict(self.trim)
 
@@ -243,7 +240,7 @@ class ComparisonSession:
         self.t_init = None
         self._next_tick = 0
         self._last = None
-        self._reset_detectors()
+        self.detection.reset()
         self._stream_events_from = len(self.events)
         self._stream_finished_from = len(self.finished)
         self.counters.new_streams += 1
@@ -276,11 +273,7 @@ class ComparisonSession:
                 self.counters.rejected[f"missing input {missing}"] += 1
                 continue
             predicted.setdefault(predictor.source, {}).update(predictor.step(inputs))
-        rates = {}
-        for surface, estimator in self._rate_estimators.items():  # 6.
-            if surface in measured:
-                rates[surface] = estimator.update(measured[surface])
-        self._detect(tick, measured, rates)
+        rates = self.detection.surfaces(tick, measured, self.events)  # 6.
         # The pilot's controls say when a maneuver starts; the surfaces only where the
         # telemetry carries no pilot inputs (the flight-control system moves them on its own).
         triggers = PILOT_CONTROLS if any(k in delta for k in PILOT_CONTROLS) else SURFACES
@@ -288,9 +281,8 @@ class ComparisonSession:
             tick, {k: delta[k] for k in triggers if k in delta}
         )
         if started:
-            for band in self._bands.values():
-                band.reset()
-        bands = self._diverge(tick, delta, predicted)  # 8.
+            self.detection.restart_bands()
+        bands = self.detection.diverge(tick, delta, predicted, self.events)  # 8.
         self._finish(finished)
         current = self.maneuvers.current
         self.counters.paired += 1
@@ -298,80 +290,13 @@ class ComparisonSession:
         number = current.number if current else 0
         return PairedFrame(tick, number, flight, predicted, rates, bridged, measured, bands)
 
-    # -- detectors -------------------------------------------------------------------------
-    def _reset_detectors(self) -> None:
-        dt = self.dt_s
-        self._rate_estimators = {s: SlopeEstimator(dt_s=dt) for s in self._limits if s in SURFACES}
-        self.rate_delay_s = SlopeEstimator(dt_s=dt).delay_s
-        surfaces = {s: lim for s, lim in self._limits.items() if s in SURFACES}
-        self._rate_detectors = {
-            s: d for s, lim in surfaces.items() if (d := rate_saturation(s, lim, dt_s=dt))
-        }
-        self._position_detectors = {
-            s: position_limit(s, lim, dt_s=dt) for s, lim in surfaces.items()
-        }
-        self._bands = {
-            c: ToleranceBand(t) for c, t in self._tolerances.items() if c in self.channels
-        }
-        self._divergence: dict[tuple[str, str], SpanDetector] = {
-            (source, c): divergence(c, source, hold_s=self._divergence_hold_s, dt_s=dt)
-            for source in self.sources
-            for c in self._bands
-        }
-
-    def _detect(
-        self, tick: float, measured: Mapping[str, float], rates: Mapping[str, float]
-    ) -> None:
-        found: list[Event | None] = []
-        for surface, detector in self._rate_detectors.items():
-            rate = rates.get(surface, math.nan)
-            saturated = math.isfinite(rate) and on_rate_limit(rate, self._limits[surface])
-            # The slope stands for the middle of its window: date the event there.
-            found.append(detector.update(tick - self.rate_delay_s, saturated))
-        for surface, detector in self._position_detectors.items():
-            if surface in measured:
-                stopped = on_position_limit(measured[surface], self._limits[surface])
-                found.append(detector.update(tick, stopped))
-        self._keep(found)
-
-    def _diverge(
-        self,
-        tick: float,
-        delta: Mapping[str, float],
-        predicted: Mapping[str, Mapping[str, float]],
-    ) -> dict[str, float]:
-        """Each prediction against its channel's band; returns the bands' half-widths."""
-        found: list[Event | None] = []
-        widths: dict[str, float] = {}
-        for channel, band in self._bands.items():
-            if channel not in delta:
-                continue
-            width = widths[channel] = band.width(delta[channel])
-            for source, values in predicted.items():
-                if channel in values:
-                    outside = abs(delta[channel] - values[channel]) > width
-                    found.append(self._divergence[(source, channel)].update(tick, outside))
-        self._keep(found)
-        return widths
-
-    def _keep(self, found: list[Event | None]) -> None:
-        for event in found:
-            if event is not None and event.t_end is None:
-                self.events.append(event)
-
     def _finish(self, finished: Maneuver | None) -> Maneuver | None:
         if finished is not None:
             self.finished.append(finished)
         return finished
 
     def _close_events(self) -> None:
-        detectors = [
-            *self._rate_detectors.values(),
-            *self._position_detectors.values(),
-            *self._divergence.values(),
-        ]
-        for detector in detectors:
-            detector.finish()
+        self.detection.finish()
 
     def close(self) -> None:
         """End of data: close open events and the maneuver in progress."""
