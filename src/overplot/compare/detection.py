@@ -20,12 +20,17 @@ from overplot.compare.detectors import (
     ToleranceBand,
     divergence,
     on_position_limit,
-    on_rate_limit,
     position_limit,
-    rate_saturation,
 )
 from overplot.compare.rates import SlopeEstimator
+from overplot.compare.saturation import (
+    BurstDetector,
+    DemandWatch,
+    PositionNoise,
+    limit_step_threshold,
+)
 from overplot.lti.card import SurfaceLimits, Tolerance
+from overplot.telemetry.frame import Frame
 
 
 class Detection:
@@ -47,23 +52,35 @@ class Detection:
         self._tolerances = {c: t for c, t in tolerances.items() if c in channels}
         self._sources = tuple(sources)
         self._divergence_hold_s = divergence_hold_s
-        self.reset()
+        self.reset({})
 
     @property
     def rate_surfaces(self) -> tuple[str, ...]:
         """The surfaces whose rates are estimated (those with limits on a card)."""
         return tuple(self.limits)
 
-    def reset(self) -> None:
-        """Every detector from scratch (a new initialize, a new stream)."""
+    def reset(
+        self, trim: Mapping[str, float], noise: Mapping[str, PositionNoise] | None = None
+    ) -> None:
+        """Every detector from scratch (a new initialize, a new stream). ``noise``: each
+        surface position's measurement (``PositionNoise.of`` the trim window; none: exact),
+        which sets the rate saturation's margin; ``trim``: where the predicted positions,
+        perturbations, stand."""
         dt = self.dt_s
+        self._trim = dict(trim)
         self._rate_estimators = {s: SlopeEstimator(dt_s=dt) for s in self.limits}
-        self._rate_detectors = {
-            s: d for s, lim in self.limits.items() if (d := rate_saturation(s, lim, dt_s=dt))
-        }
+        self._rate_detectors: dict[str, BurstDetector] = {}
+        for s, lim in self.limits.items():
+            measured = (noise or {}).get(s, PositionNoise())
+            if lim.rate_dps is not None and (
+                threshold := limit_step_threshold(lim.rate_dps, dt, measured)
+            ):
+                self._rate_detectors[s] = BurstDetector(s, lim, threshold=threshold, dt_s=dt)
         self._position_detectors = {
             s: position_limit(s, lim, dt_s=dt) for s, lim in self.limits.items()
         }
+        self._stopped_at = dict.fromkeys(self.limits, math.nan)
+        self._demands: dict[tuple[str, str, str], DemandWatch] = {}  # kind, surface, source
         self._reset_divergence()
 
     def _reset_divergence(self) -> None:
@@ -83,27 +100,75 @@ class Detection:
 
     # -- per tick --------------------------------------------------------------------------
     def surfaces(
-        self, tick: float, measured: Mapping[str, float], events: list[Event]
+        self,
+        tick: float,
+        measured: Mapping[str, float],
+        predicted: Mapping[str, Mapping[str, float]],
+        events: list[Event],
     ) -> dict[str, float]:
-        """The surfaces' rates (``rate_delay_s`` late) and their limits at ``tick``; the
-        events opened are appended to ``events``."""
+        """The surfaces' rates (``rate_delay_s`` late, for display) and their limits at
+        ``tick``, and what the predictions asked of them; the events opened are appended to
+        ``events``, and a demand event when a limit's event closes."""
         rates = {
             s: estimator.update(measured[s])
             for s, estimator in self._rate_estimators.items()
             if s in measured
         }
+        self._note_demands(tick, predicted)
         found: list[Event | None] = []
-        for surface, detector in self._rate_detectors.items():
-            rate = rates.get(surface, math.nan)
-            saturated = math.isfinite(rate) and on_rate_limit(rate, self.limits[surface])
-            # The slope stands for the middle of its window: date the event there.
-            found.append(detector.update(tick - self.rate_delay_s, saturated))
+        for surface, burst in self._rate_detectors.items():
+            if surface in measured:
+                event = burst.update(tick, measured[surface])
+                found.append(event)
+                self._closed(event, ("demanded_rate", surface), burst.delivered_dps, events)
         for surface, detector in self._position_detectors.items():
             if surface in measured:
                 stopped = on_position_limit(measured[surface], self.limits[surface])
-                found.append(detector.update(tick, stopped))
+                if stopped:
+                    self._stopped_at[surface] = measured[surface]
+                event = detector.update(tick, stopped)
+                found.append(event)
+                delivered = self._stopped_at[surface]
+                self._closed(event, ("demanded_travel", surface), delivered, events)
         _keep(found, events)
         return rates
+
+    def _open_limit(self, kind: str, surface: str) -> Event | None:
+        """The open limit event a demand of ``kind`` is held against."""
+        if kind == "demanded_rate":
+            burst = self._rate_detectors.get(surface)
+            return burst.open if burst else None
+        return self._position_detectors[surface].open_event
+
+    def _note_demands(self, tick: float, predicted: Mapping[str, Mapping[str, float]]) -> None:
+        """Each prediction of a surface's position (a perturbation from the trim) and rate."""
+        for source, values in predicted.items():
+            for surface, lim in self.limits.items():
+                if surface not in values:
+                    continue
+                rate = values.get(surface.removesuffix("_deg") + "_rate_dps", math.nan)
+                asked = {"demanded_travel": (self._trim.get(surface, 0.0) + values[surface],
+                                             lim.min, lim.max, "deg")}  # fmt: skip
+                if lim.rate_dps is not None:
+                    asked["demanded_rate"] = (rate, -lim.rate_dps, lim.rate_dps, "deg/s")
+                for kind, (demanded, lo, hi, unit) in asked.items():
+                    watch = self._demands.get((kind, surface, source))
+                    if watch is None:
+                        watch = DemandWatch(kind, surface, source, lo=lo, hi=hi, unit=unit,
+                                            dt_s=self.dt_s)  # fmt: skip
+                        self._demands[(kind, surface, source)] = watch
+                    opened = self._open_limit(kind, surface)
+                    watch.note(tick, demanded, opened.t_start if opened else None)
+
+    def _closed(
+        self, event: Event | None, key: tuple[str, str], delivered: float, events: list[Event]
+    ) -> None:
+        """A limit's event that closed: the demand events of the predictions past it."""
+        if event is None or event.t_end is None:
+            return
+        for (kind, surface, _), watch in self._demands.items():
+            if (kind, surface) == key and (demand := watch.closed(event, delivered)):
+                events.append(demand)
 
     def diverge(
         self,
@@ -126,17 +191,30 @@ class Detection:
         _keep(found, events)
         return widths
 
-    def finish(self) -> None:
-        """Close every open event at the last time its condition held."""
-        detectors = [
-            *self._rate_detectors.values(),
-            *self._position_detectors.values(),
-            *self._divergence.values(),
-        ]
-        for detector in detectors:
-            detector.finish()
+    def finish(self, events: list[Event]) -> None:
+        """Close every open event at the last time its condition held (and append the
+        demand events of the limits' events so closed to ``events``)."""
+        for surface, burst in self._rate_detectors.items():
+            closed = burst.finish()
+            self._closed(closed, ("demanded_rate", surface), burst.delivered_dps, events)
+        for surface, detector in self._position_detectors.items():
+            closed = detector.finish()
+            delivered = self._stopped_at[surface]
+            self._closed(closed, ("demanded_travel", surface), delivered, events)
+        for divergence_detector in self._divergence.values():
+            divergence_detector.finish()
 
 
 def _keep(found: list[Event | None], events: list[Event]) -> None:
     """The events that opened (a closing one is already in ``events``, now with its end)."""
     events.extend(e for e in found if e is not None and e.t_end is None)
+
+
+def surface_noise(span: Sequence[Frame], surfaces: Sequence[str]) -> dict[str, PositionNoise]:
+    """Each surface position's measurement on the frames of a trim window."""
+    return {
+        s: PositionNoise.of(
+            [float(f.values[f.schema.index(s)]) for f in span if s in f.schema.names]
+        )
+        for s in surfaces
+    }

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 
 from overplot.lti.card import SurfaceLimits, Tolerance
 
-RATE_MARGIN = 0.10  # a rate within 10 % of the limit counts as on it (sensor noise, lag)
 POSITION_MARGIN_DEG = 0.2
 # A residual must stay outside its band this long to count: ten frames at 40 Hz, so one
 # spiking sample (the paper's noisy sideslip) is not a divergence, a rap's pitch-rate miss is.
@@ -24,7 +23,9 @@ DIVERGENCE_HOLD_S = 0.25
 class Event:
     """A detected condition: ``t_end`` is None while it lasts."""
 
-    kind: str  # rate_saturation | position_limit | divergence | stale | dropout
+    # rate_saturation | position_limit | demanded_rate | demanded_travel | divergence | stale
+    # | dropout
+    kind: str
     channel: str
     t_start: float
     t_end: float | None = None
@@ -53,6 +54,11 @@ class SpanDetector:
     _last_true: float | None = field(default=None, repr=False)
     _open: Event | None = field(default=None, repr=False)
 
+    @property
+    def open_event(self) -> Event | None:
+        """The event open now, if any."""
+        return self._open
+
     def update(self, t_s: float, active: bool) -> Event | None:
         """Feed the condition at ``t_s``; returns an event when one opens or closes."""
         if active:
@@ -80,24 +86,6 @@ class SpanDetector:
         closed, self._open = self._open, None
         closed.t_end = self._last_true
         return closed
-
-
-def rate_saturation(surface: str, limits: SurfaceLimits, *, dt_s: float) -> SpanDetector | None:
-    """Rate saturation: the surface's rate within ``RATE_MARGIN`` of the card's rate limit
-    for three frames."""
-    if limits.rate_dps is None:
-        return None
-    return SpanDetector(
-        "rate_saturation",
-        surface,
-        hold_s=2 * dt_s,
-        bridge_s=4 * dt_s,
-        detail=f"rate limit {limits.rate_dps:g} deg/s",
-    )
-
-
-def on_rate_limit(rate_dps: float, limits: SurfaceLimits) -> bool:
-    return limits.rate_dps is not None and abs(rate_dps) >= (1.0 - RATE_MARGIN) * limits.rate_dps
 
 
 def position_limit(surface: str, limits: SurfaceLimits, *, dt_s: float) -> SpanDetector:

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES
-from overplot.compare.detection import Detection
+from overplot.compare.detection import Detection, surface_noise
 from overplot.compare.detectors import DIVERGENCE_HOLD_S, Event
 from overplot.compare.maneuver import (
     END_OF_DATA,
@@ -178,7 +178,7 @@ class ComparisonSession:
             predictor.reset(self.trim)
         self.t_init = t_s
         self._next_tick = 0
-        self.detection.reset()
+        self.detection.reset(self.trim, surface_noise(span, self.rate_surfaces))
         self.initializations.append(t_s)
         return dict(self.trim)
 
@@ -240,7 +240,7 @@ class ComparisonSession:
         self.t_init = None
         self._next_tick = 0
         self._last = None
-        self.detection.reset()
+        self.detection.reset({})
         self._stream_events_from = len(self.events)
         self._stream_finished_from = len(self.finished)
         self.counters.new_streams += 1
@@ -273,7 +273,7 @@ class ComparisonSession:
                 self.counters.rejected[f"missing input {missing}"] += 1
                 continue
             predicted.setdefault(predictor.source, {}).update(predictor.step(inputs))
-        rates = self.detection.surfaces(tick, measured, self.events)  # 6.
+        rates = self.detection.surfaces(tick, measured, predicted, self.events)  # 6.
         # The pilot's controls say when a maneuver starts; the surfaces only where the
         # telemetry carries no pilot inputs (the flight-control system moves them on its own).
         triggers = PILOT_CONTROLS if any(k in delta for k in PILOT_CONTROLS) else SURFACES
@@ -296,7 +296,7 @@ class ComparisonSession:
         return finished
 
     def _close_events(self) -> None:
-        self.detection.finish()
+        self.detection.finish(self.events)
 
     def close(self) -> None:
         """End of data: close open events and the maneuver in progress."""
