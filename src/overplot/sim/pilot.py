@@ -129,6 +129,21 @@ def _lateral_doublets() -> Script:
     )  # fmt: skip
 
 
+def _short_raps() -> Script:
+    # Raps just past what the elevator's rate limit allows: each holds it there for 50 to
+    # 100 ms, two or four frames at 40 Hz (as a real actuator's saturation often lasts), so
+    # a smoothed rate misses them; quiet trim between.
+    return Script("short-raps", "a nose-down rap and a pull, each rate-saturating the elevator briefly",
+                  10.0, (Input("rap", "stick_pitch_in", 2.0, -1.9, 0.15),
+                         Input("rap", "stick_pitch_in", 6.0, 2.2, 0.15)))  # fmt: skip
+
+
+def _long_rap() -> Script:
+    # A harder rap: the elevator on its rate limit for 300 ms.
+    return Script("long-rap", "a nose-down rap holding the elevator on its rate limit 300 ms",
+                  6.0, (Input("rap", "stick_pitch_in", 2.0, -2.6, 0.3),))  # fmt: skip
+
+
 def _held_pedal() -> Script:
     # Not a test maneuver: a pedal held off centre for 12 s (a foot resting on it, a stuck
     # control), so the maneuver it starts never goes quiet; the engine closes it as too long
@@ -162,6 +177,8 @@ SCRIPTS: dict[str, Script] = {
         _pitch_3211(),
         _pitch_sweep(),
         _lateral_doublets(),
+        _short_raps(),
+        _long_rap(),
         _held_pedal(),
         demo_sequence(34.0),
     )
