@@ -131,9 +131,9 @@ def _lateral_doublets() -> Script:
 
 def _short_raps() -> Script:
     # Raps just past what the elevator's rate limit allows: each holds it there for 50 to
-    # 100 ms, two or four frames at 40 Hz (as a real actuator's saturation often lasts), so
-    # a smoothed rate misses them; quiet trim between.
-    return Script("short-raps", "a nose-down rap and a pull, each rate-saturating the elevator briefly",
+    # 100 ms (75 and 100 ms: three and four frames at 40 Hz, as a real actuator's saturation
+    # often lasts), which a smoothed rate blurs; quiet trim between.
+    return Script("short-raps", "a rap and a pull, each rate-saturating the elevator briefly",
                   10.0, (Input("rap", "stick_pitch_in", 2.0, -1.9, 0.15),
                          Input("rap", "stick_pitch_in", 6.0, 2.2, 0.15)))  # fmt: skip
 
