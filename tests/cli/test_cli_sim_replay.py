@@ -47,13 +47,14 @@ def test_sim_then_replay_finds_the_rate_saturation_at_the_rap(tmp_path: Path, su
     for channel in ("alpha_deg", "q_dps", "nz_g", "beta_deg", "p_dps"):
         assert set(metrics["channels"][channel]) >= {"tic", "rms", "max_abs", "within_tolerance"}
     saturations = [e for e in metrics["events"] if e["kind"] == "rate_saturation"]
+    # one a burst of the truth's at least two frames (40 Hz) long, each timed to a frame
     truth_rate = [s for s in truth["limits"] if s["kind"] == "rate"]
-    assert len(saturations) == 1 and saturations[0]["channel"] == "elevator_deg"
-    assert (
-        max(s["t_end"] for s in truth_rate)
-        >= saturations[0]["t_start"]
-        >= min(s["t_start"] for s in truth_rate) - 0.1
-    )
+    bursts = [s for s in truth_rate if s["t_end"] - s["t_start"] >= 0.05]
+    assert len(saturations) == len(bursts) >= 1
+    for found, burst in zip(saturations, bursts, strict=True):
+        assert found["channel"] == "elevator_deg"
+        assert abs(found["t_start"] - burst["t_start"]) <= 0.03
+        assert abs(found["t_end"] - burst["t_end"]) <= 0.03
     assert "rate_saturation" in run.stdout and "maneuver 2" in run.stdout
 
 

@@ -32,6 +32,9 @@ import numpy as np
 from overplot.compare.detectors import Event
 from overplot.lti.card import SurfaceLimits
 
+# The events of a prediction past a limit the measured surface sat on: over the limit's own
+# event's span, which is shaded already; their words are what they add.
+DEMAND_KINDS = ("demanded_rate", "demanded_travel")
 RATE_NOISE_K = 5.0  # sigmas of a difference's noise: 5 sigma, twice per saturation, is never
 MIN_RATE_MARGIN = 0.02
 MAX_RATE_MARGIN = 0.5

@@ -1,5 +1,6 @@
 """Detector events on the hard copy: shaded on the traces they concern, with a legend, and
-listed on the summary page."""
+listed on the summary page (a demand past a limit, ``compare.saturation.DEMAND_KINDS``, only
+listed: it adds words to its limit's shaded span)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import matplotlib.patches
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from overplot.compare.saturation import DEMAND_KINDS
 from overplot.record import EventEntry
 from overplot.report.maneuver import ManeuverRecord
 from overplot.report.style import EVENT_COLOURS
@@ -20,7 +22,7 @@ def event_legend(fig: Figure) -> None:
     x = 0.45
     fig.text(0.35, 0.955, "shaded:", fontsize=7.5, va="center")
     for kind, colour in EVENT_COLOURS.items():
-        if kind == "stale":
+        if kind == "stale" or kind in DEMAND_KINDS:  # a demand is listed, not shaded
             continue
         fig.patches.append(
             matplotlib.patches.Rectangle(
@@ -36,6 +38,8 @@ def shade_events(ax: Axes, record: ManeuverRecord, channel: str | None) -> None:
     when ``channel`` is None. An event still open runs to the maneuver's end."""
     for event in record.events:
         if channel is not None and event.channel not in (channel, "*"):
+            continue
+        if event.kind in DEMAND_KINDS:  # its span is its limit event's, shaded already
             continue
         t1 = event.t_end if event.t_end is not None else record.t_end
         ax.axvspan(

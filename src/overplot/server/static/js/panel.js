@@ -14,10 +14,13 @@ import { channelLabel, formatValue } from "./format.js";
 
 const FONT = '"DejaVu Sans", Arial, sans-serif';
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
-// labelled as a dropout.
+// labelled as a dropout. A demand past a limit is labelled with its own words (what the
+// model asked, what the actuator gave: compare/saturation.py).
 const EVENT_NAMES = {
   rate_saturation: "rate limit", position_limit: "position limit", divergence: "divergence", dropout: "dropout",
+  demanded_rate: "demanded rate", demanded_travel: "demanded travel",
 };
+const DETAILED_EVENTS = new Set(["demanded_rate", "demanded_travel"]);
 const SURFACE_EVENTS = new Set(["rate_saturation", "position_limit"]);
 const SYNC_KEY = "overplot-time";
 const TRACE_WIDTH_PX = 1;
@@ -377,7 +380,8 @@ export class Panel {
       const span = this.eventSpan(u, e, newest);
       if (!span) continue;
       const name = EVENT_NAMES[e.kind] ?? EVENT_NAMES.dropout;
-      const what = e.kind === "divergence" ? `${name} (${e.detail})` : name;
+      const what = e.kind === "divergence" ? `${name} (${e.detail})`
+        : DETAILED_EVENTS.has(e.kind) && e.detail ? e.detail : name;
       const width = ctx.measureText(what).width;
       const x = Math.max(bbox.left + 2, Math.min(span[0] + 3 * px(u), bbox.left + bbox.width - width - 2));
       let row = rightEnds.findIndex((end) => end < x);
