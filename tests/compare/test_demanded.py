@@ -3,6 +3,7 @@ actuator) asks the elevator for more rate than its limit while the measured elev
 it; the event's numbers against the card's model simulated on its own (python-control) and
 the simulator's actuator."""
 
+import math
 import re
 
 import control
@@ -10,7 +11,9 @@ import numpy as np
 import pytest
 
 from overplot.channels import Schema
+from overplot.compare.detectors import Event
 from overplot.compare.replay import EngineRun, replay
+from overplot.compare.saturation import DemandWatch
 from overplot.fcs.demo import flight_control_system
 from overplot.lti.card import ModelCard
 from overplot.sim.pilot import script
@@ -80,3 +83,21 @@ def test_the_rap_s_demanded_rate_is_the_model_s_and_the_delivered_the_actuator_s
 
 def test_doublets_inside_the_limits_demand_nothing(run: EngineRun) -> None:
     assert all(e.t_start > 17.9 for e in run.session.events if e.kind.startswith("demanded"))
+
+
+def test_a_demand_past_the_travel_names_both_positions_and_one_inside_none() -> None:
+    watch = DemandWatch("demanded_travel", "elevator_deg", "linear", lo=-25.0, hi=25.0,
+                        unit="deg", dt_s=0.025)  # fmt: skip
+    stop = Event("position_limit", "elevator_deg", 1.0)
+    for k in range(30, 60):  # the prediction rises to 27.5 deg; the stop held 1.0 .. 1.2 s
+        t = k * 0.025
+        watch.note(t, 20.0 + 7.5 * math.sin(math.pi * (t - 0.75) / 0.6), since_s=1.0)
+    stop.t_end = 1.2
+    demand = watch.closed(stop, delivered=24.9)
+    assert demand is not None and (demand.t_start, demand.t_end) == (1.0, 1.2)
+    assert demand.detail == "elevator: the linear model demanded 28 deg, the actuator gave 25"
+    inside = DemandWatch("demanded_rate", "elevator_deg", "linear", lo=-60.0, hi=60.0,
+                         unit="deg/s", dt_s=0.025)  # fmt: skip
+    for k in range(10):
+        inside.note(k * 0.025, -59.0, since_s=0.0)
+    assert inside.closed(Event("rate_saturation", "elevator_deg", 0.0, 0.2), -59.5) is None
