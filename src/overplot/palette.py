@@ -46,9 +46,10 @@ EVENTS: Mapping[str, Swatch] = MappingProxyType(
     {
         "rate_saturation": Swatch("#d55e00", 0.22, "#a04000"),  # vermillion
         "position_limit": Swatch("#009e73", 0.22, "#006d4f"),  # bluish green
-        # the model asked past a limit the surface sat on: the limit's colour, darker
-        "demanded_rate": Swatch("#a04000", 0.18, "#7a3000"),
-        "demanded_travel": Swatch("#006d4f", 0.18, "#004d38"),
+        # the model asked past a limit the surface sat on: the limit's own colour (its words,
+        # on the page, tell them apart)
+        "demanded_rate": Swatch("#d55e00", 0.22, "#a04000"),
+        "demanded_travel": Swatch("#009e73", 0.22, "#006d4f"),
         "divergence": Swatch("#cc79a7", 0.25, "#8a3f6a"),  # reddish purple
         "dropout": Swatch("#787878", 0.25, "#444444"),  # grey: the data is missing
         "stale": Swatch("#787878", 0.25, "#444444"),
