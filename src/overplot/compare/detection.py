@@ -80,6 +80,8 @@ class Detection:
             s: position_limit(s, lim, dt_s=dt) for s, lim in self.limits.items()
         }
         self._stopped_at = dict.fromkeys(self.limits, math.nan)
+        # the predicted rate of each surface: elevator_deg -> elevator_rate_dps
+        self._rate_names = {s: s.removesuffix("_deg") + "_rate_dps" for s in self.limits}
         self._demands: dict[tuple[str, str, str], DemandWatch] = {}  # kind, surface, source
         self._reset_divergence()
 
@@ -133,32 +135,34 @@ class Detection:
         _keep(found, events)
         return rates
 
-    def _open_limit(self, kind: str, surface: str) -> Event | None:
-        """The open limit event a demand of ``kind`` is held against."""
-        if kind == "demanded_rate":
-            burst = self._rate_detectors.get(surface)
-            return burst.open if burst else None
-        return self._position_detectors[surface].open_event
+    def _watch(self, kind: str, surface: str, source: str) -> DemandWatch:
+        """What ``source`` asks of ``surface`` (a demand of ``kind``), made when first asked."""
+        watch = self._demands.get((kind, surface, source))
+        if watch is None:
+            lim = self.limits[surface]
+            rate = kind == "demanded_rate" and lim.rate_dps is not None
+            lo, hi = (-lim.rate_dps, lim.rate_dps) if rate and lim.rate_dps else (lim.min, lim.max)
+            watch = DemandWatch(kind, surface, source, lo=lo, hi=hi,
+                                unit="deg/s" if rate else "deg", dt_s=self.dt_s)  # fmt: skip
+            self._demands[(kind, surface, source)] = watch
+        return watch
 
     def _note_demands(self, tick: float, predicted: Mapping[str, Mapping[str, float]]) -> None:
-        """Each prediction of a surface's position (a perturbation from the trim) and rate."""
+        """Each prediction of a surface's position (a perturbation from the trim) and rate,
+        held against the surface's open limit event."""
         for source, values in predicted.items():
-            for surface, lim in self.limits.items():
-                if surface not in values:
+            for surface, rate_name in self._rate_names.items():
+                position = values.get(surface)
+                if position is None:
                     continue
-                rate = values.get(surface.removesuffix("_deg") + "_rate_dps", math.nan)
-                asked = {"demanded_travel": (self._trim.get(surface, 0.0) + values[surface],
-                                             lim.min, lim.max, "deg")}  # fmt: skip
-                if lim.rate_dps is not None:
-                    asked["demanded_rate"] = (rate, -lim.rate_dps, lim.rate_dps, "deg/s")
-                for kind, (demanded, lo, hi, unit) in asked.items():
-                    watch = self._demands.get((kind, surface, source))
-                    if watch is None:
-                        watch = DemandWatch(kind, surface, source, lo=lo, hi=hi, unit=unit,
-                                            dt_s=self.dt_s)  # fmt: skip
-                        self._demands[(kind, surface, source)] = watch
-                    opened = self._open_limit(kind, surface)
-                    watch.note(tick, demanded, opened.t_start if opened else None)
+                stop = self._position_detectors[surface].open_event
+                self._watch("demanded_travel", surface, source).note(
+                    tick, self._trim.get(surface, 0.0) + position, stop.t_start if stop else None
+                )
+                burst = self._rate_detectors.get(surface)
+                if burst is not None and (rate := values.get(rate_name)) is not None:
+                    since = burst.open.t_start if burst.open else None
+                    self._watch("demanded_rate", surface, source).note(tick, rate, since)
 
     def _closed(
         self, event: Event | None, key: tuple[str, str], delivered: float, events: list[Event]
