@@ -167,7 +167,7 @@ def main() -> None:
         float(np.percentile(detectors, 50)), float(np.percentile(whole, 50)), digits=1)  # fmt: skip
     row("detectors per frame p99 (us) vs the engine's p99",
         float(np.percentile(detectors, 99)), float(np.percentile(whole, 99)), digits=1)  # fmt: skip
-    row("issue 16's rules (differences, demands) per frame p99 (us) vs the engine's p99",
+    row("issue 16's rules per frame p99 (us) vs the engine's p99",
         float(np.percentile(added, 99)), float(np.percentile(whole, 99)), digits=1)  # fmt: skip
     share = float(np.percentile(added, 99)) / float(np.percentile(whole, 99))
     print(f"\nissue 16's rules add {100 * share:.1f} % to the engine's p99 (target <= 10 %)")
