@@ -17,8 +17,9 @@ Per frame received, in this order, and why:
 5. For each model tick (``t_init + k dt``) up to this frame: the measured channels at the
    tick (interpolated when telemetry runs at another rate); inputs minus trim drive every
    predictor; measured minus trim is paired with each prediction.
-6. Surface rates from the measured positions, then the rate saturation and position limit
-   detectors.
+6. The session's ``Detection`` (``compare.detection``) on the measured surfaces: their rates
+   (for display), rate saturation from the position differences and position limits, and
+   the predictions' demands past those limits.
 7. The maneuver lifecycle, so that the frame that starts a maneuver belongs to it; a
    maneuver that has lasted ``max_maneuver_s`` is closed there as ``too long``.
 8. Divergence of each prediction against its tolerance band last, after the bands restart
