@@ -80,9 +80,10 @@ class BurstDetector:
         self.dt_s = dt_s
         self.detail = f"rate limit {limits.rate_dps:g} deg/s"
         self._last: tuple[float, float] | None = None  # (t, x) of the previous sample
-        self._run: list[tuple[float, float]] = []  # (t at its start, difference) at the limit
+        # the differences on the limit in a row: (t of their first sample, of their last, Δx)
+        self._run: list[tuple[float, float, float]] = []
         self.open: Event | None = None
-        self.delivered_dps = math.nan  # the measured rate over the last saturation
+        self.delivered_dps = math.nan  # the measured rate over the last saturation closed
 
     def update(self, t_s: float, position: float) -> Event | None:
         """Feed a sample; returns an event when one opens or closes."""
@@ -90,28 +91,25 @@ class BurstDetector:
         if last is None or not (math.isfinite(position) and math.isfinite(last[1])):
             return self._end()
         d = position - last[1]
-        same_way = not self._run or (d > 0) == (self._run[0][1] > 0)
-        if abs(d) < self.threshold or not same_way:
+        if abs(d) < self.threshold:
+            return self._end()
+        if self._run and (d > 0) != (self._run[0][2] > 0):  # the other way: a new run
             closed = self._end()
-            if abs(d) >= self.threshold:
-                self._run = [(last[0], d)]
+            self._run = [(last[0], t_s, d)]
             return closed
-        self._run.append((last[0], d))
-        self._delivered()
+        self._run.append((last[0], t_s, d))
         if self.open is None and len(self._run) >= 2:
             self.open = Event("rate_saturation", self.surface, self._run[0][0], detail=self.detail)
             return self.open
         return None
-
-    def _delivered(self) -> None:
-        self.delivered_dps = float(np.mean([abs(d) for _, d in self._run])) / self.dt_s
 
     def _end(self) -> Event | None:
         run, self._run = self._run, []
         if self.open is None:
             return None
         closed, self.open = self.open, None
-        closed.t_end = round(run[-1][0] + self.dt_s, 9)
+        closed.t_end = run[-1][1]
+        self.delivered_dps = sum(abs(d) for _, _, d in run) / (run[-1][1] - run[0][0])
         return closed
 
     def finish(self) -> Event | None:
