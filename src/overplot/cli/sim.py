@@ -60,8 +60,8 @@ def sim(
     script: Annotated[
         str,
         typer.Option(
-            help="x29-fig6, x29-fig7, pitch-3211, pitch-sweep, lateral-doublets, held-pedal, "
-            "x29-demo."
+            help="x29-fig6, x29-fig7, pitch-3211, pitch-sweep, lateral-doublets, short-raps, "
+            "long-rap, held-pedal, x29-demo."
         ),
     ] = "x29-fig6",
     vt: VtOpt = None,
