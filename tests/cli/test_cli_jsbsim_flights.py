@@ -124,7 +124,24 @@ def test_no_limit_event_where_the_truth_has_none(
 def test_the_raps_short_rate_saturations_are_found_within_one_sample(
     flights: dict[str, dict[str, Any]], generator: ModuleType
 ) -> None:
-    # Fails until the short-burst detector (branch `saturation`, issue 16 point 1) lands: the
-    # 5-sample smoothed rate misses these 3-sample bursts.
+    # The 5-sample smoothed rate of the display missed these 3-sample bursts; the bursts are
+    # found from the position differences themselves (compare/saturation.py).
     metrics, truth = flights["rap"]["metrics"], flights["rap"]["truth"]
     assert saturation_found_within_one_sample(metrics["events"], truth["limits"], generator.DT_S)
+
+
+@pytest.mark.parametrize("name", ["rap", "pitch-doublets"])
+def test_a_pitch_maneuver_leaves_the_lateral_channels_not_excited(
+    flights: dict[str, dict[str, Any]], name: str
+) -> None:
+    """JSBSim's FCS holds the wings level through a pitch input: roll and yaw rate, bank and
+    side force stay within their noise, and their verdict says so instead of a Theil's U of
+    noise against noise; the pitch channels the maneuver moves are judged (issue 16)."""
+    for maneuver in flights[name]["metrics"]["maneuvers"]:
+        linear = maneuver["sources"]["linear"]
+        for channel in ("p_dps", "r_dps", "phi_deg", "ny_g"):
+            assert linear[channel]["verdict"] == "not excited", (maneuver["number"], channel)
+            assert linear[channel]["tic"] is None
+        for channel in ("alpha_deg", "q_dps"):
+            assert linear[channel]["excited"], (maneuver["number"], channel)
+            assert linear[channel]["verdict"] in ("agrees", "disagrees")
