@@ -65,7 +65,8 @@ def test_the_summary_lists_every_event_and_every_score(
 def test_a_record_without_events_says_so(record: ManeuverRecord, tmp_path: Path) -> None:
     record.events = []
     summary = pages_of(write_hard_copy(record, tmp_path / "m.pdf"))[0]
-    assert "none" in summary.split("Events")[1]
+    listed = summary.split("Events")[1].split("Agreement")[0].split()
+    assert listed == ["none"]  # one word: no time span of an event that is not there
 
 
 def test_several_maneuvers_go_one_after_the_other(record: ManeuverRecord, tmp_path: Path) -> None:

@@ -4,8 +4,6 @@ listed: it adds words to its limit's shaded span)."""
 
 from __future__ import annotations
 
-import math
-
 import matplotlib.patches
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
@@ -14,8 +12,6 @@ from overplot.compare.saturation import DEMAND_KINDS
 from overplot.record import EventEntry
 from overplot.report.maneuver import ManeuverRecord
 from overplot.report.style import EVENT_COLOURS
-
-NO_EVENT = EventEntry(kind="none", channel="", t_start=math.nan, t_end=None)
 
 
 def event_legend(fig: Figure) -> None:
@@ -49,8 +45,10 @@ def shade_events(ax: Axes, record: ManeuverRecord, channel: str | None) -> None:
 
 def event_lines(events: list[EventEntry]) -> list[str]:
     """The summary page's list: one line an event, ``none`` when there were none."""
+    if not events:
+        return ["  none"]
     lines = []
-    for e in events or [NO_EVENT]:
+    for e in events:
         end = "open" if e.t_end is None else f"{e.t_end:.3f}"
         lines.append(f"  {e.kind:<16} {e.channel:<14} {e.t_start:.3f} to {end} s  {e.detail}")
     return lines
