@@ -22,7 +22,7 @@ demo: $(VENV)/.demo-installed
 	$(BIN)/overplot demo
 
 lint: $(VENV)/.test-installed
-	$(BIN)/ruff check src tests bench
+	$(BIN)/ruff check src tests bench examples
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 
