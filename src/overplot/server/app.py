@@ -24,7 +24,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
-from collections.abc import AsyncIterator, Mapping
+from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Any, Unpack
 
@@ -41,6 +41,7 @@ from overplot.bank.bank import ModelBank
 from overplot.errors import OverplotError
 from overplot.pool import DataPool
 from overplot.server import messages
+from overplot.server.control import ACTIONS, TITLES, perform, refusal
 from overplot.server.display import Display, display_of
 from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveOptions, LiveSession
@@ -57,7 +58,6 @@ STATIC_DIR = Path(__file__).parent / "static"
 UPLOT_FILES = ("vendor/uPlot.iife.min.js", "vendor/uPlot.min.css")
 TOKEN_HEADER = "x-operator-token"
 MIN_TOKEN_CHARS = 8
-MAX_WINDOW_S = 5.0
 SECURITY_HEADERS = {
     "x-content-type-options": "nosniff",
     "referrer-policy": "no-referrer",
@@ -145,13 +145,20 @@ def create_app(
     display = Display(
         bank=bank,
         pool=frames,
+        host=live,
         live=live,
+        remote=None,
         viewers=viewers,
         stats=stats,
         report_dir=Path(report_dir),
         operator_token=operator_token,
         status_interval_s=status_interval_s,
     )
+    return build_app(display)
+
+
+def build_app(display: Display) -> Starlette:
+    """The routes and the lifespan of ``display``: its host runs from startup to shutdown."""
     routes = [
         Route("/", index),
         Route("/api/status", status),
@@ -170,14 +177,15 @@ def create_app(
 
     @contextlib.asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
+        host = display.host
         display._tasks = [
-            asyncio.create_task(live.run(), name="overplot-engine"),
+            asyncio.create_task(host.run(), name="overplot-engine"),
             asyncio.create_task(_push_status(display), name="overplot-status"),
         ]
         try:
             yield
         finally:
-            live.close()
+            host.close()
             for task in display._tasks:
                 task.cancel()
             await asyncio.gather(*display._tasks, return_exceptions=True)
@@ -234,11 +242,16 @@ async def status(request: Request) -> Response:
 
 
 async def session(request: Request) -> Response:
-    return JSONResponse(display_of(request).live.description())
+    return JSONResponse(display_of(request).host.description())
 
 
 async def testpoints(request: Request) -> Response:
-    bank = display_of(request).bank
+    display = display_of(request)
+    bank = display.bank
+    if bank is None:  # the engine's bank, elsewhere: the names its session message gives
+        names = display.host.description().get("testpoints", [])
+        points = [{"name": n, "aircraft": None, "condition": {}, "axes": []} for n in names]
+        return JSONResponse({"testpoints": points})
     seen: dict[str, dict[str, Any]] = {}
     for entry in bank.entries:
         point = seen.setdefault(
@@ -264,26 +277,39 @@ async def hard_copy(request: Request) -> Response:
 
 
 async def operator(request: Request) -> Response:
-    return JSONResponse(
-        {"operator": display_of(request).is_operator(request.headers.get(TOKEN_HEADER))}
-    )
+    display = display_of(request)
+    token = request.headers.get(TOKEN_HEADER)
+    if display.remote is not None:
+        return JSONResponse(await display.remote.request("operator", {}, token))
+    return JSONResponse({"operator": display.is_operator(token)})
 
 
 # -- the operator's actions ---------------------------------------------------------------
-async def _action(request: Request, action: str, allowed: Mapping[str, type]) -> dict[str, Any]:
-    """Authorize, then read and check the body of one control action."""
+async def _act(request: Request, action: str) -> Response:
+    """Authorize, read and check the body of one control action, and do it: here, or at the
+    engine over the bus, which authorizes it there by the same rule."""
     display = display_of(request)
     peer = f"{request.client.host}:{request.client.port}" if request.client else "?"
     token = request.headers.get(TOKEN_HEADER)
-    if not display.is_operator(token):
+    title = TITLES[action]
+    if display.remote is None and not display.is_operator(token):
         display.refused_actions += 1
-        why = "no operator token" if token is None else "a wrong operator token"
-        log.warning("display: refused %s from %s: %s", action, peer, why)
-        raise RequestError(f"{action} needs the operator token ({why} was given)", status=403)
+        log.warning("display: refused %s from %s: %s", title, peer, refusal(token))
+        why = refusal(token)
+        raise RequestError(f"{title} needs the operator token ({why} was given)", status=403)
     data = await _read_body(request)
-    parsed = messages.body(data, request.headers.get("content-type"), allowed=allowed)
-    log.info("display: %s by the operator at %s %s", action, peer, parsed or "")
-    return parsed
+    parsed = messages.body(data, request.headers.get("content-type"), allowed=ACTIONS[action])
+    if display.remote is not None:
+        try:
+            return JSONResponse(await display.remote.request(action, parsed, token))
+        except RequestError as exc:
+            if exc.status == 403:
+                display.refused_actions += 1
+                log.warning("display: the engine refused %s from %s: %s", title, peer, exc)
+            raise
+    assert display.live is not None
+    log.info("display: %s by the operator at %s %s", title, peer, parsed or "")
+    return JSONResponse(perform(display.live, action, parsed))
 
 
 async def _read_body(request: Request) -> bytes:
@@ -303,30 +329,12 @@ async def _read_body(request: Request) -> bytes:
 
 
 async def initialize(request: Request) -> Response:
-    parsed = await _action(request, "initialize", {"window_s": float})
-    window_s = float(parsed.get("window_s", 0.5))
-    if not 0.0 <= window_s <= MAX_WINDOW_S:
-        raise RequestError(f"window_s must be between 0 and {MAX_WINDOW_S} s, got {window_s}")
-    live = display_of(request).live
-    trim = live.initialize(window_s=window_s)
-    t_init = live.engine.session.t_init if live.engine else None
-    return JSONResponse(
-        {
-            "initialized": True,
-            "t_init": t_init,
-            "trim": {k: messages.number(v) for k, v in trim.items()},
-        }
-    )
+    return await _act(request, "initialize")
 
 
 async def halt(request: Request) -> Response:
-    await _action(request, "halt", {})
-    return JSONResponse({"halted": display_of(request).live.halt()})
+    return await _act(request, "halt")
 
 
 async def select_testpoint(request: Request) -> Response:
-    parsed = await _action(request, "select test point", {"name": str})
-    if "name" not in parsed:
-        raise RequestError("the body needs 'name', the test point to select")
-    display_of(request).live.select(parsed["name"])
-    return JSONResponse({"testpoint": parsed["name"], "initialized": False})
+    return await _act(request, "testpoint")

@@ -1,5 +1,9 @@
 """What the routes and the viewers' websocket share: the ``Display`` that ``app.create_app``
-puts in ``app.state.display``, and ``display_of`` a request or a websocket."""
+puts in ``app.state.display``, and ``display_of`` a request or a websocket.
+
+What feeds a display is its ``host``: the live session in this process (``live``), or a
+follower of the bus (``bus_display``), which also carries the operator's actions to the
+engine (``remote``)."""
 
 from __future__ import annotations
 
@@ -8,7 +12,7 @@ import hmac
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from starlette.requests import HTTPConnection
 
@@ -20,14 +24,44 @@ from overplot.server.telemetry_stats import Source, TelemetryStats
 from overplot.telemetry.frame import Frame
 
 
+class FeedHost(Protocol):
+    """What feeds the display's viewers: run from the app's startup, closed at its end."""
+
+    async def run(self) -> None: ...
+
+    def close(self) -> None: ...
+
+    def status(self) -> dict[str, Any]: ...
+
+    def history(self) -> bytes: ...
+
+    def description(self) -> dict[str, Any]: ...
+
+
+class Remote(Protocol):
+    """The engine elsewhere, that the operator's actions go to with the token given."""
+
+    async def request(
+        self, action: str, parsed: dict[str, Any], token: str | None
+    ) -> dict[str, Any]: ...
+
+
+def is_operator(token: str | None, operator_token: str) -> bool:
+    """The one rule for the operator's actions, over HTTP and over the bus."""
+    return token is not None and hmac.compare_digest(token.encode(), operator_token.encode())
+
+
 @dataclass
 class Display:
-    """Everything the routes share: the bank, the data pool, the live session, the viewers,
-    the telemetry counters, the report folder, the operator's token, and the refusals."""
+    """Everything the routes share: the bank, the data pool, what feeds the viewers (the live
+    session here, or the bus and the engine elsewhere), the viewers, the telemetry counters,
+    the report folder, the operator's token, and the refusals."""
 
-    bank: ModelBank
+    bank: ModelBank | None
     pool: DataPool[Frame]
-    live: LiveSession
+    host: FeedHost
+    live: LiveSession | None  # None: the engine is elsewhere (``remote``)
+    remote: Remote | None
     viewers: Broadcaster
     stats: TelemetryStats
     report_dir: Path
@@ -43,7 +77,7 @@ class Display:
 
     def status(self) -> dict[str, Any]:
         """The body of ``GET /api/status``: the engine's half, then the viewers'."""
-        out = self.live.status()
+        out = self.host.status()
         out |= {
             "viewers": len(self.viewers),
             "viewer_queues": self.viewers.stats(),
@@ -54,9 +88,7 @@ class Display:
         return out
 
     def is_operator(self, token: str | None) -> bool:
-        return token is not None and hmac.compare_digest(
-            token.encode(), self.operator_token.encode()
-        )
+        return is_operator(token, self.operator_token)
 
 
 def display_of(connection: HTTPConnection) -> Display:

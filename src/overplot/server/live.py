@@ -175,7 +175,7 @@ class LiveSession:
     def process(self, frame: Frame) -> None:
         """One frame from the pool (the order is the module docstring's)."""
         for look in self._printer.quick_looks():  # the maneuvers the printer has finished
-            self.viewers.state("quicklook", look)
+            self.feed.quicklook(look)
         engine = self.engine
         if engine is None:  # 1.
             paired: list[PairedFrame] = []
@@ -365,7 +365,8 @@ class LiveSession:
         self.feed.frame(
             messages.frame(
                 src_s=src_s, initialized=initialized, channels=self._channels, flight=row, tick=tick
-            )
+            ),
+            paired=tick is not None,
         )
 
     def description(self) -> dict[str, Any]:

@@ -26,7 +26,7 @@ async def viewer_socket(websocket: WebSocket) -> None:
     await websocket.accept()
     client = websocket.client
     peer = f"{client.host}:{client.port}" if client else "?"
-    viewer = display.viewers.join(peer=peer, history=display.live.history())
+    viewer = display.viewers.join(peer=peer, history=display.host.history())
     viewer.offer_state("status", messages.status(display.status()))
     sender = asyncio.create_task(_send_loop(websocket, viewer), name=f"overplot-viewer-{peer}")
     log.info("display: viewer %s joined (%d watching)", peer, len(display.viewers))

@@ -1,0 +1,66 @@
+"""The bus's names, all here (docs/bus.md): one JetStream stream per telemetry stream, its
+subjects one a kind of viewer message, and the engine's control requests.
+
+- ``overplot.<stream>.<kind>`` for each of ``KINDS``: the viewer messages the engine's
+  ``ViewerFeed`` emits (``session``, ``frames`` before a model tick, ``paired`` with one,
+  ``events``, ``hardcopies`` the quick look of a printed maneuver), ``maneuvers`` (reserved),
+  and ``status`` the engine's half of ``/api/status``; kept in the stream ``OVERPLOT_<STREAM>``
+  for ``HISTORY_S``.
+- ``overplot.<stream>.control.<action>`` for each of ``ACTIONS``: requests to the engine,
+  answered, never stored (the stream's subjects are one token deep, these are two).
+"""
+
+from __future__ import annotations
+
+import re
+
+from overplot.errors import OverplotError
+
+KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status")
+ACTIONS = ("testpoint", "initialize", "halt", "operator")
+HISTORY_S = 300.0  # how long the stream keeps what was published (``--history-s``)
+DEFAULT_STREAM = "demo"
+_NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")  # one subject token, and a stream name
+
+
+class BusNameError(OverplotError, ValueError):
+    """A stream name that cannot be a subject token."""
+
+
+def check_stream(name: str) -> str:
+    """``name`` when it can name a stream (letters, digits, ``_`` and ``-``)."""
+    if not _NAME.match(name):
+        raise BusNameError(f"stream name {name!r}: use letters, digits, '_' and '-' (at most 64)")
+    return name
+
+
+def stream_name(stream: str) -> str:
+    """The JetStream stream of ``stream``: ``OVERPLOT_<STREAM>``."""
+    return "OVERPLOT_" + check_stream(stream).upper().replace("-", "_")
+
+
+def subject(stream: str, kind: str) -> str:
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind {kind!r}; expected one of {KINDS}")
+    return f"overplot.{check_stream(stream)}.{kind}"
+
+
+def subjects(stream: str) -> list[str]:
+    """Every subject the stream keeps."""
+    return [subject(stream, kind) for kind in KINDS]
+
+
+def every_kind(stream: str) -> str:
+    """The wildcard of the stream's subjects (not the control ones)."""
+    return f"overplot.{check_stream(stream)}.*"
+
+
+def kind_of(subject_name: str) -> str:
+    """The kind of a stream subject (its last token)."""
+    return subject_name.rsplit(".", 1)[-1]
+
+
+def control_subject(stream: str, action: str) -> str:
+    if action not in ACTIONS and action != "*":
+        raise ValueError(f"unknown action {action!r}; expected one of {ACTIONS}")
+    return f"overplot.{check_stream(stream)}.control.{action}"

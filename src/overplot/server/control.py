@@ -1,0 +1,54 @@
+"""The operator's actions on the live session, one place for both ways they arrive: the HTTP
+routes of ``app`` and the bus's control requests (``bus_engine``). ``ACTIONS`` gives each
+action's body fields; ``perform`` does it and returns the answer's body."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from overplot.server import messages
+from overplot.server.live import LiveSession
+from overplot.server.messages import RequestError
+
+ACTIONS: dict[str, Mapping[str, type]] = {
+    "initialize": {"window_s": float},
+    "halt": {},
+    "testpoint": {"name": str},
+}
+TITLES = {"initialize": "initialize", "halt": "halt", "testpoint": "select test point"}
+MAX_WINDOW_S = 5.0
+
+
+def perform(live: LiveSession, action: str, parsed: Mapping[str, Any]) -> dict[str, Any]:
+    """Do ``action`` (one of ``ACTIONS``) with its checked body ``parsed``.
+
+    Raises
+    ------
+    RequestError
+        For a body the action refuses, or what the session refuses (``LiveSession``).
+    """
+    if action == "initialize":
+        window_s = float(parsed.get("window_s", 0.5))
+        if not 0.0 <= window_s <= MAX_WINDOW_S:
+            raise RequestError(f"window_s must be between 0 and {MAX_WINDOW_S} s, got {window_s}")
+        trim = live.initialize(window_s=window_s)
+        t_init = live.engine.session.t_init if live.engine else None
+        return {
+            "initialized": True,
+            "t_init": t_init,
+            "trim": {k: messages.number(v) for k, v in trim.items()},
+        }
+    if action == "halt":
+        return {"halted": live.halt()}
+    if action == "testpoint":
+        if "name" not in parsed:
+            raise RequestError("the body needs 'name', the test point to select")
+        live.select(parsed["name"])
+        return {"testpoint": parsed["name"], "initialized": False}
+    raise RequestError(f"unknown action {action!r}; expected one of {tuple(ACTIONS)}", status=404)
+
+
+def refusal(token: str | None) -> str:
+    """Why a token was not the operator's, in the refusal's words."""
+    return "no operator token" if token is None else "a wrong operator token"
