@@ -1,15 +1,22 @@
 """``overplot demo`` and ``overplot serve``: the live display, with the demo's own aircraft or
-with a real telemetry stream."""
+with a real telemetry stream, or (``--bus``) an engine's stream; and the options ``serve``
+and ``engine`` share."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from overplot.cli.app import MaxManeuverOpt, app, non_negative, valid_port
+from overplot.cli.app import MaxManeuverOpt, app, fail, non_negative, valid_port
 from overplot.compare.maneuver import MAX_MANEUVER_S
+from overplot.server.bus_subjects import DEFAULT_STREAM
+
+if TYPE_CHECKING:
+    from overplot.bank.bank import ModelBank
+    from overplot.server.live import SessionFactory
+    from overplot.telemetry.channel_map import ChannelMap
 
 
 @app.command()
@@ -39,67 +46,110 @@ def demo(
     run_demo(headless=headless, duration_s=duration, out_dir=out, port=port, realtime=realtime)
 
 
-@app.command()
-def serve(
-    models: Annotated[
-        Path | None, typer.Option(help="The model bank (default: the demo's, built once).")
-    ] = None,
-    udp: Annotated[
-        int | None,
-        typer.Option(help="Receive overplot datagrams on this port.", callback=valid_port),
-    ] = None,
-    ch10_udp: Annotated[
-        int | None,
-        typer.Option(
-            "--ch10-udp", help="Receive Chapter 10 over UDP on this port.", callback=valid_port
-        ),
-    ] = None,
-    replay: Annotated[
-        Path | None,
-        typer.Option(
-            help="Play a flight file as the telemetry: .csv, .parquet/.pq, .mat or .ch10/.c10."
-        ),
-    ] = None,
-    speed: Annotated[
-        float,
-        typer.Option(
-            help="--replay: 1 real time, X times real time, 0 as fast as possible.",
-            callback=non_negative,
-        ),
-    ] = 1.0,
-    channel_map: Annotated[
-        Path | None,
-        typer.Option(
-            "--map",
-            help="Parameters -> channels, TOML: the --replay file's, the --ch10-udp stream's "
-            "TMATS measurements.",
-        ),
-    ] = None,
-    host: Annotated[str, typer.Option(help="Address to serve on.")] = "127.0.0.1",
-    port: Annotated[int, typer.Option(help="Port of the web display.", callback=valid_port)] = 8040,
-    testpoint: Annotated[str | None, typer.Option(help="The test point selected at start.")] = None,
-    reports: Annotated[Path, typer.Option(help="Folder of the hard copies.")] = Path("out/reports"),
-    record: Annotated[Path | None, typer.Option(help="Record the sessions to this folder.")] = None,
-    token: Annotated[
-        str | None,
-        typer.Option(help="The operator token (else $OVERPLOT_OPERATOR_TOKEN, else generated)."),
-    ] = None,
-    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
-) -> None:
-    """Serve the control-room display: telemetry in, live overplots in every browser.
+ModelsOpt = Annotated[
+    Path | None, typer.Option(help="The model bank (default: the demo's, built once).")
+]
+UdpOpt = Annotated[
+    int | None, typer.Option(help="Receive overplot datagrams on this port.", callback=valid_port)
+]
+Ch10UdpOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--ch10-udp", help="Receive Chapter 10 over UDP on this port.", callback=valid_port
+    ),
+]
+ReplayOpt = Annotated[
+    Path | None,
+    typer.Option(
+        help="Play a flight file as the telemetry: .csv, .parquet/.pq, .mat or .ch10/.c10."
+    ),
+]
+SpeedOpt = Annotated[
+    float,
+    typer.Option(
+        help="--replay: 1 real time, X times real time, 0 as fast as possible.",
+        callback=non_negative,
+    ),
+]
+MapOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--map",
+        help="Parameters -> channels, TOML: the --replay file's, the --ch10-udp stream's "
+        "TMATS measurements.",
+    ),
+]
+TestpointOpt = Annotated[str | None, typer.Option(help="The test point selected at start.")]
+ReportsOpt = Annotated[Path, typer.Option(help="Folder of the hard copies.")]
+RecordOpt = Annotated[Path | None, typer.Option(help="Record the sessions to this folder.")]
+TokenOpt = Annotated[
+    str | None,
+    typer.Option(help="The operator token (else $OVERPLOT_OPERATOR_TOKEN, else generated)."),
+]
 
-    Anyone may watch; the operator (with the token) selects the test point, initializes and
-    halts."""
+
+def live_setup(
+    models: Path | None, channel_map: Path | None, max_maneuver_s: float
+) -> tuple[ModelBank, ChannelMap | None, SessionFactory]:
+    """The bank, the channel map (read before anything is served) and the session maker
+    that ``serve`` and ``engine`` share."""
     from functools import partial
 
     from overplot.bank.bank import ModelBank
     from overplot.compare.replay import make_session
     from overplot.server.run import demo_bank
-    from overplot.server.run import serve as run_server
     from overplot.telemetry.channel_map import ChannelMap
 
-    cmap = ChannelMap.load(channel_map) if channel_map is not None else None  # before serving
+    cmap = ChannelMap.load(channel_map) if channel_map is not None else None
     bank = ModelBank(models) if models is not None else demo_bank()
+    return bank, cmap, partial(make_session, max_maneuver_s=max_maneuver_s)
+
+
+@app.command()
+def serve(
+    models: ModelsOpt = None,
+    udp: UdpOpt = None,
+    ch10_udp: Ch10UdpOpt = None,
+    replay: ReplayOpt = None,
+    speed: SpeedOpt = 1.0,
+    channel_map: MapOpt = None,
+    host: Annotated[str, typer.Option(help="Address to serve on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="Port of the web display.", callback=valid_port)] = 8040,
+    testpoint: TestpointOpt = None,
+    reports: ReportsOpt = Path("out/reports"),
+    record: RecordOpt = None,
+    token: TokenOpt = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
+    bus: Annotated[
+        str | None,
+        typer.Option(
+            help="Display the stream of an 'overplot engine' on this bus (nats://HOST:PORT) "
+            "instead of running an engine here."
+        ),
+    ] = None,
+    stream: Annotated[str, typer.Option(help="--bus: the engine's stream.")] = DEFAULT_STREAM,
+) -> None:
+    """Serve the control-room display: telemetry in, live overplots in every browser.
+
+    Anyone may watch; the operator (with the token) selects the test point, initializes and
+    halts. With --bus the display follows an engine's stream and the operator's actions go
+    to that engine, which checks the token."""
+    if bus is not None:
+        engine_only = {"--udp": udp, "--ch10-udp": ch10_udp, "--replay": replay,
+                       "--map": channel_map, "--testpoint": testpoint, "--record": record,
+                       "--token": token, "--models": models}  # fmt: skip
+        given = [flag for flag, value in engine_only.items() if value is not None]
+        if given:
+            fail(f"serve --bus displays an engine's stream: {', '.join(given)} are the engine's")
+        from overplot.server.bus_display import serve_bus
+        from overplot.server.bus_subjects import check_stream
+
+        serve_bus(url=bus, stream=check_stream(stream), host=host, port=port,
+                  report_dir=reports, announce=typer.echo)  # fmt: skip
+        return
+    from overplot.server.run import serve as run_server
+
+    bank, cmap, make_session = live_setup(models, channel_map, max_maneuver)
     run_server(
         bank=bank,
         host=host,
@@ -113,6 +163,6 @@ def serve(
         report_dir=reports,
         testpoint=testpoint,
         record_dir=record,
-        make_session=partial(make_session, max_maneuver_s=max_maneuver),
+        make_session=make_session,
         announce=typer.echo,
     )

@@ -41,7 +41,7 @@ from overplot.bank.bank import ModelBank
 from overplot.errors import OverplotError
 from overplot.pool import DataPool
 from overplot.server import messages
-from overplot.server.control import ACTIONS, TITLES, perform, refusal
+from overplot.server.control import ACTIONS, TITLES, perform, refusal, refused
 from overplot.server.display import Display, display_of
 from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveOptions, LiveSession
@@ -295,8 +295,7 @@ async def _act(request: Request, action: str) -> Response:
     if display.remote is None and not display.is_operator(token):
         display.refused_actions += 1
         log.warning("display: refused %s from %s: %s", title, peer, refusal(token))
-        why = refusal(token)
-        raise RequestError(f"{title} needs the operator token ({why} was given)", status=403)
+        raise refused(action, token)
     data = await _read_body(request)
     parsed = messages.body(data, request.headers.get("content-type"), allowed=ACTIONS[action])
     if display.remote is not None:

@@ -52,3 +52,9 @@ def perform(live: LiveSession, action: str, parsed: Mapping[str, Any]) -> dict[s
 def refusal(token: str | None) -> str:
     """Why a token was not the operator's, in the refusal's words."""
     return "no operator token" if token is None else "a wrong operator token"
+
+
+def refused(action: str, token: str | None) -> RequestError:
+    """The refusal (403) of ``action`` asked without the operator's ``token``."""
+    why = refusal(token)
+    return RequestError(f"{TITLES[action]} needs the operator token ({why} was given)", status=403)

@@ -48,7 +48,9 @@ class Remote(Protocol):
 
 def is_operator(token: str | None, operator_token: str) -> bool:
     """The one rule for the operator's actions, over HTTP and over the bus."""
-    return token is not None and hmac.compare_digest(token.encode(), operator_token.encode())
+    if token is None or not operator_token:  # no token set: nobody is the operator
+        return False
+    return hmac.compare_digest(token.encode(), operator_token.encode())
 
 
 @dataclass

@@ -40,7 +40,7 @@ from overplot.pool import DataPool
 from overplot.server.app import create_app
 from overplot.server.display import Display
 from overplot.server.live import LiveOptions
-from overplot.server.telemetry_stats import Source
+from overplot.server.telemetry_stats import Source, TelemetryStats
 from overplot.telemetry.ch10_decoder import Ch10Decoder
 from overplot.telemetry.ch10_udp import Ch10UdpStream
 from overplot.telemetry.channel_map import ChannelMap
@@ -129,20 +129,17 @@ class DisplayServer:
         DecodeError
             For a file to replay that cannot be read (before anything is bound).
         """
-        pool = self.display.pool
         frames = (
             None if self.replay_path is None else open_frames(self.replay_path, self.channel_map)
         )
-        ch10 = partial(Ch10UdpStream, partial(Ch10Decoder, channel_map=self.channel_map))
-        decoders: tuple[tuple[str, int | None, Callable[[], DatagramStream | Ch10UdpStream]], ...]
-        decoders = (("udp", self.udp_port, DatagramStream), ("ch10-udp", self.ch10_udp_port, ch10))
-        for name, port, decoder in decoders:
-            if port is None:
-                continue
-            receiver = await open_udp_receiver(decoder(), pool.publish, host=self.host, port=port)
-            self.receivers[name] = receiver
-            address = "{}:{}".format(*receiver.local_address)
-            self.display.add_source(Source(name, address, _counters_of(receiver)))
+        self.receivers = await open_receivers(
+            self.display.pool,
+            self.display.stats,
+            host=self.host,
+            udp_port=self.udp_port,
+            ch10_udp_port=self.ch10_udp_port,
+            channel_map=self.channel_map,
+        )
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         # The connections inherit a fixed send buffer: the kernel would otherwise grow it to
@@ -177,25 +174,14 @@ class DisplayServer:
                 raise RuntimeError("the display server stopped while starting")
             await asyncio.sleep(0.01)
         if frames is not None:
-            self._replay = asyncio.create_task(self._play(frames))
-
-    async def _play(self, frames: FileFrames) -> None:
-        """The file's frames into the pool, paced; then a line saying it has ended (a file
-        found unusable at its end, a streamed Chapter 10, is that line)."""
-        played: Counter[str] = Counter()
-        self.display.add_source(
-            Source("replay", str(frames.path), lambda: {**played, **frames.input.rejected})
-        )
-        try:
-            async for frame in replay(frames, speed=self.replay_speed):
-                self.display.pool.publish(frame)
-                played["frames"] += 1
-        except DecodeError as exc:
-            self.announce(f"replay of {frames.path} stopped: {exc}")
-            return
-        self.announce(
-            f"replay of {frames.path} ended: {frames.input.describe()}; the display keeps serving"
-        )
+            play = play_file(
+                frames,
+                self.display.pool,
+                self.display.stats,
+                speed=self.replay_speed,
+                announce=self.announce,
+            )
+            self._replay = asyncio.create_task(play)
 
     @property
     def running(self) -> bool:
@@ -222,6 +208,56 @@ class DisplayServer:
     def udp_address(self, name: str = "udp") -> tuple[str, int]:
         """Where receiver ``name`` (``udp`` or ``ch10-udp``) listens."""
         return self.receivers[name].local_address
+
+
+async def open_receivers(
+    pool: DataPool[Frame],
+    stats: TelemetryStats,
+    *,
+    host: str,
+    udp_port: int | None,
+    ch10_udp_port: int | None,
+    channel_map: ChannelMap | None,
+) -> dict[str, UdpReceiver]:
+    """The UDP receivers asked for (a port None: not that one), publishing into ``pool``,
+    their counters in ``stats``; by name, ``udp`` and ``ch10-udp``."""
+    ch10 = partial(Ch10UdpStream, partial(Ch10Decoder, channel_map=channel_map))
+    decoders: tuple[tuple[str, int | None, Callable[[], DatagramStream | Ch10UdpStream]], ...]
+    decoders = (("udp", udp_port, DatagramStream), ("ch10-udp", ch10_udp_port, ch10))
+    receivers: dict[str, UdpReceiver] = {}
+    for name, port, decoder in decoders:
+        if port is None:
+            continue
+        receiver = await open_udp_receiver(decoder(), pool.publish, host=host, port=port)
+        receivers[name] = receiver
+        address = "{}:{}".format(*receiver.local_address)
+        stats.add_source(Source(name, address, _counters_of(receiver)))
+    return receivers
+
+
+async def play_file(
+    frames: FileFrames,
+    pool: DataPool[Frame],
+    stats: TelemetryStats,
+    *,
+    speed: float,
+    announce: Callable[[str], None],
+    then: str = "the display keeps serving",
+) -> None:
+    """The file's frames into the pool, paced; then a line saying it has ended and ``then``
+    (a file found unusable at its end, a streamed Chapter 10, is that line)."""
+    played: Counter[str] = Counter()
+    stats.add_source(
+        Source("replay", str(frames.path), lambda: {**played, **frames.input.rejected})
+    )
+    try:
+        async for frame in replay(frames, speed=speed):
+            pool.publish(frame)
+            played["frames"] += 1
+    except DecodeError as exc:
+        announce(f"replay of {frames.path} stopped: {exc}")
+        return
+    announce(f"replay of {frames.path} ended: {frames.input.describe()}; {then}")
 
 
 def _counters_of(receiver: UdpReceiver) -> Callable[[], dict[str, int]]:

@@ -1,0 +1,92 @@
+"""``overplot engine``: the live session with no web display, publishing to a bus that any
+number of ``overplot serve --bus`` display servers follow (docs/bus.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from overplot.cli.app import MaxManeuverOpt, app, fail, positive
+from overplot.cli.live import (
+    Ch10UdpOpt,
+    MapOpt,
+    ModelsOpt,
+    RecordOpt,
+    ReplayOpt,
+    ReportsOpt,
+    SpeedOpt,
+    TestpointOpt,
+    TokenOpt,
+    UdpOpt,
+    live_setup,
+)
+from overplot.compare.maneuver import MAX_MANEUVER_S
+from overplot.server.bus_subjects import DEFAULT_STREAM, HISTORY_S
+
+
+@app.command()
+def engine(
+    bus: Annotated[str, typer.Option(help="The bus to publish to: nats://HOST:PORT.")],
+    stream: Annotated[
+        str | None,
+        typer.Option(
+            help=f"The stream's name (default: the test point's aircraft, else {DEFAULT_STREAM})."
+        ),
+    ] = None,
+    history_s: Annotated[
+        float,
+        typer.Option(
+            "--history-s", help="How long the bus keeps the stream, s.", callback=positive
+        ),
+    ] = HISTORY_S,
+    udp: UdpOpt = None,
+    ch10_udp: Ch10UdpOpt = None,
+    replay: ReplayOpt = None,
+    speed: SpeedOpt = 1.0,
+    channel_map: MapOpt = None,
+    host: Annotated[str, typer.Option(help="Address the receivers listen on.")] = "127.0.0.1",
+    models: ModelsOpt = None,
+    testpoint: TestpointOpt = None,
+    reports: ReportsOpt = Path("out/reports"),
+    record: RecordOpt = None,
+    token: TokenOpt = None,
+    max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
+) -> None:
+    """Run the comparison engine on live telemetry and publish it to the bus.
+
+    It records and prints as 'serve' does; the display servers ('serve --bus') show its
+    stream, and the operator's actions from their pages come to it, refused without the
+    token. Ctrl-C stops."""
+    import asyncio
+
+    from overplot.server.bus_engine import run_engine
+    from overplot.server.bus_subjects import check_stream
+
+    if udp is None and ch10_udp is None and replay is None:
+        fail("engine needs telemetry: --udp PORT, --ch10-udp PORT or --replay FILE")
+    bank, cmap, make_session = live_setup(models, channel_map, max_maneuver)
+    if stream is None:
+        aircraft = [e.get("aircraft") for e in bank.entries if e["testpoint"] == testpoint]
+        stream = str(aircraft[0]) if aircraft and aircraft[0] else DEFAULT_STREAM
+    asyncio.run(
+        run_engine(
+            bank=bank,
+            url=bus,
+            stream=check_stream(stream),
+            history_s=history_s,
+            host=host,
+            udp_port=udp,
+            ch10_udp_port=ch10_udp,
+            channel_map=cmap,
+            replay_path=replay,
+            replay_speed=speed,
+            operator_token=token,
+            report_dir=reports,
+            testpoint=testpoint,
+            record_dir=record,
+            make_session=make_session,
+            announce=typer.echo,
+        )
+    )

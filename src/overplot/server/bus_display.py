@@ -1,0 +1,220 @@
+"""``overplot serve --bus URL --stream NAME``: a display server with no engine, fed by the
+bus (docs/bus.md). ``BusFollower`` is its host (``display.FeedHost``) and its remote engine
+(``display.Remote``):
+
+- at start (and when its stream appears) it takes the latest ``session``, ``events`` and
+  ``status`` messages, then follows the stream from ``viewer_feed.HISTORY_S`` ago, so a
+  late page starts from a full window; messages of an epoch before the latest session, and
+  those already taken, are skipped by their stream sequence. The ordered consumer resumes
+  after the last sequence it delivered when the connection comes back.
+- every message goes to its own ``ViewerFeed`` as the engine encoded it (``receive``).
+- the operator's actions are NATS requests to the engine with the token the page gave; the
+  engine's answer, or its refusal, is the page's.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import time
+from collections.abc import Callable
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+from typing import Any
+
+from nats.aio.msg import Msg
+from nats.errors import NoRespondersError
+from nats.errors import TimeoutError as NatsTimeout
+from nats.js.api import ConsumerConfig, DeliverPolicy
+from nats.js.errors import NotFoundError
+
+from overplot.pool import DataPool
+from overplot.server import messages
+from overplot.server.app import build_app
+from overplot.server.bus_link import BusLink
+from overplot.server.bus_subjects import (
+    control_subject,
+    every_kind,
+    kind_of,
+    stream_name,
+    subject,
+)
+from overplot.server.display import Display
+from overplot.server.fanout import Broadcaster
+from overplot.server.messages import RequestError
+from overplot.server.run import DisplayServer
+from overplot.server.status import engine_status
+from overplot.server.telemetry_stats import TelemetryStats
+from overplot.server.viewer_feed import HISTORY_S, ViewerFeed
+
+log = logging.getLogger(__name__)
+
+REQUEST_TIMEOUT_S = 5.0
+RETRY_S = 1.0  # while the engine has not made its stream yet
+LATEST = ("session", "events", "status")  # taken first: the stream may hold them from long ago
+
+
+class BusFollower:
+    """The display's feed from stream ``stream`` on the bus of ``link``."""
+
+    def __init__(self, link: BusLink, stream: str, viewers: Broadcaster) -> None:
+        self.link = link
+        self.stream = stream
+        self.feed = ViewerFeed(viewers)
+        self.messages = 0
+        self.missed = 0  # stream sequences never delivered (aged out, or lost)
+        self._last_seq = 0
+        self._floors: dict[str, int] = {}  # per kind: sequences up to it are taken or stale
+        self._engine: dict[str, Any] | None = None
+        self._newest_frame_at: float | None = None  # the bus's timestamp, Unix s
+
+    async def run(self) -> None:
+        js = self.link.client.jetstream()
+        while True:
+            try:
+                await self._take_latest()
+                start = datetime.now(UTC) - timedelta(seconds=HISTORY_S)
+                config = ConsumerConfig(
+                    deliver_policy=DeliverPolicy.BY_START_TIME, opt_start_time=start
+                )
+                await js.subscribe(
+                    every_kind(self.stream), stream=stream_name(self.stream), cb=self._on,
+                    ordered_consumer=True, config=config,
+                )  # fmt: skip
+                break
+            except NotFoundError:
+                await asyncio.sleep(RETRY_S)
+        await asyncio.Event().wait()  # until cancelled, as the app stops
+
+    async def _take_latest(self) -> None:
+        js = self.link.client.jetstream()
+        for kind in LATEST:
+            try:
+                raw = await js.get_last_msg(stream_name(self.stream), subject(self.stream, kind))
+            except NotFoundError as exc:
+                if "stream" in str(exc.description or "").lower():
+                    raise  # no stream yet
+                continue
+            if raw.seq is None or raw.data is None:
+                continue
+            self._floors[kind] = raw.seq
+            self._take(kind, raw.data)
+        self._floors["*"] = self._floors.get("session", 0)
+
+    async def _on(self, msg: Msg) -> None:
+        meta = msg.metadata
+        seq = meta.sequence.stream
+        self.messages += 1
+        if self._last_seq and seq > self._last_seq + 1:
+            self.missed += seq - self._last_seq - 1
+        self._last_seq = max(self._last_seq, seq)
+        kind = kind_of(msg.subject)
+        if seq <= self._floors.get(kind, self._floors.get("*", 0)):
+            return
+        if kind in ("frames", "paired"):
+            self._newest_frame_at = meta.timestamp.timestamp()
+        self._take(kind, msg.data)
+
+    def _take(self, kind: str, data: bytes) -> None:
+        if kind == "status":
+            self._engine = json.loads(data)
+        else:
+            self.feed.receive(kind, data)
+
+    def close(self) -> None:
+        """Nothing to finish here: the engine is elsewhere."""
+
+    # -- display.FeedHost ------------------------------------------------------------------
+    def status(self) -> dict[str, Any]:
+        """The engine's half of the status as it last published it, and the bus's."""
+        if self._engine is not None:
+            out = dict(self._engine)
+        else:
+            out = engine_status(
+                None, stats=TelemetryStats(), subscription_lost=0, internal_errors=0
+            )
+        lag_s = None if self._newest_frame_at is None else time.time() - self._newest_frame_at
+        out["bus"] = {
+            "url": self.link.url,
+            "stream": self.stream,
+            "connected": self.link.connected,
+            "lag_s": lag_s,
+            "missed": self.missed,
+            "messages": self.messages,
+            "losses": self.link.losses,
+            "engine": out.get("bus"),
+        }
+        return out
+
+    def history(self) -> bytes:
+        return self.feed.history()
+
+    def description(self) -> dict[str, Any]:
+        if self.feed.session_message is None:
+            return messages.session(
+                epoch=0, compared=None, channels=(), testpoints=[], dt_s=0.0, trim={}
+            )
+        session: dict[str, Any] = json.loads(self.feed.session_message)
+        return session
+
+    # -- display.Remote ------------------------------------------------------------------
+    async def request(
+        self, action: str, parsed: dict[str, Any], token: str | None
+    ) -> dict[str, Any]:
+        """``action`` done by the engine, or refused there (``RequestError``, its status)."""
+        data = messages.encode({"token": token, "body": parsed})
+        try:
+            reply = await self.link.client.request(
+                control_subject(self.stream, action), data, timeout=REQUEST_TIMEOUT_S
+            )
+        except NoRespondersError:
+            raise RequestError(f"no engine answers on stream {self.stream}", status=503) from None
+        except NatsTimeout:
+            raise RequestError(f"the engine of {self.stream} did not answer", status=504) from None
+        answer = json.loads(reply.data)
+        if answer.get("status") != 200:
+            raise RequestError(str(answer.get("error")), status=int(answer.get("status", 502)))
+        body: dict[str, Any] = answer["body"]
+        return body
+
+
+def serve_bus(
+    *,
+    url: str,
+    stream: str,
+    host: str = "127.0.0.1",
+    port: int = 8040,
+    report_dir: Path = Path("out/reports"),
+    announce: Callable[[str], None] = print,
+) -> None:
+    """Serve a display fed by ``stream`` on the bus at ``url`` until Ctrl-C.
+
+    Raises
+    ------
+    BusError
+        When the bus does not answer at start.
+    OSError
+        When the port is taken.
+    """
+
+    async def main() -> None:
+        link = BusLink(url, name=f"overplot-display-{stream}", announce=announce)
+        await link.connect()
+        viewers = Broadcaster()
+        follower = BusFollower(link, stream, viewers)
+        display = Display(
+            bank=None, pool=DataPool(), host=follower, live=None, remote=follower,
+            viewers=viewers, stats=TelemetryStats(), report_dir=report_dir,
+            operator_token="", status_interval_s=0.25,
+        )  # fmt: skip
+        server = DisplayServer(build_app(display), host=host, port=port, announce=announce)
+        try:
+            await server.start()
+            announce(f"overplot display: {server.url} (watch)")
+            announce(f"bus: stream {stream} on {url}; the operator's token goes to its engine")
+            await server.wait()
+        finally:
+            await link.close()
+
+    asyncio.run(main())

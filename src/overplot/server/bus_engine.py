@@ -1,0 +1,232 @@
+"""``overplot engine``: the live session of ``serve`` (receivers, pool, engine, recorder,
+printer) with no web display, publishing its viewer messages to the bus as they were
+encoded, and answering the operator's control requests (docs/bus.md).
+
+- ``BusPublisher`` is the feed's sink (``viewer_feed.FeedSink``): each message onto its
+  subject (``bus_subjects``) in order, from one task, so the engine never waits for the bus.
+  While the bus is down a message is not published: it is counted (``failed``), the engine
+  and its recording go on.
+- ``answer`` is a control request's answer: the token is checked by the HTTP API's rule
+  (``display.is_operator``), the body by the same checks, the action done by ``control``.
+- The session and events messages are published again every ``REFRESH_S`` (the stream keeps
+  only ``--history-s``), the engine's status every ``STATUS_INTERVAL_S``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import logging
+import signal
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Unpack
+
+from nats.aio.client import Client
+from nats.aio.msg import Msg
+from nats.errors import Error as NatsError
+from nats.js.api import StorageType
+from nats.js.errors import BadRequestError
+
+from overplot.bank.bank import ModelBank
+from overplot.pool import DataPool
+from overplot.server import messages
+from overplot.server.bus_link import BusLink
+from overplot.server.bus_subjects import control_subject, stream_name, subject, subjects
+from overplot.server.control import ACTIONS, TITLES, perform, refusal, refused
+from overplot.server.display import is_operator
+from overplot.server.fanout import Broadcaster
+from overplot.server.live import LiveOptions, LiveSession
+from overplot.server.messages import RequestError
+from overplot.server.run import open_receivers, play_file, resolve_operator_token
+from overplot.server.telemetry_stats import TelemetryStats
+from overplot.telemetry.channel_map import ChannelMap
+from overplot.telemetry.frame import Frame
+from overplot.telemetry.sources import open_frames
+
+log = logging.getLogger(__name__)
+
+STATUS_INTERVAL_S = 0.25
+MAX_QUEUED = 4096  # messages waiting for the publisher task (100 s of frames at 40 Hz)
+
+
+class BusPublisher:
+    """The feed's messages onto the bus of ``link``, in order (see the module's docstring)."""
+
+    def __init__(self, link: BusLink, stream: str) -> None:
+        self.link = link
+        self.stream = stream
+        self.published = 0
+        self.failed = 0  # not published: the bus was down, or the queue was full
+        self._queue: deque[tuple[str, bytes]] = deque()
+        self._wake = asyncio.Event()
+
+    def publish(self, kind: str, data: bytes) -> None:
+        if len(self._queue) >= MAX_QUEUED:
+            self._queue.popleft()
+            self.failed += 1
+        self._queue.append((subject(self.stream, kind), data))
+        self._wake.set()
+
+    async def run(self) -> None:
+        client = self.link.client
+        while True:
+            while self._queue:
+                name, data = self._queue.popleft()
+                if not client.is_connected:
+                    self.failed += 1
+                    continue
+                try:
+                    await client.publish(name, data)
+                    self.published += 1
+                except NatsError:
+                    self.failed += 1
+            self._wake.clear()
+            await self._wake.wait()
+
+    def status(self) -> dict[str, Any]:
+        return {
+            "url": self.link.url,
+            "stream": self.stream,
+            "connected": self.link.connected,
+            "published": self.published,
+            "failed": self.failed,
+            "losses": self.link.losses,
+        }
+
+
+def answer(live: LiveSession, action: str, data: bytes, operator_token: str) -> bytes:
+    """The answer to a control request ``data`` (``{"token": ..., "body": {...}}``):
+    ``{"status": 200, "body": ...}`` or ``{"status": code, "error": "<one line>"}``."""
+    try:
+        request = json.loads(data)
+        if not isinstance(request, dict) or not isinstance(request.get("body", {}), dict):
+            raise RequestError("a control request is a JSON object with a 'body' object")
+        token = request.get("token")
+        if token is not None and not isinstance(token, str):
+            raise RequestError("the token must be a string")
+        if action == "operator":
+            body: dict[str, Any] = {"operator": is_operator(token, operator_token)}
+            return messages.encode({"status": 200, "body": body})
+        if action not in ACTIONS:
+            raise RequestError(f"unknown action {action!r}", status=404)
+        if not is_operator(token, operator_token):
+            log.warning("engine: refused %s over the bus: %s", TITLES[action], refusal(token))
+            raise refused(action, token)
+        raw = json.dumps(request.get("body", {})).encode()
+        parsed = messages.body(raw, "application/json", allowed=ACTIONS[action])
+        log.info("engine: %s by the operator over the bus %s", TITLES[action], parsed or "")
+        return messages.encode({"status": 200, "body": perform(live, action, parsed)})
+    except json.JSONDecodeError:
+        return messages.encode({"status": 400, "error": "a control request is JSON"})
+    except RequestError as exc:
+        return messages.encode({"status": exc.status, "error": str(exc)})
+
+
+async def ensure_stream(client: Client, stream: str, history_s: float) -> None:
+    """The JetStream stream of ``stream``, kept for ``history_s`` (made, or its age set)."""
+    js = client.jetstream()
+    config = dict(
+        name=stream_name(stream),
+        subjects=subjects(stream),
+        max_age=history_s,
+        storage=StorageType.FILE,
+    )
+    try:
+        await js.add_stream(**config)  # type: ignore[arg-type]
+    except BadRequestError:  # there already, kept otherwise
+        await js.update_stream(**config)  # type: ignore[arg-type]
+
+
+async def run_engine(
+    *,
+    bank: ModelBank,
+    url: str,
+    stream: str,
+    history_s: float,
+    host: str = "127.0.0.1",
+    udp_port: int | None = None,
+    ch10_udp_port: int | None = None,
+    channel_map: ChannelMap | None = None,
+    replay_path: Path | None = None,
+    replay_speed: float = 1.0,
+    operator_token: str | None = None,
+    report_dir: Path | None = None,
+    announce: Callable[[str], None] = print,
+    **options: Unpack[LiveOptions],
+) -> None:
+    """Run the engine until SIGINT or SIGTERM (see the module's docstring).
+
+    Raises
+    ------
+    BusError
+        When the bus does not answer at start.
+    """
+    token, origin = resolve_operator_token(operator_token)
+    frames = None if replay_path is None else open_frames(replay_path, channel_map)
+    link = BusLink(url, name=f"overplot-engine-{stream}", announce=announce)
+    client = await link.connect()
+    await ensure_stream(client, stream, history_s)
+    pool: DataPool[Frame] = DataPool()
+    stats = TelemetryStats()
+    live = LiveSession(
+        bank=bank, frames=pool, viewers=Broadcaster(), stats=stats, report_dir=report_dir, **options
+    )
+    publisher = BusPublisher(link, stream)
+    live.feed.sinks.append(publisher)
+    live.feed.refresh()  # the session the engine started with
+    receivers = await open_receivers(
+        pool, stats, host=host, udp_port=udp_port, ch10_udp_port=ch10_udp_port,
+        channel_map=channel_map,
+    )  # fmt: skip
+
+    async def control(msg: Msg) -> None:
+        await msg.respond(answer(live, msg.subject.rsplit(".", 1)[-1], msg.data, token))
+
+    async def every(period_s: float, do: Callable[[], None]) -> None:
+        while True:
+            await asyncio.sleep(period_s)
+            do()
+
+    def status() -> None:
+        body = live.status() | {"bus": publisher.status()}
+        publisher.publish("status", messages.encode(body))
+
+    await client.subscribe(control_subject(stream, "*"), cb=control)
+    tasks = [
+        asyncio.create_task(live.run(), name="overplot-engine"),
+        asyncio.create_task(publisher.run(), name="overplot-bus-publisher"),
+        asyncio.create_task(every(STATUS_INTERVAL_S, status), name="overplot-bus-status"),
+        asyncio.create_task(every(history_s / 3, live.feed.refresh), name="overplot-bus-refresh"),
+    ]
+    if frames is not None:
+        play = play_file(frames, pool, stats, speed=replay_speed, announce=announce,
+                         then="the engine keeps running")  # fmt: skip
+        tasks.append(asyncio.create_task(play, name="overplot-replay"))
+    announce(f"overplot engine: stream {stream} on {url} (JetStream {stream_name(stream)}, "
+             f"kept {history_s:g} s)")  # fmt: skip
+    for name, receiver in receivers.items():
+        announce("telemetry {}: listening on {}:{}".format(name, *receiver.local_address))
+    announce(
+        f"operator token: {token}" if origin == "generated" else f"operator token: from {origin}"
+    )
+    stop = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        loop.add_signal_handler(signum, stop.set)
+    try:
+        await stop.wait()
+    finally:
+        for receiver in receivers.values():
+            receiver.close()
+        live.close()  # the recording is closed, the hard copies written
+        for task in tasks:
+            task.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+        with contextlib.suppress(NatsError, OSError):
+            await client.flush(timeout=1)
+        await link.close()
+        announce(f"bus: published {publisher.published} messages, {publisher.failed} not "
+                 "published (the bus was down)")  # fmt: skip
