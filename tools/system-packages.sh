@@ -2,11 +2,13 @@
 # The Debian packages the test suite needs, installed when they are missing.
 #   chromium       the display's browser tests (Playwright drives /usr/bin/chromium)
 #   poppler-utils  pdftotext and pdftoppm, which read the hard copies back
+#   nats-server    the bus (NATS with JetStream) the engine and the display servers share;
+#                  the bus tests start one on a loopback port (docs/bus.md)
 # As root with apt-get, missing packages are installed; otherwise this stops with the one
 # command to run, before anything else is done.
 set -euo pipefail
 
-packages=(chromium poppler-utils)
+packages=(chromium poppler-utils nats-server)
 
 missing=()
 for package in "${packages[@]}"; do

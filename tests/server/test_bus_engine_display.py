@@ -1,0 +1,362 @@
+"""Issue 17 with the real processes: a real ``nats-server`` (JetStream in a temporary folder,
+a free loopback port), one ``overplot engine`` fed by ``overplot sim`` over UDP, and
+``overplot serve --bus`` display servers following its stream.
+
+- (a) a bus-fed display shows the engine's frames: its ``/api/status`` counts them and its
+  websocket sends the very bytes the engine published to the stream (read back here from
+  JetStream by a client of our own), never re-encoded;
+- (b) a display started late begins from the stream's history: its first message after the
+  session is a ``history`` of frames from before it started, bytes as published;
+- (c) the operator's initialize through a bus-fed display is done by the engine with the
+  token and refused there without it;
+- (d) the engine with the bus down says so in one line and exits non-zero; with nats-server
+  killed mid-run it goes on recording every frame sent and counts what it could not publish.
+
+Every process binds 127.0.0.1 on a free port, every wait is bounded, every process started
+is stopped on the way out.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import csv
+import json
+import os
+import queue
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import nats
+import pytest
+from nats.js.api import DeliverPolicy
+from websockets.sync.client import ClientConnection, connect
+
+from overplot.bank.bank import ModelBank
+from overplot.record import read_recording
+from overplot_command import overplot
+
+TESTPOINT = "DEMO-TP1-600FPS-H10K"
+TOKEN = "bus-operator-token"
+NATS_SERVER = "/usr/sbin/nats-server"
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def until(what: Callable[[], Any], *, timeout_s: float, say: str) -> Any:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if got := what():
+            return got
+        time.sleep(0.05)
+    raise AssertionError(f"{say} within {timeout_s} s")
+
+
+class Process:
+    """An ``overplot`` command (or nats-server) in a subprocess; its stdout lines are read by
+    a thread so that waiting for one is bounded."""
+
+    def __init__(self, args: list[str], log: Path, *, command: list[str] | None = None) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        env.pop("OVERPLOT_OPERATOR_TOKEN", None)
+        self.log = log
+        self.lines: list[str] = []
+        with log.open("wb") as stderr:
+            self.process = subprocess.Popen(
+                [*(command or [sys.executable, "-m", "overplot.cli"]), *args],
+                stdout=subprocess.PIPE, stderr=stderr, stdin=subprocess.DEVNULL, text=True,
+                env=env,
+            )  # fmt: skip
+        self._queue: queue.Queue[str] = queue.Queue()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            self.lines.append(line.rstrip("\n"))
+            self._queue.put(line.rstrip("\n"))
+
+    def wait_line(self, pattern: str, *, timeout_s: float) -> re.Match[str]:
+        deadline = time.monotonic() + timeout_s
+        while (left := deadline - time.monotonic()) > 0:
+            try:
+                line = self._queue.get(timeout=left)
+            except queue.Empty:
+                break
+            if found := re.search(pattern, line):
+                return found
+        raise AssertionError(f"no line {pattern!r} in {timeout_s} s:\n{self.log.read_text()}")
+
+    def stop(self, timeout_s: float = 15.0, *, how: int = signal.SIGINT) -> int:
+        if self.process.poll() is None:
+            self.process.send_signal(how)
+            try:
+                self.process.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+        code = self.process.wait(timeout_s)
+        self._reader.join(timeout_s)
+        if self.process.stdout is not None and not self._reader.is_alive():
+            self.process.stdout.close()
+        return code
+
+
+def start_nats(folder: Path) -> tuple[str, Process]:
+    """nats-server with JetStream stored in ``folder``, on a free loopback port, ready."""
+    port = free_port()
+    server = Process(["-a", "127.0.0.1", "-p", str(port), "-js", "-sd", str(folder)],
+                     folder / "nats.log", command=[NATS_SERVER])  # fmt: skip
+
+    def answers() -> bool:
+        with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.5):
+            return True
+        return False
+
+    until(answers, timeout_s=10, say="nats-server answers")
+    return f"nats://127.0.0.1:{port}", server
+
+
+def start_engine(bank: ModelBank, url: str, folder: Path, *extra: str) -> tuple[Process, int]:
+    engine = Process(
+        ["engine", "--bus", url, "--udp", "0", "--models", str(bank.folder), "--token", TOKEN,
+         "--testpoint", TESTPOINT, "--reports", str(folder / "reports"), *extra],
+        folder / "engine.stderr",
+    )  # fmt: skip
+    port = int(
+        engine.wait_line(r"^telemetry udp: listening on 127\.0\.0\.1:(\d+)$", timeout_s=60)[1]
+    )
+    return engine, port
+
+
+def start_display(url: str, stream: str, log: Path) -> tuple[Process, str]:
+    display = Process(["serve", "--bus", url, "--stream", stream, "--port", "0"], log)
+    address = display.wait_line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", timeout_s=60)[1]
+    return display, address
+
+
+def sim(port: int, log: Path, *extra: str) -> Process:
+    """x29-fig6 (22 s, trimmed and quiet until 5 s) streamed in real time to ``port``."""
+    return Process(["sim", "--script", "x29-fig6", "--udp", f"127.0.0.1:{port}", *extra], log)
+
+
+def get(url: str, path: str, token: str | None = None) -> tuple[int, dict[str, Any]]:
+    return _call(urllib.request.Request(url + path, headers=_headers(token)))
+
+
+def post(url: str, path: str, token: str | None = None) -> tuple[int, dict[str, Any]]:
+    headers = {"Content-Type": "application/json", **_headers(token)}
+    return _call(urllib.request.Request(url + path, data=b"{}", method="POST", headers=headers))
+
+
+def _headers(token: str | None) -> dict[str, str]:
+    return {} if token is None else {"X-Operator-Token": token}
+
+
+def _call(request: urllib.request.Request) -> tuple[int, dict[str, Any]]:
+    try:
+        with urllib.request.urlopen(request, timeout=10) as answer:
+            return answer.status, dict(json.loads(answer.read()))
+    except urllib.error.HTTPError as refused:
+        return refused.code, dict(json.loads(refused.read()))
+
+
+def status(url: str) -> dict[str, Any]:
+    code, body = get(url, "api/status")
+    assert code == 200, body
+    return body
+
+
+def published(url: str, stream: str) -> list[tuple[str, bytes]]:
+    """What the stream holds now, in order, read by a JetStream client of the test's own."""
+
+    async def read() -> list[tuple[str, bytes]]:
+        client = await nats.connect(url)
+        try:
+            js = client.jetstream()
+            info = await js.stream_info("OVERPLOT_" + stream.upper().replace("-", "_"))
+            sub = await js.subscribe(
+                f"overplot.{stream}.*", ordered_consumer=True, deliver_policy=DeliverPolicy.ALL
+            )
+            out = []
+            while not out or out[-1][0] < info.state.last_seq:  # the engine publishes on
+                msg = await sub.next_msg(timeout=5.0)
+                out.append((msg.metadata.sequence.stream, msg.subject.rsplit(".", 1)[1], msg.data))
+            return [(kind, data) for _, kind, data in out]
+        finally:
+            await client.close()
+
+    return asyncio.run(read())
+
+
+def frames_since_session(held: list[tuple[str, bytes]]) -> list[bytes]:
+    last = max(i for i, (kind, _) in enumerate(held) if kind == "session")
+    return [data for kind, data in held[last:] if kind in ("frames", "paired")]
+
+
+class Viewer:
+    """A websocket viewer keeping every message as the bytes it was sent."""
+
+    def __init__(self, socket_: ClientConnection) -> None:
+        self._socket = socket_
+        self.raw: list[bytes] = []
+        self._lock = threading.Lock()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        with contextlib.suppress(Exception):  # the connection closing ends the reader
+            for data in self._socket:
+                with self._lock:
+                    self.raw.append(data if isinstance(data, bytes) else data.encode())
+
+    def of(self, kind: str) -> list[bytes]:
+        with self._lock:
+            return [m for m in self.raw if json.loads(m)["type"] == kind]
+
+    def close(self) -> None:
+        self._socket.close()
+        self._reader.join(5)
+
+
+@pytest.fixture(scope="module")
+def stream(bank: ModelBank) -> str:
+    """The engine's default stream name: the test point's aircraft, else ``demo``."""
+    aircraft = {e["testpoint"]: e.get("aircraft") for e in bank.entries}[TESTPOINT]
+    return str(aircraft or "demo")
+
+
+@pytest.fixture(scope="module")
+def running(
+    bank: ModelBank, stream: str, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[dict[str, Any]]:
+    """nats-server, the engine, one bus-fed display with a viewer, and the sim streaming."""
+    folder = tmp_path_factory.mktemp("bus")
+    with contextlib.ExitStack() as stack:
+        url, server = start_nats(folder)
+        stack.callback(server.stop)
+        engine, port = start_engine(bank, url, folder)
+        stack.callback(engine.stop)
+        assert any(
+            line.startswith(f"overplot engine: stream {stream} on ") for line in engine.lines
+        )
+        display, address = start_display(url, stream, folder / "display.stderr")
+        stack.callback(display.stop)
+        viewer = Viewer(stack.enter_context(connect(address.replace("http", "ws") + "ws")))
+        stack.callback(viewer.close)
+        flying = sim(port, folder / "sim.stderr")
+        stack.callback(flying.stop)
+        until(lambda: status(address)["telemetry"]["frames_accepted"] >= 120, timeout_s=60,
+              say="the engine's frames reach the display")  # fmt: skip
+        yield {"url": url, "display": address, "viewer": viewer, "folder": folder}
+
+
+def test_a_bus_fed_display_sends_the_bytes_the_engine_published(
+    running: dict[str, Any], stream: str
+) -> None:
+    viewer: Viewer = running["viewer"]
+    until(lambda: len(viewer.of("frame")) >= 80, timeout_s=30, say="80 frames at the viewer")
+    shown = viewer.of("frame")
+    held = published(running["url"], stream)
+    sent = [data for kind, data in held if kind in ("frames", "paired")]
+    assert len(sent) >= len(shown)
+    # the viewer's frames are the engine's, byte for byte, in the engine's order
+    start = sent.index(shown[0])
+    assert sent[start : start + len(shown)] == shown
+    sessions = [data for kind, data in held if kind == "session"]
+    assert viewer.of("session")[-1] in sessions
+    bus = status(running["display"])["bus"]
+    assert bus["connected"] and bus["stream"] == stream and bus["url"] == running["url"]
+    assert bus["messages"] >= len(shown) and bus["missed"] == 0
+    assert bus["lag_s"] is not None and 0 <= bus["lag_s"] < 5
+    assert bus["engine"]["published"] > 0 and bus["engine"]["failed"] == 0
+
+
+def test_b_a_display_started_late_starts_from_the_history(
+    running: dict[str, Any], stream: str
+) -> None:
+    before = json.loads(running["viewer"].of("frame")[-1])["src"]
+    folder: Path = running["folder"]
+    late, address = start_display(running["url"], stream, folder / "late.stderr")
+    try:
+        with connect(address.replace("http", "ws") + "ws") as socket_:
+            first = [socket_.recv(timeout=10) for _ in range(2)]
+        assert [json.loads(m)["type"] for m in first] == ["session", "history"]
+        history = first[1]
+        assert isinstance(history, bytes)
+        frames = json.loads(history)["frames"]
+        assert len(frames) >= 80 and frames[0]["src"] <= before
+        # the history's frames are the published ones since the session, joined, not re-encoded
+        prefix, suffix = b'{"type":"history","frames":[', b"]}"
+        assert history.startswith(prefix) and history.endswith(suffix)
+        inner = history[len(prefix) : -len(suffix)]
+        assert inner in b",".join(frames_since_session(published(running["url"], stream)))
+    finally:
+        late.stop()
+
+
+def test_c_the_operators_initialize_goes_to_the_engine_and_needs_the_token(
+    running: dict[str, Any],
+) -> None:
+    address = running["display"]
+    code, body = post(address, "api/initialize")
+    assert code == 403 and "needs the operator token (no operator token was given)" in body["error"]
+    code, body = post(address, "api/initialize", token="not-the-token")
+    assert code == 403 and "a wrong operator token" in body["error"]
+    assert status(address)["initialized"] is False
+    assert get(address, "api/operator", token=TOKEN) == (200, {"operator": True})
+    assert get(address, "api/operator", token="not-the-token") == (200, {"operator": False})
+    code, body = post(address, "api/initialize", token=TOKEN)
+    assert code == 200 and body["initialized"] is True, body
+    until(lambda: status(address)["initialized"], timeout_s=5, say="the engine's status says so")
+    assert status(address)["refused_actions"] == 2
+
+
+def test_d_the_engine_with_the_bus_down_is_one_line(bank: ModelBank, tmp_path: Path) -> None:
+    url = f"nats://127.0.0.1:{free_port()}"  # nothing listens there
+    run = overplot("engine", "--bus", url, "--udp", "0", "--models", str(bank.folder),
+                   "--testpoint", TESTPOINT, timeout_s=120)  # fmt: skip
+    assert run.returncode == 1 and run.stdout == ""
+    (line,) = run.stderr.strip().splitlines()
+    assert line.startswith(f"overplot: cannot reach the bus at {url}: ")
+
+
+def test_d_nats_killed_mid_run_the_engine_records_on_and_counts_the_loss(
+    bank: ModelBank, tmp_path: Path
+) -> None:
+    with contextlib.ExitStack() as stack:
+        url, server = start_nats(tmp_path)
+        stack.callback(server.stop)
+        engine, port = start_engine(bank, url, tmp_path, "--record", str(tmp_path / "rec"))
+        stack.callback(engine.stop)
+        flying = sim(port, tmp_path / "sim.stderr", "--out", str(tmp_path / "sent.csv"))
+        stack.callback(flying.stop)
+        time.sleep(4.0)  # the engine publishes for a while
+        server.stop(how=signal.SIGKILL)
+        engine.wait_line(r"^bus: lost nats://", timeout_s=10)
+        assert flying.process.wait(60) == 0  # the rest of the flight, sent with the bus down
+        time.sleep(1.0)  # the last datagrams reach the engine
+        assert engine.process.poll() is None  # the engine runs on without its bus
+        assert engine.stop() == 0
+    (summary,) = [line for line in engine.lines if line.startswith("bus: published")]
+    found = re.match(r"^bus: published (\d+) messages, (\d+) not published", summary)
+    assert found and int(found[1]) > 0 and int(found[2]) > 0, summary
+    with (tmp_path / "sent.csv").open() as sent_file:
+        sent = [float(row["t"]) for row in csv.DictReader(sent_file)]
+    (folder,) = [p for p in (tmp_path / "rec").iterdir() if p.is_dir()]
+    recorded = read_recording(folder).frames["t"]
+    assert len(sent) > 800 and list(recorded) == pytest.approx(sent, abs=1e-6)
