@@ -15,8 +15,6 @@ from __future__ import annotations
 import subprocess
 import sys
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 from overplot.analysis.airframe import AXES, flown_condition
@@ -29,7 +27,7 @@ from overplot.bank.build import build_bank
 from overplot.bank.testpoints import load_cards
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.sources import read_table
-from table import header, row
+from table import best_of, header, row
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "flight"
 FILES = (EXAMPLES / "gs737-flight1.csv", EXAMPLES / "gs737-flight2.parquet")
@@ -40,15 +38,6 @@ TESTPOINT = "GS737-V425-H15900"
 def maneuvers_of(path: Path) -> FileManeuvers:
     """Every lateral maneuver of a file, as ``overplot identify`` reads it."""
     return file_maneuvers(read_table(path, ChannelMap.load(MAP)), AXES["lateral"])
-
-
-def best_of(repeats: int, run: Callable[[], object]) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

@@ -16,7 +16,7 @@ import scipy.signal as sig
 
 from overplot.lti.simulate import Stepper, simulate
 from overplot.lti.statespace import StateSpace
-from table import header, row
+from table import best_of, header, row
 
 DT_S = 0.025
 HOUR_FRAMES = 144_000  # one hour at 40 Hz
@@ -32,15 +32,6 @@ def paper_sized_model(seed: int = 0) -> StateSpace:
         states=[f"x{i}" for i in range(48)], inputs=["stick_pitch_in"],
         outputs=["alpha_deg", "q_dps", "theta_deg", "nz_g", "elevator_deg"], dt_s=DT_S,
     )  # fmt: skip
-
-
-def best_of(repeats: int, run) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def step_percentiles_us(step, u: np.ndarray) -> tuple[float, float]:

@@ -15,8 +15,6 @@ import datetime as dt
 import io
 import platform
 import struct
-import time
-from collections.abc import Callable
 
 import numpy as np
 
@@ -27,20 +25,12 @@ from overplot.telemetry.ch10_writer import Ch10Writer
 from overplot.telemetry.datagram import DatagramEncoder
 from overplot.telemetry.datagram_stream import DatagramStream
 from overplot.telemetry.frame import Frame, float32_exact
+from table import best_of
 
 CHANNELS = 64
 RATE_HZ = 40.0
 DATAGRAM_FRAMES = 100_000
 PCM_FRAMES = 40_000
-
-
-def best_of(repeats: int, run: Callable[[], object]) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def make_frames(n: int) -> tuple[Schema, list[Frame]]:

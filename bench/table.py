@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import platform
+import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -24,3 +26,13 @@ def row(label: str, ours: float, theirs: float | None = None, *, digits: int = 2
     if theirs is not None:
         ratio = f"{(ours / theirs if higher_is_better else theirs / ours):.2f}x"
     print(f"{label:<{WIDTH}}{ours:>12.{digits}f}{theirs_text:>12}{ratio:>9}")
+
+
+def best_of(repeats: int, run: Callable[[], object]) -> float:
+    """The shortest of ``repeats`` timings of ``run``, s (the least disturbed by the machine)."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return min(times)
