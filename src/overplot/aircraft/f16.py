@@ -42,6 +42,7 @@ from overplot.aircraft.model import (
     HasSurfaceLimits,
 )
 from overplot.aircraft.tables import f16_tables
+from overplot.aircraft.transonic import NO_SHIFT, TransonicLaw
 from overplot.errors import AircraftError
 from overplot.lti.card import SurfaceLimits
 from overplot.units import DEG_PER_RAD
@@ -155,6 +156,9 @@ class F16(
         ``weight_lb`` is given). Giving ``weight_lb`` implies ``"textbook_exact"``: the
         rounded constants hold for one weight only. The inertias do not scale with weight
         (the reference has no data for that).
+    transonic
+        The simulator's transonic truth (``aircraft.transonic``): ``NO_SHIFT``, the
+        textbook's airframe, unless a simulator asks for another.
 
     Notes
     -----
@@ -183,6 +187,7 @@ class F16(
     weight_lb: float | None = None
     sensor_station_ft: float = 15.0
     mass_model: MassModel = "textbook_rounded"
+    transonic: TransonicLaw = NO_SHIFT
     _inv_mass: float = field(init=False, repr=False)
     _scalars: FloatArray = field(init=False, repr=False, compare=False)
 
@@ -209,6 +214,10 @@ class F16(
         scalars[kernel.INV_MASS_PER_SLUG] = inv_mass
         scalars[kernel.EXACT_MASS] = float(self.mass_model == "textbook_exact")
         scalars[kernel.SENSOR_STATION_FT] = self.sensor_station_ft
+        law = self.transonic
+        scalars[kernel.TRANSONIC_ONSET_MACH : kernel.TRANSONIC_DCMQ + 1] = (
+            law.onset_mach, law.per_mach, law.dx_ac_at_full, law.dcmq_at_full
+        )  # fmt: skip
         scalars.setflags(write=False)
         object.__setattr__(self, "_scalars", scalars)
 

@@ -48,10 +48,11 @@ IDLE, MIL, MAX = range(3)
     S_FT2, B_FT, CBAR_FT, XCGR, G_FPS2, RTOD, DEG_PER_RAD,
     CY_BETA_PER_DEG, CY_AILERON, CY_RUDDER, AILERON_NORM_DEG, RUDDER_NORM_DEG,
     XCG, INV_MASS_PER_SLUG, EXACT_MASS, SENSOR_STATION_FT,
-) = range(16)  # fmt: skip
-C1_TO_HE = 16  # c1..c9 and he of the rounded moment equations: 10 slots
-INERTIA = 26  # AXX, AYY, AZZ, AXZ, HX, XPQ, GAM, XQR, ZPQ, YPR of the exact ones: 10 slots
-ADC = 36  # the ADC's constants, in ADC_NAMES order
+    TRANSONIC_ONSET_MACH, TRANSONIC_PER_MACH, TRANSONIC_DX_AC, TRANSONIC_DCMQ,
+) = range(20)  # fmt: skip
+C1_TO_HE = 20  # c1..c9 and he of the rounded moment equations: 10 slots
+INERTIA = 30  # AXX, AYY, AZZ, AXZ, HX, XPQ, GAM, XQR, ZPQ, YPR of the exact ones: 10 slots
+ADC = 40  # the ADC's constants, in ADC_NAMES order
 ADC_NAMES = (
     "tfac_per_ft", "t0_degr", "t_cap_degr", "cap_alt_ft", "density_exponent", "gamma_r",
     "rho0_slugpft3",
@@ -280,6 +281,10 @@ def _evaluate(
     clr, clp, cmq = _at1(damp[4], ca), _at1(damp[5], ca), _at1(damp[6], ca)
     cnr, cnp = _at1(damp[7], ca), _at1(damp[8], ca)
     b, cbar, dxcg = scalars[B_FT], scalars[CBAR_FT], scalars[XCGR] - scalars[XCG]
+    # The simulator's transonic truth (aircraft/transonic.py; zeros leave the textbook's):
+    # the pitch aerodynamic centre aft and Cmq shifted, each by s**2 past the onset Mach.
+    s = max(mach - scalars[TRANSONIC_ONSET_MACH], 0.0) * scalars[TRANSONIC_PER_MACH]
+    cmq += scalars[TRANSONIC_DCMQ] * s * s
     tvt = 0.5 / vt
     b2v = b * tvt
     cq = cbar * q * tvt
@@ -287,7 +292,7 @@ def _evaluate(
     cyt += b2v * (cyr * r + cyp * p)
     czt += cq * czq
     clt += b2v * (clr * r + clp * p)
-    cmt += cq * cmq + czt * dxcg
+    cmt += cq * cmq + czt * (dxcg + scalars[TRANSONIC_DX_AC] * s * s)
     cnt += b2v * (cnr * r + cnp * p) - cyt * dxcg * cbar / b
 
     # Force equations in body axes, then (vt, alpha, beta).

@@ -104,10 +104,22 @@ def sim(
     channel_map: Annotated[
         Path | None, typer.Option("--map", help="The --inputs file's parameters -> channels, TOML.")
     ] = None,
+    campaign: Annotated[
+        bool,
+        typer.Option(
+            help="Fly the demo campaign's test points into the folder --out: flights, "
+            "cards.toml and campaign.toml (docs/campaign.md)."
+        ),
+    ] = False,
 ) -> None:
     """Fly a scripted maneuver with the nonlinear simulator and send out its telemetry.
 
     At the script's condition, or --vt/--mach with --alt, or a model bank's --testpoint."""
+    if campaign:
+        if out is None:
+            fail("--campaign writes a folder: give it as --out DIR")
+        _campaign(out, fast=fast, seed=seed, noise=noise)
+        return
     from overplot.channels import Schema
     from overplot.sim.flight import TELEMETRY_CHANNELS
     from overplot.sim.pilot import script as named_script
@@ -162,4 +174,27 @@ def sim(
         f"{plan.name}: {sinks.frames} frames, {plan.duration_s:g} s"
         + (f" -> {out} (truth: {truth_path(out)})" if out else "")
         + (f"; limits reached: {limits}" if limits else "; no limit reached")
+    )
+
+
+def _campaign(out: Path, *, fast: bool, seed: int, noise: bool) -> None:
+    """``sim --campaign``: the demo campaign's flights, a progress bar over its test points."""
+    from rich.progress import Progress
+
+    from overplot.sim.campaign import CampaignPoint, campaign_points, fly_campaign
+
+    points = campaign_points()
+    with Progress(transient=False) as progress:
+        task = progress.add_task("flying test points", total=len(points))
+
+        def done(point: CampaignPoint, reason: str | None) -> None:
+            if reason is not None:  # cannot trim (the residual is in the reason), or diverged
+                progress.console.print(f"left out {point.name}: {reason}")
+            progress.advance(task)
+
+        flights = fly_campaign(out, points=points, fast=fast, seed=seed, instrumented=noise,
+                               on_point=done)  # fmt: skip
+    typer.echo(
+        f"{len(flights.flights)} test points flown ({len(flights.left_out)} left out), "
+        f"{len(flights.next_points)} planned next -> {flights.campaign_file}"
     )

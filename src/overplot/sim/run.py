@@ -7,13 +7,14 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Protocol
 
 from overplot.aircraft.atmosphere import mach_to_vt_fps
 from overplot.aircraft.jsbsim.flight import JSBSimFlight
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
+from overplot.aircraft.transonic import TransonicLaw
 from overplot.errors import AircraftError
 from overplot.fcs.demo import flight_control_system
 from overplot.sim.flight import TELEMETRY_CHANNELS, FlightSimulator, LimitRecord
@@ -122,6 +123,7 @@ def fly(
     condition: FlightCondition | None = None,
     rate_hz: float | None = None,
     pilot: PilotControls | None = None,
+    transonic: TransonicLaw | None = None,
 ) -> Flight:
     """Fly ``plan`` from a trim at ``condition`` (None: the script's test point).
 
@@ -131,7 +133,8 @@ def fly(
     the machine goes. ``t_offset_s`` starts the source clock later (a demo flying scripts
     back to back keeps one clock); ``stop`` ends the flight at the next frame once set;
     ``pilot`` moves the controls instead of the script's (a recorded flight's, for
-    ``plan.duration_s``).
+    ``plan.duration_s``); ``transonic`` flies a built-in airframe with that transonic truth
+    (``aircraft.transonic``), which no model of the bank has.
     """
     flown = level_condition(plan, condition)
     dt_s = frame_period_s(aircraft, rate_hz)
@@ -142,6 +145,12 @@ def fly(
         trim: dict[str, Any] = {"commands": sim.trim_commands}
     else:
         model = make_aircraft(aircraft, xcg=flown.xcg, weight_lb=flown.weight_lb)
+        if transonic is not None:
+            from overplot.aircraft.f16 import F16
+
+            if not isinstance(model, F16):
+                raise AircraftError(f"{aircraft}: a transonic truth is for the F-16 airframes")
+            model = replace(model, transonic=transonic)
         trim_point = trim_aircraft(model, flown)
         sim = FlightSimulator(model, flight_control_system(aircraft), trim_point)
         trim = {
@@ -179,6 +188,8 @@ def fly(
         asked["mach"] = condition.mach  # the speed as asked, beside the vt it was flown at
     flight.truth = _truth(plan, aircraft, asked, trim, limits, instruments, seed)
     flight.truth["rate_hz"] = 1.0 / dt_s
+    if transonic is not None:
+        flight.truth["transonic"] = asdict(transonic)
     if isinstance(sim, JSBSimFlight):  # the limits judged against (none: not read)
         flight.truth["actuator_limits"] = {
             s: {"min": lim.min, "max": lim.max, "rate_dps": lim.rate_dps}
