@@ -7,11 +7,14 @@ DESIGN.md's card format), ``flights/NAME.parquet`` (one flight file per test poi
 channels, the truth beside it as ``NAME.truth.json``) and ``campaign.toml`` (the campaign
 file: docs/campaign.md).
 
-The altitudes are where the demo's fixed-gain flight-control system still closes a damped
-pitch loop from Mach 0.4 to 0.95: its gains suit some 100-400 lbf/ft² of dynamic pressure.
-Lower, the loop runs out of damping at high Mach on the untouched airframe already (at
-10,000 ft it is unstable by Mach 0.8, at 20,000 ft its damping is 0.06 at Mach 0.9), and at
-25,000 ft the Mach 0.9 flight with the transonic truth diverges.
+Where: the demo's flight-control system has fixed gains, which suit some 100-400 lbf/ft² of
+dynamic pressure, so no one altitude spans Mach 0.4 to 0.9 cleanly. Lower than 30,000 ft the
+pitch loop runs out of damping at high Mach on the untouched airframe already (at 10,000 ft
+it is unstable by Mach 0.8, at 20,000 ft its damping is 0.06 at Mach 0.9; at 25,000 ft the
+Mach 0.9 flight with the transonic truth diverges). At 30,000 and 35,000 ft Mach 0.4 trims at
+12-15 degrees of alpha, where the paper's doublets take the airframe past what its linear
+model describes (flight and model disagree there for reasons of their own, which would hide
+the transonic trend), so the campaign flies Mach 0.5 to 0.9 (alpha 10 degrees and below).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from overplot.sim.run import fly, frame_period_s
 from overplot.sim.sinks import TELEMETRY_SCHEMA, TelemetrySinks, truth_path, write_truth
 
 CAMPAIGN_AIRCRAFT = "demo"
-CAMPAIGN_MACHS = (0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+CAMPAIGN_MACHS = (0.5, 0.6, 0.7, 0.8, 0.9)
 CAMPAIGN_ALTITUDES_FT = (30_000.0, 35_000.0)
 NEXT_MACHS = (0.95,)
 """The planned next test points: beyond the flown ones, at every campaign altitude."""
@@ -56,7 +59,7 @@ class CampaignPoint:
 
 
 def point_name(mach: float, alt_ft: float) -> str:
-    """``DEMO-M040-H30K``: the aircraft, Mach in hundredths, altitude in thousands of feet."""
+    """``DEMO-M050-H30K``: the aircraft, Mach in hundredths, altitude in thousands of feet."""
     return f"DEMO-M{round(mach * 100):03d}-H{round(alt_ft / 1000):02d}K"
 
 
