@@ -90,6 +90,14 @@ def test_the_airframes_pitch_derivatives_shift_by_the_law(mach: float) -> None:
     assert np.all(dA[others] == 0.0)
 
 
+@pytest.mark.parametrize("extra", [(), ("--out", "x", "--udp", "127.0.0.1:5600")])
+def test_a_campaign_needs_a_folder_alone(extra: tuple[str, ...], tmp_path: Path) -> None:
+    done = overplot("sim", "--campaign", *extra, cwd=tmp_path)
+    assert done.returncode != 0
+    assert "--campaign flies its own test points into a folder" in done.stderr
+    assert not (tmp_path / "x").exists()
+
+
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The demo campaign as ``overplot sim --campaign --fast`` writes it."""

@@ -116,8 +116,8 @@ def sim(
 
     At the script's condition, or --vt/--mach with --alt, or a model bank's --testpoint."""
     if campaign:
-        if out is None:
-            fail("--campaign writes a folder: give it as --out DIR")
+        if out is None or udp or ch10_udp or inputs:
+            fail("--campaign flies its own test points into a folder: give --out DIR alone")
         _campaign(out, fast=fast, seed=seed, noise=noise)
         return
     from overplot.channels import Schema
