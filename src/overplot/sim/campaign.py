@@ -27,7 +27,7 @@ from pathlib import Path
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.transonic import DEMO_TRANSONIC, TransonicLaw
 from overplot.errors import TrimError
-from overplot.sim.pilot import script
+from overplot.sim.pilot import Script, demo_sequence
 from overplot.sim.run import fly, frame_period_s
 from overplot.sim.sinks import TELEMETRY_SCHEMA, TelemetrySinks, truth_path, write_truth
 
@@ -36,9 +36,10 @@ CAMPAIGN_MACHS = (0.5, 0.6, 0.7, 0.8, 0.9)
 CAMPAIGN_ALTITUDES_FT = (30_000.0, 35_000.0)
 NEXT_MACHS = (0.95,)
 """The planned next test points: beyond the flown ones, at every campaign altitude."""
-CAMPAIGN_SCRIPT = "x29-demo"
-"""The paper's maneuvers at every point: pitch doublets and a rap (x29-fig6), then a lateral
-pulse and doublet and a rudder doublet (x29-fig7)."""
+CAMPAIGN_DURATION_S = 38.0
+"""The paper's maneuvers at every point (``pilot.demo_sequence``): pitch doublets and a rap
+(x29-fig6), then a lateral pulse and doublet and a rudder doublet (x29-fig7), and 4 s of quiet
+after the last, so that its maneuver closes before the data end."""
 CAMPAIGN_NAME = "demo-envelope"
 CARDS_FILE = "cards.toml"
 CAMPAIGN_FILE = "campaign.toml"
@@ -133,15 +134,15 @@ def fly_campaign(
     *,
     points: Sequence[CampaignPoint] | None = None,
     next_points: Sequence[CampaignPoint] | None = None,
-    script_name: str = CAMPAIGN_SCRIPT,
+    plan: Script | None = None,
     truth: TransonicLaw = DEMO_TRANSONIC,
     fast: bool = True,
     seed: int = 0,
     instrumented: bool = True,
     on_point: Callable[[CampaignPoint, str | None], None] | None = None,
 ) -> CampaignFlights:
-    """Fly ``script_name`` at every test point with the transonic ``truth`` and write the
-    campaign into ``folder``.
+    """Fly ``plan`` (None: ``demo_sequence(CAMPAIGN_DURATION_S)``) at every test point with
+    the transonic ``truth`` and write the campaign into ``folder``.
 
     A point that does not trim, or whose flight diverges, is left out (its reason, with the
     trim's residual, in ``left_out``); ``on_point(point, reason)`` is told of each point as
@@ -151,7 +152,7 @@ def fly_campaign(
     points = campaign_points() if points is None else points
     if next_points is None:
         next_points = campaign_points(NEXT_MACHS, sorted({p.alt_ft for p in points}))
-    plan = script(script_name)
+    plan = demo_sequence(CAMPAIGN_DURATION_S) if plan is None else plan
     dt_s = frame_period_s(CAMPAIGN_AIRCRAFT)
     flights_folder = folder / FLIGHTS_FOLDER
     flights_folder.mkdir(parents=True, exist_ok=True)
