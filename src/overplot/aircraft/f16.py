@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from types import MappingProxyType
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
@@ -179,6 +179,7 @@ class F16(
     and the tables' breakpoints. Trim and linearization are overplot's own.
     """
 
+    kernel_controls: ClassVar[tuple[str, ...]] = CONTROL_NAMES  # what the kernel reads, in order
     xcg: float = 0.35
     weight_lb: float | None = None
     sensor_station_ft: float = 15.0
@@ -209,8 +210,15 @@ class F16(
         scalars[kernel.INV_MASS_PER_SLUG] = inv_mass
         scalars[kernel.EXACT_MASS] = float(self.mass_model == "textbook_exact")
         scalars[kernel.SENSOR_STATION_FT] = self.sensor_station_ft
+        scalars[kernel.CL_CANARD_PER_DEG : kernel.C1_TO_HE] = self.added_effectiveness
         scalars.setflags(write=False)
         object.__setattr__(self, "_scalars", scalars)
+
+    @property
+    def added_effectiveness(self) -> tuple[float, float, float, float]:
+        """CL and Cm per degree of an added canard, then of an added strake flap (controls 5
+        and 6, in the kernel's order); the F-16 has neither."""
+        return (0.0, 0.0, 0.0, 0.0)
 
     # -- the AircraftModel interface ---------------------------------------------------
     @property
@@ -269,11 +277,11 @@ class F16(
         Appendix A): tables and build-up, flat-Earth body-axis force equations recast in
         (vt, alpha, beta), Euler-angle kinematics, moment equations and navigation.
         """
-        return kernel.derivatives(*_checked(x, u), self._scalars, *_TABLES)
+        return kernel.derivatives(*_checked(x, u, self.kernel_controls), self._scalars, *_TABLES)
 
     def outputs(self, x: FloatArray, u: FloatArray) -> FloatArray:
         """The output channels, in ``output_names`` order (see the class notes)."""
-        return kernel.outputs(*_checked(x, u), self._scalars, *_TABLES)
+        return kernel.outputs(*_checked(x, u, self.kernel_controls), self._scalars, *_TABLES)
 
     def breakpoints(self, x: FloatArray, u: FloatArray) -> dict[str, tuple[float, ...]]:
         """Values of each state and control where the model is not smooth near ``(x, u)``.
@@ -309,14 +317,16 @@ class F16(
         return {"pow_pct": tgear(controls["throttle"])}
 
 
-def _checked(x: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-    # The kernel reads 13 and 4 contiguous floats and checks nothing.
+def _checked(
+    x: FloatArray, u: FloatArray, controls: tuple[str, ...]
+) -> tuple[FloatArray, FloatArray]:
+    # The kernel reads 13 and 4 (or 6) contiguous floats and checks nothing.
     xs = np.ascontiguousarray(x, dtype=np.float64)
     us = np.ascontiguousarray(u, dtype=np.float64)
-    if xs.shape != (13,) or us.shape != (4,):
+    if xs.shape != (13,) or us.shape != (len(controls),):
         raise ValueError(
-            f"the F-16 takes 13 states {STATE_NAMES} and 4 controls {CONTROL_NAMES}; "
-            f"got {xs.size} and {us.size}"
+            f"the model takes 13 states {STATE_NAMES} and {len(controls)} controls "
+            f"{controls}; got {xs.size} and {us.size}"
         )
     return xs, us
 

@@ -48,10 +48,11 @@ IDLE, MIL, MAX = range(3)
     S_FT2, B_FT, CBAR_FT, XCGR, G_FPS2, RTOD, DEG_PER_RAD,
     CY_BETA_PER_DEG, CY_AILERON, CY_RUDDER, AILERON_NORM_DEG, RUDDER_NORM_DEG,
     XCG, INV_MASS_PER_SLUG, EXACT_MASS, SENSOR_STATION_FT,
-) = range(16)  # fmt: skip
-C1_TO_HE = 16  # c1..c9 and he of the rounded moment equations: 10 slots
-INERTIA = 26  # AXX, AYY, AZZ, AXZ, HX, XPQ, GAM, XQR, ZPQ, YPR of the exact ones: 10 slots
-ADC = 36  # the ADC's constants, in ADC_NAMES order
+    CL_CANARD_PER_DEG, CM_CANARD_PER_DEG, CL_STRAKE_PER_DEG, CM_STRAKE_PER_DEG,
+) = range(20)  # fmt: skip
+C1_TO_HE = 20  # c1..c9 and he of the rounded moment equations: 10 slots
+INERTIA = 30  # AXX, AYY, AZZ, AXZ, HX, XPQ, GAM, XQR, ZPQ, YPR of the exact ones: 10 slots
+ADC = 40  # the ADC's constants, in ADC_NAMES order
 ADC_NAMES = (
     "tfac_per_ft", "t0_degr", "t_cap_degr", "cap_alt_ft", "density_exponent", "gamma_r",
     "rho0_slugpft3",
@@ -246,6 +247,9 @@ def _coefficients(
     cmt = _at2(aero2d[CM], ca, ce)
     cnt = _at2(aero2d[CN], ca, cab) * sign_beta + _at2(aero2d[DNDA], ca, cb) * dail
     cnt += _at2(aero2d[DNDR], ca, cb) * drdr
+    if u.shape[0] > 4:  # an X-29-like's canard u[4] and strake flap u[5]: lift and moment
+        czt -= scalars[CL_CANARD_PER_DEG] * u[4] + scalars[CL_STRAKE_PER_DEG] * u[5]
+        cmt += scalars[CM_CANARD_PER_DEG] * u[4] + scalars[CM_STRAKE_PER_DEG] * u[5]
     return cxt, cyt, czt, clt, cmt, cnt
 
 
@@ -356,7 +360,7 @@ def derivatives(
     aero1d: FloatArray,
     thrust: FloatArray,
 ) -> FloatArray:
-    """The state derivative of ``F16.derivatives`` (13 states, 4 controls, unchecked); the
+    """The state derivative of ``F16.derivatives`` (13 states, 4 or 6 controls, unchecked); the
     tables are ``KernelTables``'s, passed one by one (a named tuple costs more to pass)."""
     xd = np.empty(13)
     _evaluate(x, u, scalars, axes, aero2d, aero1d, thrust, xd)

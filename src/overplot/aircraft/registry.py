@@ -1,4 +1,4 @@
-"""Aircraft by name (DESIGN.md: ``f16``, ``demo``, ``jsbsim:NAME``), and the trim and
+"""Aircraft by name (DESIGN.md: ``f16``, ``demo``, ``x29like``, ``jsbsim:NAME``), and the trim and
 linearization that suit each: the built-in models use overplot's own, a JSBSim aircraft its
 adapter's (JSBSim's trim). The rest of overplot does not know which it has."""
 
@@ -16,7 +16,7 @@ from overplot.aircraft.model import (
 from overplot.errors import AircraftError
 from overplot.lti.statespace import StateSpace
 
-AIRCRAFT_NAMES = ("f16", "demo", "jsbsim:NAME")
+AIRCRAFT_NAMES = ("f16", "demo", "x29like", "jsbsim:NAME")
 
 
 def make_aircraft(
@@ -38,6 +38,10 @@ def make_aircraft(
         from overplot.aircraft.demo import DEMO_XCG, DemoAircraft
 
         return DemoAircraft(xcg=DEMO_XCG if xcg is None else xcg, weight_lb=weight_lb)
+    if name == "x29like":
+        from overplot.aircraft.x29like import X29Like
+
+        return X29Like(xcg=X29Like.xcg if xcg is None else xcg, weight_lb=weight_lb)
     raise AircraftError(f"unknown aircraft {name!r}; expected one of {', '.join(AIRCRAFT_NAMES)}")
 
 
