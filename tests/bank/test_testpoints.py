@@ -69,7 +69,7 @@ def replace(old: str, new: str) -> str:
         ),
         (
             replace('aircraft = "f16"', 'aircraft = "x29"'),
-            "field 'aircraft': expected 'f16', 'demo' or 'jsbsim:NAME', got 'x29'",
+            "field 'aircraft': expected 'f16', 'demo', 'x29like' or 'jsbsim:NAME', got 'x29'",
         ),
         (
             replace('axes = ["longitudinal", "lateral"]', 'axes = ["vertical"]'),

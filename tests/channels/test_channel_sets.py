@@ -26,9 +26,11 @@ def test_the_sets_are_standard_channels_in_their_units() -> None:
     assert SURFACES[: len(PRIMARY_SURFACES)] == PRIMARY_SURFACES
 
 
-def test_every_flight_control_system_actuates_the_primary_surfaces() -> None:
+def test_every_flight_control_system_actuates_standard_surfaces_with_aileron_and_rudder() -> None:
     for fcs in FLIGHT_CONTROL_SYSTEMS.values():
-        assert tuple(fcs.actuators) == PRIMARY_SURFACES
+        assert set(fcs.actuators) <= set(SURFACES)
+        assert set(fcs.actuators) - set(fcs.pitch_surfaces) == {"aileron_deg", "rudder_deg"}
+    assert tuple(FLIGHT_CONTROL_SYSTEMS["demo"].actuators) == PRIMARY_SURFACES
 
 
 def test_the_simulated_aircraft_sends_every_standard_channel_it_has() -> None:

@@ -45,7 +45,7 @@ PITCH_GANG: Mapping[str, float] = MappingProxyType(
 """Degrees of each effector per degree of the pitch law's nose-down command. Canard against
 flaperon and strake, as the X-29A's: their lifts nearly cancel and their moments add. At 600
 ft/s and 10,000 ft the pitch acceleration per degree of command is then 0.175 rad/s², the
-demo elevator's 0.170, so the demo's control-law gains carry over."""
+demo elevator's 0.170, so the demo's control law suits it."""
 
 CL_CANARD_PER_DEG, CM_CANARD_PER_DEG = 0.009, 0.018
 CL_STRAKE_PER_DEG, CM_STRAKE_PER_DEG = 0.0012, -0.0018
@@ -57,9 +57,11 @@ SURFACE_LIMITS: Mapping[str, SurfaceLimits] = MappingProxyType(
         "flap_deg": _ELEVATOR,  # the F-16 tail's limits and its 60 deg/s
         "aileron_deg": F16_LIMITS["aileron_deg"],
         "rudder_deg": F16_LIMITS["rudder_deg"],
-        # Assumed: the X-29A canard's +30/-60 deg travel, and a slower actuator than the
-        # flaperon's (a larger surface), so that a stick rap saturates the canard's rate first.
-        "canard_deg": SurfaceLimits(min=-60.0, max=30.0, rate_dps=20.0),
+        # Assumed: the X-29A canard's +30/-60 deg travel, and a much slower actuator than the
+        # flaperon's (a larger surface): a 3-inch stick rap of 0.1 s asks the canard for about
+        # 17 deg/s, past this limit, and the strake and flap for under half of theirs, while a
+        # half-inch doublet asks for 7 deg/s. So the rap saturates the canard's rate first.
+        "canard_deg": SurfaceLimits(min=-60.0, max=30.0, rate_dps=15.0),
         "strake_deg": SurfaceLimits(min=-30.0, max=30.0, rate_dps=40.0),
     }
 )

@@ -25,7 +25,8 @@ from overplot.bank.tolerances import DEFAULT_TOLERANCES
 from overplot.errors import CardError, OverplotError
 from overplot.fcs.demo import flight_control_system
 from overplot.fcs.description import FlightControlSystem
-from overplot.fcs.linear import STICK_DRIVEN_OUTPUTS, augmented_pitch_model
+from overplot.fcs.laws import surface_rate
+from overplot.fcs.linear import augmented_pitch_model, state_sources, stick_driven_outputs
 from overplot.lti.card import ModelCard, SurfaceLimits
 from overplot.lti.discretize import zoh
 from overplot.lti.statespace import StateSpace
@@ -45,7 +46,8 @@ class AxisModel:
 
 
 SURFACE_DRIVEN: dict[str, AxisModel] = {
-    # The rigid-body short period and phugoid, driven by the elevator (fourth order).
+    # The rigid-body short period and phugoid, driven by the elevator (fourth order); in the
+    # stick-driven model, by the flight-control system's pitch effectors.
     "longitudinal": AxisModel(
         states=("vt_fps", "alpha_rad", "theta_rad", "q_radps"),
         inputs=("elevator_deg",),
@@ -87,9 +89,9 @@ def _stick_driven(airframe: StateSpace, fcs: FlightControlSystem) -> _AxisBuild:
     """The paper's pitch method: the airframe augmented with the flight-control system,
     driven by the pilot's stick through the deadband (which the engine applies)."""
     return _AxisBuild(
-        model=augmented_pitch_model(airframe, fcs, outputs=STICK_DRIVEN_OUTPUTS),
+        model=augmented_pitch_model(airframe, fcs),
         drive="stick",
-        trim={"stick_pitch_in": 0.0, "elevator_rate_dps": 0.0},
+        trim={"stick_pitch_in": 0.0, **{surface_rate(s): 0.0 for s in fcs.pitch_surfaces}},
         deadbands={"stick_pitch_in": fcs.pitch.stick_deadband_in},
         limits={
             surface: SurfaceLimits(min=a.min_deg, max=a.max_deg, rate_dps=a.rate_limit_dps)
@@ -104,16 +106,18 @@ def _build(point: TestPoint) -> list[ModelCard]:
     aircraft = make_aircraft(point.aircraft, xcg=condition.xcg, weight_lb=condition.weight_lb)
     trim_point = trim_aircraft(aircraft, condition)
     full = linearize_aircraft(aircraft, trim_point)
-    _check_fields(point, full.states, full.inputs)
+    _check_fields(point, full.states, full.inputs, fcs)
 
     tolerances = {**DEFAULT_TOLERANCES, **point.tolerances}
     cards = []
     for axis in point.axes:
         form = SURFACE_DRIVEN[axis]
-        airframe = full.reduce_states(form.states).select(inputs=form.inputs, outputs=form.outputs)
+        stick_driven = fcs is not None and axis == "longitudinal"
+        inputs = fcs.pitch_surfaces if fcs is not None and stick_driven else form.inputs
+        airframe = full.reduce_states(form.states).select(inputs=inputs, outputs=form.outputs)
         errors = {k: v for k, v in point.model_errors.items() if resolve(k)[0] in form.states}
         airframe = scale_derivatives(airframe, errors)
-        if fcs is not None and axis == "longitudinal":
+        if fcs is not None and stick_driven:
             built = _stick_driven(airframe, fcs)
         else:
             built = _AxisBuild(zoh(airframe, point.dt_s), "surfaces", {}, {}, {})
@@ -140,6 +144,7 @@ def _build(point: TestPoint) -> list[ModelCard]:
                     + (f", augmented with {fcs.name}" if built.drive == "stick" and fcs else ""),
                     "model_errors": json.dumps(point.model_errors, sort_keys=True),
                     "fcs": fcs.name if built.drive == "stick" and fcs else "none (surfaces)",
+                    "states": state_sources(model),
                     "tool_version": f"overplot {__version__}",
                 },
             )
@@ -163,10 +168,15 @@ def _flight_control(point: TestPoint) -> FlightControlSystem:
     return fcs
 
 
-def _check_fields(point: TestPoint, states: Sequence[str], inputs: Sequence[str]) -> None:
+def _check_fields(
+    point: TestPoint,
+    states: Sequence[str],
+    inputs: Sequence[str],
+    fcs: FlightControlSystem | None,
+) -> None:
     modelled = {o for axis in point.axes for o in SURFACE_DRIVEN[axis].outputs}
-    if point.drive == "stick":
-        modelled |= set(STICK_DRIVEN_OUTPUTS)
+    if fcs is not None:
+        modelled |= set(stick_driven_outputs(fcs))
     for channel in point.outputs or ():
         if channel not in modelled:
             raise CardError(

@@ -4,7 +4,7 @@ One ``[[testpoint]]`` table per test point (DESIGN.md, "Test-point cards")::
 
     [[testpoint]]
     name = "TP1-M04-H00"
-    aircraft = "f16"            # f16 | demo | jsbsim:NAME
+    aircraft = "f16"            # f16 | demo | x29like | jsbsim:NAME
     vt_fps = 502                # or mach = 0.45
     alt_ft = 0
     xcg = 0.35                  # optional
@@ -30,6 +30,7 @@ from typing import Any
 
 from overplot.aircraft.derivatives import resolve
 from overplot.aircraft.model import FlightCondition
+from overplot.aircraft.registry import AIRCRAFT_NAMES
 from overplot.channels import validate_name
 from overplot.errors import AircraftError, CardError, ChannelNameError, ModelError
 from overplot.lti.card import AXES, DRIVES, SurfaceLimits, Tolerance
@@ -132,8 +133,11 @@ def _parse_testpoint(table: Mapping[str, Any], source: str, number: int) -> Test
         raise fields.error("name", f"a test-point name of {NAME_RULE}", name)
     fields.where = where = f"{source} testpoint {name!r}"
     aircraft = fields.text("aircraft")
-    if aircraft not in ("f16", "demo") and not aircraft.startswith("jsbsim:"):
-        raise fields.error("aircraft", "'f16', 'demo' or 'jsbsim:NAME'", aircraft)
+    if (":" in aircraft and not aircraft.startswith("jsbsim:")) or (
+        ":" not in aircraft and aircraft not in AIRCRAFT_NAMES
+    ):
+        *first, last = (repr(n) for n in AIRCRAFT_NAMES)
+        raise fields.error("aircraft", f"{', '.join(first)} or {last}", aircraft)
     vt_fps = fields.number("vt_fps", positive=True)
     mach = fields.number("mach", positive=True)
     if (vt_fps is None) == (mach is None):

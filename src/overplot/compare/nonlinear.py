@@ -13,7 +13,7 @@ from collections.abc import Mapping
 
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
-from overplot.channels import PILOT_CONTROLS, PRIMARY_SURFACES
+from overplot.channels import PILOT_CONTROLS
 from overplot.fcs.closed_loop import ClosedLoopAircraft
 from overplot.fcs.demo import FLIGHT_CONTROL_SYSTEMS, flight_control_system
 from overplot.lti.card import ModelCard
@@ -55,7 +55,7 @@ class NonlinearPredictor:
     def _read(self) -> dict[str, float]:
         assert self._loop is not None
         values = self._loop.true_outputs()
-        for i, surface in enumerate(PRIMARY_SURFACES):
+        for i, surface in enumerate(self._loop.surfaces):
             values[surface] = self._loop.actuator_state[i][0]
         return values
 

@@ -23,11 +23,10 @@ from collections import deque
 import numpy as np
 
 from overplot.aircraft.model import AircraftModel, TrimPoint
-from overplot.channels import PRIMARY_SURFACES
 from overplot.fcs.computer import SENSED, FlightComputer
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.hardware import actuator_derivative, clamp_actuator
-from overplot.fcs.laws import sensor_suite
+from overplot.fcs.laws import command, sensor_suite
 from overplot.lti.discretize import zoh
 from overplot.lti.statespace import FloatArray
 
@@ -71,13 +70,14 @@ class ClosedLoopAircraft:
         self._states = aircraft.state_names
         self._controls = aircraft.control_names
         self._outputs = aircraft.output_names
-        self._actuators = [fcs.actuators[s] for s in PRIMARY_SURFACES]
-        self._surface_index = [self._controls.index(s) for s in PRIMARY_SURFACES]
+        self.surfaces = fcs.surfaces  # the order of actuator_state
+        self._actuators = [fcs.actuators[s] for s in self.surfaces]
+        self._surface_index = [self._controls.index(s) for s in self.surfaces]
 
         self.x = np.array([trim_point.state[n] for n in self._states], dtype=np.float64)
         self.u = np.array([trim_point.controls[n] for n in self._controls], dtype=np.float64)
-        self.actuator_state = [[trim_point.controls[s], 0.0] for s in PRIMARY_SURFACES]
-        trim_commands = [trim_point.controls[s] for s in PRIMARY_SURFACES]
+        self.actuator_state = [[trim_point.controls[s], 0.0] for s in self.surfaces]
+        trim_commands = [trim_point.controls[s] for s in self.surfaces]
         self._pending: deque[list[float]] = deque(
             [trim_commands] * self._delay_steps, maxlen=self._delay_steps + 1
         )
@@ -94,7 +94,7 @@ class ClosedLoopAircraft:
         self.computer = FlightComputer(fcs)
         self.computer.initialize(
             sensed={c: y0[c] for c in SENSED},
-            surfaces={s: trim_point.controls[s] for s in PRIMARY_SURFACES},
+            surfaces={s: trim_point.controls[s] for s in self.surfaces},
         )
         self.t_s = 0.0
 
@@ -125,7 +125,7 @@ class ClosedLoopAircraft:
     def advance_frame(self, pilot: dict[str, float]) -> None:
         """Steps 2 to 4 of the frame order: the computer's commands, then the fine steps."""
         commands = self.computer.step(pilot, self.sensed())
-        held = [commands[f"{s.removesuffix('_deg')}_cmd_deg"] for s in PRIMARY_SURFACES]
+        held = [commands[command(s)] for s in self.surfaces]
         n, h = len(self._states), self.h_s
         for _ in range(self.substeps):
             self._pending.append(held)

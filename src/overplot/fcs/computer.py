@@ -14,12 +14,19 @@ import numpy as np
 from overplot.channels import PILOT_CONTROLS
 from overplot.errors import TrimError
 from overplot.fcs.description import FlightControlSystem
-from overplot.fcs.laws import LATERAL_SENSED, PITCH_SENSED, filtered, lateral_law, pitch_law
+from overplot.fcs.laws import (
+    LATERAL_SENSED,
+    PITCH_SENSED,
+    command,
+    filtered,
+    lateral_law,
+    pitch_law,
+)
 from overplot.lti.simulate import Stepper
 from overplot.lti.statespace import FloatArray, StateSpace
 
 SENSED = (*PITCH_SENSED, *LATERAL_SENSED)
-COMMANDS = ("elevator_cmd_deg", "aileron_cmd_deg", "rudder_cmd_deg")
+LATERAL_SURFACES = ("aileron_deg", "rudder_deg")
 
 
 def equilibrium_state(law: StateSpace, u: FloatArray, y: FloatArray) -> FloatArray:
@@ -45,7 +52,8 @@ class FlightComputer:
 
     Inputs per frame: the pilot's controls (inches, as telemetered, before the deadband) and
     the filtered sensor signals (``q_filtered_dps``, ...). Output: the surface commands, in
-    degrees, already one computation frame late (the law's own unit delay).
+    degrees, already one computation frame late (the law's own unit delay): each pitch
+    effector's, then the aileron's and the rudder's.
     """
 
     def __init__(self, fcs: FlightControlSystem) -> None:
@@ -72,8 +80,8 @@ class FlightComputer:
             **{filtered(k): v for k, v in sensed.items()},
         }
         for law, stepper, targets in (
-            (self.pitch_law, self._pitch, ("elevator_deg",)),
-            (self.lateral_law, self._lateral, ("aileron_deg", "rudder_deg")),
+            (self.pitch_law, self._pitch, self.fcs.pitch_surfaces),
+            (self.lateral_law, self._lateral, LATERAL_SURFACES),
         ):
             u = self._inputs(law, values)
             y = np.array([surfaces[t] for t in targets], dtype=np.float64)
@@ -84,8 +92,5 @@ class FlightComputer:
         values = {**pilot, **{filtered(k): v for k, v in sensed.items()}}
         pitch = self._pitch.step(self._inputs(self.pitch_law, values))
         lateral = self._lateral.step(self._inputs(self.lateral_law, values))
-        return {
-            "elevator_cmd_deg": float(pitch[0]),
-            "aileron_cmd_deg": float(lateral[0]),
-            "rudder_cmd_deg": float(lateral[1]),
-        }
+        surfaces = (*self.fcs.pitch_surfaces, *LATERAL_SURFACES)
+        return {command(s): float(v) for s, v in zip(surfaces, (*pitch, *lateral), strict=True)}

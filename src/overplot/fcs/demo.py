@@ -14,31 +14,38 @@ transport delay; a sharp 3-inch stick rap then asks the elevator for about 90 de
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
+from overplot.aircraft import x29like
 from overplot.aircraft.f16 import SURFACE_LIMITS as F16_SURFACE_LIMITS
 from overplot.channels import PRIMARY_SURFACES
 from overplot.errors import UnknownNameError
 from overplot.fcs.description import (
     Actuator,
+    Effector,
     FlightControlSystem,
     LateralLaw,
     Notch,
     PitchLaw,
     Sensor,
 )
+from overplot.lti.card import SurfaceLimits
 
 
-def _actuator(surface: str) -> Actuator:
-    """The F-16's actuator of ``surface``: its position and rate limits are the F-16 model's
-    own (``aircraft.f16.SURFACE_LIMITS``), the dynamics second order at 40 rad/s."""
-    limits = F16_SURFACE_LIMITS[surface]
-    if limits.rate_dps is None:
-        raise ValueError(f"the F-16 data give {surface} no rate limit")
+def _actuator(
+    surface: str, limits: Mapping[str, SurfaceLimits] = F16_SURFACE_LIMITS, wn_radps: float = 40.0
+) -> Actuator:
+    """The actuator of ``surface``: its position and rate limits are the aircraft model's own
+    (the F-16's ``aircraft.f16.SURFACE_LIMITS`` by default), the dynamics second order."""
+    limit = limits[surface]
+    if limit.rate_dps is None:
+        raise ValueError(f"the aircraft's data give {surface} no rate limit")
     return Actuator(
-        wn_radps=40.0,
+        wn_radps=wn_radps,
         zeta=0.7,
-        rate_limit_dps=limits.rate_dps,
-        min_deg=limits.min,
-        max_deg=limits.max,
+        rate_limit_dps=limit.rate_dps,
+        min_deg=limit.min,
+        max_deg=limit.max,
     )
 
 
@@ -55,15 +62,17 @@ DEMO_FCS = FlightControlSystem(
         ki_deg_per_deg=1.0,
         k_alpha_deg_per_deg=0.5,
         k_nz_deg_per_g=1.0,
-        notch=Notch(center_hz=11.0, depth_db=20.0, width_hz=4.0),
+        notches={"q_dps": (Notch(center_hz=11.0, depth_db=20.0, width_hz=4.0),)},
     ),
-    lateral=LateralLaw(
-        stick_deadband_in=0.05,
-        stick_gain_dps_per_in=20.0,
-        kp_roll_deg_per_dps=0.2,
-        k_yaw_deg_per_dps=0.5,
-        washout_tau_s=1.0,
-        pedal_gain_deg_per_in=6.0,
+    lateral=(
+        _LATERAL := LateralLaw(
+            stick_deadband_in=0.05,
+            stick_gain_dps_per_in=20.0,
+            kp_roll_deg_per_dps=0.2,
+            k_yaw_deg_per_dps=0.5,
+            washout_tau_s=1.0,
+            pedal_gain_deg_per_in=6.0,
+        )
     ),
     actuators={s: _actuator(s) for s in PRIMARY_SURFACES},
     sensors={
@@ -77,7 +86,56 @@ DEMO_FCS = FlightControlSystem(
     command_delay_s=0.010,
 )
 
-FLIGHT_CONTROL_SYSTEMS = {"demo": DEMO_FCS}
+# The x29like's (aircraft.x29like): the demo's law, its pitch command ganged to canard,
+# flaperon and strake flap by the aircraft's schedule (PITCH_GANG, scaled to the demo
+# elevator's pitch power), lower gains than the demo's for the filters' added lag (closed-loop
+# damping at least 0.5 at the three test points of cards/x29like.toml), an actuator for each
+# (the canard's larger surface slower: 30 rad/s and the lowest rate limit), fourth-order
+# anti-aliasing filters and structural notches on every pitch feedback (the first wing
+# bending mode at 11 Hz, the demo's, and a fuselage mode at 16 Hz on q and nz), the demo's
+# frame and delays. All of it
+# is assumed, in the X-29A's pattern, not its published numbers (the paper gives none).
+_NOTCH_WING = Notch(center_hz=11.0, depth_db=20.0, width_hz=4.0)
+_NOTCH_FUSELAGE = Notch(center_hz=16.0, depth_db=15.0, width_hz=4.0)
+_AA4 = {"antialias_order": 4, "antialias_cutoff_hz": 12.0}
+X29LIKE_FCS = FlightControlSystem(
+    name="x29like-fcs-1",
+    dt_s=DEMO_FCS.dt_s,
+    pitch=PitchLaw(
+        stick_deadband_in=DEMO_FCS.pitch.stick_deadband_in,
+        stick_gain_dps_per_in=DEMO_FCS.pitch.stick_gain_dps_per_in,
+        prefilter_tau_s=DEMO_FCS.pitch.prefilter_tau_s,
+        kp_deg_per_dps=0.5,
+        ki_deg_per_deg=0.6,
+        k_alpha_deg_per_deg=0.5,
+        k_nz_deg_per_g=0.5,
+        notches={
+            "q_dps": (_NOTCH_WING, _NOTCH_FUSELAGE),
+            "alpha_deg": (_NOTCH_WING,),
+            "nz_g": (_NOTCH_WING, _NOTCH_FUSELAGE),
+        },
+        effectors=tuple(Effector(s, x29like.PITCH_GANG[s]) for s in x29like.PITCH_EFFECTORS),
+    ),
+    lateral=_LATERAL,
+    actuators={
+        "canard_deg": _actuator("canard_deg", x29like.SURFACE_LIMITS, wn_radps=30.0),
+        "flap_deg": _actuator("flap_deg", x29like.SURFACE_LIMITS),
+        "strake_deg": _actuator("strake_deg", x29like.SURFACE_LIMITS),
+        "aileron_deg": _actuator("aileron_deg", x29like.SURFACE_LIMITS),
+        "rudder_deg": _actuator("rudder_deg", x29like.SURFACE_LIMITS),
+    },
+    sensors={
+        "q_dps": Sensor(tau_s=0.005, **_AA4),  # type: ignore[arg-type]
+        "p_dps": _RATE_SENSOR,
+        "r_dps": _RATE_SENSOR,
+        "alpha_deg": Sensor(tau_s=0.02, **_AA4),  # type: ignore[arg-type]
+        "nz_g": Sensor(tau_s=0.01, **_AA4),  # type: ignore[arg-type]
+    },
+    computation_frames=DEMO_FCS.computation_frames,
+    command_delay_s=DEMO_FCS.command_delay_s,
+)
+
+FLIGHT_CONTROL_SYSTEMS = {"demo": DEMO_FCS, "x29like": X29LIKE_FCS}
 
 
 def flight_control_system(aircraft: str) -> FlightControlSystem:

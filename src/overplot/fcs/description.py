@@ -43,13 +43,25 @@ class Notch:
 
 
 @dataclass(frozen=True)
+class Effector:
+    """A pitch surface of the law's gang: ``gain`` degrees of it per degree of the law's
+    command (negative for a surface that pitches the other way, as a canard)."""
+
+    surface: str
+    gain: float = 1.0
+
+
+@dataclass(frozen=True)
 class PitchLaw:
     """Pitch-rate command with proportional-integral action, angle-of-attack and normal-load
     feedback for static stability, and stick shaping (gain and command prefilter).
 
-    elevator command (deg, positive trailing edge down = nose down) =
+    pitch command (deg, nose down as a positive elevator) =
         -(kp e + ki int e) + k_alpha alpha + k_nz nz,   e = q_cmd - q_notched,
-    q_cmd = stick_gain * (stick through the deadband), lagged by ``prefilter_tau_s``.
+    q_cmd = stick_gain * (stick through the deadband), lagged by ``prefilter_tau_s``;
+    each effector's command is its gang ``gain`` times the pitch command. ``notches`` are the
+    structural notch filters of each sensed channel (in cascade, in order): the law reads
+    the notched signal where a channel has any.
     """
 
     stick_deadband_in: float
@@ -59,7 +71,8 @@ class PitchLaw:
     ki_deg_per_deg: float  # per second of integrated pitch-rate error in degrees
     k_alpha_deg_per_deg: float
     k_nz_deg_per_g: float
-    notch: Notch
+    notches: dict[str, tuple[Notch, ...]]
+    effectors: tuple[Effector, ...] = (Effector("elevator_deg"),)
 
 
 @dataclass(frozen=True)
@@ -96,3 +109,12 @@ class FlightControlSystem:
     computation_frames: int = 1
     command_delay_s: float = 0.0
     notes: tuple[str, ...] = field(default=())
+
+    @property
+    def pitch_surfaces(self) -> tuple[str, ...]:
+        return tuple(e.surface for e in self.pitch.effectors)
+
+    @property
+    def surfaces(self) -> tuple[str, ...]:
+        """The surfaces it actuates, in its actuators' order (the simulator's)."""
+        return tuple(self.actuators)

@@ -6,8 +6,8 @@ Signal names (all perturbation-free, in engineering units):
 - sensors: ``q_dps`` -> ``q_sensed_dps`` -> anti-aliasing -> ``q_filtered_dps``
   (likewise ``alpha_deg``, ``nz_g``, ``p_dps``, ``r_dps``);
 - pitch law: ``stick_pitch_in`` (after the deadband) -> ``q_cmd_dps``; ``q_filtered_dps`` ->
-  notch -> ``q_notched_dps``; -> ``elevator_law_deg`` -> computation delay ->
-  ``elevator_cmd_deg``;
+  notches -> ``q_notched_dps`` (``nz_notched_g`` likewise where nz has notches); -> per
+  effector of the gang ``elevator_law_deg`` -> computation delay -> ``elevator_cmd_deg``;
 - actuator: ``elevator_cmd_deg`` -> ``elevator_deg``, ``elevator_rate_dps``.
 """
 
@@ -53,33 +53,67 @@ def actuator_block(surface: str, actuator: Actuator) -> StateSpace:
     """Continuous, linear part of an actuator (the limits live in ``fcs.hardware``)."""
     stem = surface.removesuffix("_deg")
     return blocks.second_order_actuator(
-        f"{stem}_actuator", input=f"{stem}_cmd_deg", output=surface,
-        rate_output=f"{stem}_rate_dps", wn_radps=actuator.wn_radps, zeta=actuator.zeta,
+        f"{stem}_actuator", input=command(surface), output=surface,
+        rate_output=surface_rate(surface), wn_radps=actuator.wn_radps, zeta=actuator.zeta,
     )  # fmt: skip
+
+
+def surface_rate(surface: str) -> str:
+    """A surface's rate channel: elevator_deg -> elevator_rate_dps."""
+    return f"{surface.removesuffix('_deg')}_rate_dps"
+
+
+def notched(channel: str, fcs: FlightControlSystem) -> str:
+    """The signal the pitch law reads of a sensed channel: after its notches, if it has any."""
+    if not fcs.pitch.notches.get(channel):
+        return filtered(channel)
+    stem, _, unit = channel.rpartition("_")
+    return f"{stem}_notched_{unit}"
+
+
+def _notch_blocks(fcs: FlightControlSystem) -> list[StateSpace]:
+    """Each channel's notches in cascade: ``q_notch``, ``q_notch2``, ... to ``q_notched_dps``."""
+    chain = []
+    for channel, notches in fcs.pitch.notches.items():
+        stem, _, unit = channel.rpartition("_")
+        signal = filtered(channel)
+        for i, n in enumerate(notches, start=1):
+            name = f"{stem}_notch{i if i > 1 else ''}"
+            out = notched(channel, fcs) if i == len(notches) else f"{stem}_notch{i}_{unit}"
+            chain.append(blocks.notch_discrete(name, input=signal, output=out,
+                                               center_hz=n.center_hz, depth_db=n.depth_db,
+                                               width_hz=n.width_hz, dt_s=fcs.dt_s))  # fmt: skip
+            signal = out
+    return chain
 
 
 def pitch_law_blocks(fcs: FlightControlSystem) -> list[StateSpace]:
     """Discrete blocks of the pitch law, from the deadbanded stick and the filtered sensors
-    to ``elevator_cmd_deg``."""
+    to each effector's command (``elevator_cmd_deg``; each its gang's share of the law)."""
     law, dt = fcs.pitch, fcs.dt_s
+    ganged = []
+    for effector in law.effectors:
+        stem, k = effector.surface.removesuffix("_deg"), effector.gain
+        ganged += [
+            blocks.summing_junction(
+                f"{stem}_law",
+                inputs={"q_pi_deg": -k, notched("alpha_deg", fcs): k * law.k_alpha_deg_per_deg,
+                        notched("nz_g", fcs): k * law.k_nz_deg_per_g},
+                output=f"{stem}_law_deg",
+                dt_s=dt,
+            ),
+            blocks.unit_delay(f"{stem}_computation", input=f"{stem}_law_deg",
+                              output=f"{stem}_cmd_deg", dt_s=dt, frames=fcs.computation_frames),
+        ]  # fmt: skip
     return [
         _discrete_prefilter(fcs),
-        blocks.notch_discrete("q_notch", input=filtered("q_dps"), output="q_notched_dps",
-                              center_hz=law.notch.center_hz, depth_db=law.notch.depth_db,
-                              width_hz=law.notch.width_hz, dt_s=dt),
-        blocks.summing_junction("q_error", inputs={"q_cmd_dps": 1.0, "q_notched_dps": -1.0},
+        *_notch_blocks(fcs),
+        blocks.summing_junction("q_error", inputs={"q_cmd_dps": 1.0,
+                                                   notched("q_dps", fcs): -1.0},
                                 output="q_error_dps", dt_s=dt),
         blocks.pi_controller("q_pi", input="q_error_dps", output="q_pi_deg", dt_s=dt,
                              kp=law.kp_deg_per_dps, ki=law.ki_deg_per_deg),
-        blocks.summing_junction(
-            "elevator_law",
-            inputs={"q_pi_deg": -1.0, filtered("alpha_deg"): law.k_alpha_deg_per_deg,
-                    filtered("nz_g"): law.k_nz_deg_per_g},
-            output="elevator_law_deg",
-            dt_s=dt,
-        ),
-        blocks.unit_delay("elevator_computation", input="elevator_law_deg",
-                          output="elevator_cmd_deg", dt_s=dt, frames=fcs.computation_frames),
+        *ganged,
     ]  # fmt: skip
 
 
@@ -97,9 +131,16 @@ def _discrete_prefilter(fcs: FlightControlSystem) -> StateSpace:
 PITCH_LAW_INPUTS = ("stick_pitch_in", *(filtered(c) for c in PITCH_SENSED))
 
 
+def command(surface: str) -> str:
+    """The flight computer's command to a surface's actuator: elevator_deg -> elevator_cmd_deg."""
+    return f"{surface.removesuffix('_deg')}_cmd_deg"
+
+
 def pitch_law(fcs: FlightControlSystem) -> StateSpace:
-    """The whole discrete pitch law as one system (what the flight computer steps)."""
-    return connect(pitch_law_blocks(fcs), inputs=PITCH_LAW_INPUTS, outputs=["elevator_cmd_deg"])
+    """The whole discrete pitch law as one system (what the flight computer steps), with one
+    output per effector, in the gang's order."""
+    outputs = [command(s) for s in fcs.pitch_surfaces]
+    return connect(pitch_law_blocks(fcs), inputs=PITCH_LAW_INPUTS, outputs=outputs)
 
 
 def lateral_law(fcs: FlightControlSystem) -> StateSpace:

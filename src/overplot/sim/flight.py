@@ -61,7 +61,7 @@ class FlightSimulator(ClosedLoopAircraft):
         self.limits = LimitRecord()
 
     def after_fine_step(self) -> None:
-        for i, surface in enumerate(PRIMARY_SURFACES):
+        for i, surface in enumerate(self.surfaces):
             on_rate, on_stop = limits_reached(self._actuators[i], *self.actuator_state[i])
             self.limits.note(surface, "rate", on_rate, self.t_s)
             self.limits.note(surface, "position", on_stop, self.t_s)
@@ -69,7 +69,7 @@ class FlightSimulator(ClosedLoopAircraft):
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
         """The true values of the telemetered channels now (before instrumentation)."""
         y = self.true_outputs()
-        surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(PRIMARY_SURFACES)}
+        surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(self.surfaces)}
         throttle = float(self.u[self._controls.index("throttle")])
         values = {**y, **surfaces, **pilot, "throttle": throttle}
         return {c: values[c] for c in TELEMETRY_CHANNELS}
