@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from overplot.aircraft.model import AircraftModel, TrimPoint
 from overplot.channels import PRIMARY_SURFACES, STANDARD_CHANNELS, SURFACES
+from overplot.errors import AircraftError
 from overplot.fcs.closed_loop import ClosedLoopAircraft
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.hardware import limits_reached
@@ -57,6 +58,12 @@ class FlightSimulator(ClosedLoopAircraft):
         *,
         substeps: int = 10,
     ) -> None:
+        untelemetered = [s for s in fcs.surfaces if s not in TELEMETRY_CHANNELS]
+        if untelemetered:  # the telemetry's channel set is the demo's, one for every flight
+            raise AircraftError(
+                f"{aircraft.name}: the simulator's telemetry carries {', '.join(PRIMARY_SURFACES)}"
+                f" only, not {', '.join(untelemetered)}; it cannot fly this aircraft yet"
+            )
         super().__init__(aircraft, fcs, trim_point, substeps=substeps)
         self.limits = LimitRecord()
 
