@@ -15,7 +15,7 @@ if TYPE_CHECKING:  # the commands import the models when they run, not when the 
     from overplot.aircraft.model import AircraftModel, TrimPoint
 
 AircraftArg = Annotated[
-    str, typer.Argument(help="f16 (Stevens & Lewis, built in), demo, or jsbsim:NAME.")
+    str, typer.Argument(help="f16 (Stevens & Lewis, built in), demo, x29like, or jsbsim:NAME.")
 ]
 XcgOpt = Annotated[
     float | None,
