@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from overplot.aircraft.model import AircraftModel, TrimPoint
 from overplot.channels import PRIMARY_SURFACES, STANDARD_CHANNELS, SURFACES
+from overplot.errors import AircraftError
 from overplot.fcs.closed_loop import ClosedLoopAircraft
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.hardware import limits_reached
@@ -57,11 +58,17 @@ class FlightSimulator(ClosedLoopAircraft):
         *,
         substeps: int = 10,
     ) -> None:
+        untelemetered = [s for s in fcs.surfaces if s not in TELEMETRY_CHANNELS]
+        if untelemetered:  # the telemetry's channel set is the demo's, one for every flight
+            raise AircraftError(
+                f"{aircraft.name}: the simulator's telemetry carries {', '.join(PRIMARY_SURFACES)}"
+                f" only, not {', '.join(untelemetered)}; it cannot fly this aircraft yet"
+            )
         super().__init__(aircraft, fcs, trim_point, substeps=substeps)
         self.limits = LimitRecord()
 
     def after_fine_step(self) -> None:
-        for i, surface in enumerate(PRIMARY_SURFACES):
+        for i, surface in enumerate(self.surfaces):
             on_rate, on_stop = limits_reached(self._actuators[i], *self.actuator_state[i])
             self.limits.note(surface, "rate", on_rate, self.t_s)
             self.limits.note(surface, "position", on_stop, self.t_s)
@@ -69,7 +76,7 @@ class FlightSimulator(ClosedLoopAircraft):
     def telemetry_truth(self, pilot: dict[str, float]) -> dict[str, float]:
         """The true values of the telemetered channels now (before instrumentation)."""
         y = self.true_outputs()
-        surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(PRIMARY_SURFACES)}
+        surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(self.surfaces)}
         throttle = float(self.u[self._controls.index("throttle")])
         values = {**y, **surfaces, **pilot, "throttle": throttle}
         return {c: values[c] for c in TELEMETRY_CHANNELS}
