@@ -1,5 +1,6 @@
-"""``overplot replay`` and ``overplot report``: a recorded flight through the comparison
-engine, and hard copies of a recording's maneuvers."""
+"""``overplot replay`` and ``overplot report``: a recorded flight (a file, or a session the
+bus still holds: ``--bus``) through the comparison engine, and hard copies of a recording's
+maneuvers."""
 
 from __future__ import annotations
 
@@ -17,13 +18,19 @@ if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
     from overplot.channels import Schema
     from overplot.lti.card import ModelCard
     from overplot.report import ManeuverRecord
+    from overplot.server.bus_replay import BusSource
+
+# The forms of --since and --until (server/bus_replay.py WHEN_HELP, which parses them).
+WHEN = "an ISO 8601 time (UTC unless it gives an offset), or back from now: -90s, -10m, -2h"
 
 
 @app.command()
 def replay(
     file: Annotated[
-        Path, typer.Argument(help="Telemetry: .csv, .parquet/.pq, .mat or .ch10/.c10.")
-    ],
+        Path | None,
+        typer.Argument(help="Telemetry: .csv, .parquet/.pq, .mat or .ch10/.c10 (or --bus)."),
+    ] = None,
+    *,
     models: Annotated[Path, typer.Option(help="The model bank folder.")],
     testpoint: Annotated[str, typer.Option(help="The test point whose models to run.")],
     init_at: Annotated[
@@ -48,10 +55,38 @@ def replay(
         Path | None, typer.Option("--map", help="The file's parameters -> channels, TOML.")
     ] = None,
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
+    bus: Annotated[
+        str | None,
+        typer.Option(
+            help="Replay a session the bus holds instead of a file: nats://HOST:PORT (the "
+            "user and password: OVERPLOT_BUS_USER, OVERPLOT_BUS_PASSWORD)."
+        ),
+    ] = None,
+    stream: Annotated[str | None, typer.Option(help="The bus's stream (with --bus).")] = None,
+    since: Annotated[
+        str | None,
+        typer.Option(help=f"From this time (with --bus; default: the oldest held): {WHEN}."),
+    ] = None,
+    until: Annotated[
+        str | None,
+        typer.Option(help=f"To this time (with --bus; default: the newest held): {WHEN}."),
+    ] = None,
 ) -> None:
-    """Run the comparison engine over a recorded flight, as it would have run live."""
+    """Run the comparison engine over a recorded flight, as it would have run live.
+
+    The flight is a file, or, with --bus and --stream, the telemetry an 'overplot engine'
+    published to the bus from --since to --until (the bus keeps the engine's --history-s)."""
+    source: Path | BusSource
+    if bus is not None:
+        source = _bus_source(file, bus, stream, since, until, channel_map)
+    elif file is None:
+        fail("replay needs a FILE, or --bus URL --stream NAME")
+    elif stream is not None or since is not None or until is not None:
+        fail("--stream, --since and --until go with --bus")
+    else:
+        source = file
     run, printed = run_file(
-        file,
+        source,
         models=models,
         testpoint=testpoint,
         channel_map=channel_map,
@@ -67,8 +102,34 @@ def replay(
         _print(printed, report, "--report: no maneuver in the data to print")
 
 
+def _bus_source(
+    file: Path | None,
+    bus: str,
+    stream: str | None,
+    since: str | None,
+    until: str | None,
+    channel_map: Path | None,
+) -> BusSource:
+    """The bus's session that ``replay --bus`` reads, its times parsed once, here."""
+    from overplot.server.bus_replay import BusReplayError, BusSource, parse_when
+
+    if file is not None:
+        fail("replay reads a FILE or --bus, not both")
+    if stream is None:
+        fail("--bus needs --stream NAME (the engine's stream)")
+    if channel_map is not None:
+        fail("--map names a file's parameters; the bus carries the engine's channels")
+    try:
+        return BusSource(
+            bus, stream, since=None if since is None else parse_when(since),
+            until=None if until is None else parse_when(until),
+        )  # fmt: skip
+    except BusReplayError as exc:
+        fail(str(exc))
+
+
 def run_file(
-    file: Path,
+    file: Path | BusSource,
     *,
     models: Path,
     testpoint: str,
@@ -79,23 +140,29 @@ def run_file(
     max_maneuver_s: float = MAX_MANEUVER_S,
     hard_copies: bool = False,
 ) -> tuple[dict[str, Any], list[ManeuverRecord]]:
-    """A flight file (``--map``: its parameters named) through the engine, as ``replay``
-    runs it and ``report`` of a file does: the metrics (with the reader's ``input``), printed
-    as the replay summary, and, with ``hard_copies``, every maneuver's hard-copy record;
-    ``record``, the folder to record the session to (made once the file is found usable)."""
+    """A flight file (``--map``: its parameters named), or a session the bus holds, through
+    the engine, as ``replay`` runs it and ``report`` of a file does: the metrics (with the
+    reader's ``input``), printed as the replay summary, and, with ``hard_copies``, every
+    maneuver's hard-copy record; ``record``, the folder to record the session to (made once
+    the file is found usable)."""
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
     from overplot.compare.replay import replay as run_replay
     from overplot.record import MetaEntry, Recorder
     from overplot.report import from_result
+    from overplot.server.bus_replay import BusFrames, read_bus
     from overplot.telemetry.channel_map import ChannelMap
-    from overplot.telemetry.sources import open_frames
+    from overplot.telemetry.sources import FileFrames, open_frames
 
     try:
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:
         fail(str(exc.args[0]))
-    frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
+    frames: FileFrames | BusFrames
+    if isinstance(file, Path):
+        frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
+    else:
+        frames = read_bus(file)
     frames.check()  # a file mostly unusable is refused before a recording or metrics exist
     _check_channels(file, frames.schema(), cards)
     recorder = (
@@ -124,7 +191,9 @@ def _print(records: list[ManeuverRecord], out: Path, none: str) -> None:
     typer.echo(f"hard copy of {len(records)} maneuvers -> {write_hard_copies(records, out)}")
 
 
-def _check_channels(file: Path, schema: Schema | None, cards: Mapping[str, ModelCard]) -> None:
+def _check_channels(
+    file: Path | BusSource, schema: Schema | None, cards: Mapping[str, ModelCard]
+) -> None:
     """Refuse, before anything is written, a file without a channel the models take or
     predict (estimated surface rates aside): it could only give empty figures."""
     wanted = dict.fromkeys(

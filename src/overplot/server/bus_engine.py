@@ -10,6 +10,9 @@ encoded, and answering the operator's control requests (docs/bus.md).
   (``display.is_operator``), the body by the same checks, the action done by ``control``.
 - The session and events messages are published again every ``REFRESH_S`` (the stream keeps
   only ``--history-s``), the engine's status every ``STATUS_INTERVAL_S``.
+- Every telemetry frame the engine takes from its pool goes on ``raw`` as the overplot
+  datagram, encoded once, with the schema announced by the datagram's rule
+  (``publish_raw``; ``bus_replay`` reads them back for ``replay --bus``).
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from nats.js.api import StorageType
 from nats.js.errors import BadRequestError
 
 from overplot.bank.bank import ModelBank
-from overplot.pool import DataPool
+from overplot.pool import DataPool, Subscription
 from overplot.server import messages
 from overplot.server.bus_link import BusLink
 from overplot.server.bus_subjects import control_subject, stream_name, subject, subjects
@@ -43,13 +46,14 @@ from overplot.server.messages import RequestError
 from overplot.server.run import open_receivers, play_file, resolve_operator_token
 from overplot.server.telemetry_stats import TelemetryStats
 from overplot.telemetry.channel_map import ChannelMap
+from overplot.telemetry.datagram_sender import AnnouncingEncoder
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.sources import open_frames
 
 log = logging.getLogger(__name__)
 
 STATUS_INTERVAL_S = 0.25
-MAX_QUEUED = 4096  # messages waiting for the publisher task (100 s of frames at 40 Hz)
+MAX_QUEUED = 4096  # messages waiting for the publisher task (50 s at 40 Hz: a frame, its raw)
 
 
 class BusPublisher:
@@ -95,6 +99,14 @@ class BusPublisher:
             "failed": self.failed,
             "losses": self.link.losses,
         }
+
+
+async def publish_raw(frames: Subscription[Frame], publisher: BusPublisher) -> None:
+    """Every frame of ``frames`` onto ``raw``: its datagram, the announcement when due."""
+    encoder = AnnouncingEncoder()
+    async for frame in frames:
+        for datagram in encoder.encode(frame):
+            publisher.publish("raw", datagram)
 
 
 def answer(live: LiveSession, action: str, data: bytes, operator_token: str) -> bytes:
@@ -175,6 +187,7 @@ async def run_engine(
         bank=bank, frames=pool, viewers=Broadcaster(), stats=stats, report_dir=report_dir, **options
     )
     publisher = BusPublisher(link, stream)
+    raw = pool.subscribe(maxsize=MAX_QUEUED)  # before the receivers: every frame they give
     live.feed.sinks.append(publisher)
     live.feed.refresh()  # the session the engine started with
     receivers = await open_receivers(
@@ -198,6 +211,7 @@ async def run_engine(
     tasks = [
         asyncio.create_task(live.run(), name="overplot-engine"),
         asyncio.create_task(publisher.run(), name="overplot-bus-publisher"),
+        asyncio.create_task(publish_raw(raw, publisher), name="overplot-bus-raw"),
         asyncio.create_task(every(STATUS_INTERVAL_S, status), name="overplot-bus-status"),
         asyncio.create_task(every(history_s / 3, live.feed.refresh), name="overplot-bus-refresh"),
     ]

@@ -4,8 +4,9 @@ subjects one a kind of viewer message, and the engine's control requests.
 - ``overplot.<stream>.<kind>`` for each of ``KINDS``: the viewer messages the engine's
   ``ViewerFeed`` emits (``session``, ``frames`` before a model tick, ``paired`` with one,
   ``events``, ``hardcopies`` the quick look of a printed maneuver), ``maneuvers`` (reserved),
-  and ``status`` the engine's half of ``/api/status``; kept in the stream ``OVERPLOT_<STREAM>``
-  for ``HISTORY_S``.
+  ``status`` the engine's half of ``/api/status``, and ``raw`` every telemetry frame the
+  engine took, as the overplot datagram (schema announcements among them: ``bus_replay``);
+  kept in the stream ``OVERPLOT_<STREAM>`` for ``HISTORY_S``.
 - ``overplot.<stream>.control.<action>`` for each of ``ACTIONS``: requests to the engine,
   answered, never stored (the stream's subjects are one token deep, these are two).
 """
@@ -16,7 +17,7 @@ import re
 
 from overplot.errors import OverplotError
 
-KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status")
+KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status", "raw")
 ACTIONS = ("testpoint", "initialize", "halt", "operator")
 HISTORY_S = 300.0  # how long the stream keeps what was published (``--history-s``)
 DEFAULT_STREAM = "demo"
