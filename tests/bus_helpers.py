@@ -175,9 +175,3 @@ def status(url: str) -> dict[str, Any]:
     code, body = get(url, "api/status")
     assert code == 200, body
     return body
-
-
-def default_stream(bank: ModelBank) -> str:
-    """The engine's default stream name: the test point's aircraft, else ``demo``."""
-    aircraft = {e["testpoint"]: e.get("aircraft") for e in bank.entries}[TESTPOINT]
-    return str(aircraft or "demo")

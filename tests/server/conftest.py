@@ -324,3 +324,11 @@ class PageProbe:
 @pytest.fixture(scope="session")
 def probe() -> PageProbe:
     return PageProbe()
+
+
+@pytest.fixture(scope="module")
+def stream(bank: ModelBank) -> str:
+    """The bus tests' stream: the engine's default name, the test point's aircraft (or
+    ``demo``)."""
+    aircraft = {e["testpoint"]: e.get("aircraft") for e in bank.entries}[TESTPOINT]
+    return str(aircraft or "demo")

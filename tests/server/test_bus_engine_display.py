@@ -38,7 +38,6 @@ from websockets.sync.client import ClientConnection, connect
 from bus_helpers import (
     TESTPOINT,
     TOKEN,
-    default_stream,
     free_port,
     get,
     post,
@@ -104,12 +103,6 @@ class Viewer:
     def close(self) -> None:
         self._socket.close()
         self._reader.join(5)
-
-
-@pytest.fixture(scope="module")
-def stream(bank: ModelBank) -> str:
-    """The engine's default stream name: the test point's aircraft, else ``demo``."""
-    return default_stream(bank)
 
 
 @pytest.fixture(scope="module")

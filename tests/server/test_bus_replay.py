@@ -23,10 +23,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from bus_helpers import TESTPOINT, default_stream, sim, start_engine, start_nats
+from bus_helpers import TESTPOINT, sim, start_engine, start_nats
 from overplot.bank.bank import ModelBank
+from overplot.cli.replay import parse_when
 from overplot.record import read_recording
-from overplot.server.bus_replay import BusReplayError, parse_when
 from overplot_command import overplot
 
 NOW = datetime(2026, 12, 17, 10, 30, 0, tzinfo=UTC)
@@ -48,7 +48,7 @@ def test_an_iso_time_is_utc_unless_it_gives_an_offset() -> None:
 
 @pytest.mark.parametrize("text", ["10m", "-10x", "yesterday", ""])
 def test_other_times_are_refused_naming_the_forms(text: str) -> None:
-    with pytest.raises(BusReplayError, match="ISO 8601"):
+    with pytest.raises(ValueError, match="ISO 8601"):
         parse_when(text)
 
 
@@ -77,11 +77,6 @@ def session(bank: ModelBank, tmp_path_factory: pytest.TempPathFactory) -> Iterat
             "started": started,
             "ended": ended,
         }
-
-
-@pytest.fixture(scope="module")
-def stream(bank: ModelBank) -> str:
-    return default_stream(bank)
 
 
 def _metrics(path: Path) -> dict[str, Any]:

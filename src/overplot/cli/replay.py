@@ -5,7 +5,9 @@ maneuvers."""
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -20,8 +22,10 @@ if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
     from overplot.report import ManeuverRecord
     from overplot.server.bus_replay import BusSource
 
-# The forms of --since and --until (server/bus_replay.py WHEN_HELP, which parses them).
-WHEN = "an ISO 8601 time (UTC unless it gives an offset), or back from now: -90s, -10m, -2h"
+# The forms of --since and --until, read by parse_when.
+WHEN = "an ISO 8601 time (UTC unless it gives an offset), or back from now: -90s, -10m, -2h, -1d"
+_RELATIVE = re.compile(r"^-(\d+(?:\.\d*)?)([smhd])$")
+_UNIT_S = {"s": 1.0, "m": 60.0, "h": 3600.0, "d": 86400.0}
 
 
 @app.command()
@@ -102,6 +106,26 @@ def replay(
         _print(printed, report, "--report: no maneuver in the data to print")
 
 
+def parse_when(text: str, *, now: datetime | None = None) -> datetime:
+    """The time ``text`` names (``WHEN``: an offset-less ISO time is UTC, as the bus's
+    timestamps and the recordings' names are), aware, in UTC.
+
+    Raises
+    ------
+    ValueError
+        For text of neither form, naming the forms.
+    """
+    relative = _RELATIVE.match(text.strip())
+    if relative:
+        back_s = float(relative[1]) * _UNIT_S[relative[2]]
+        return (now or datetime.now(UTC)) - timedelta(seconds=back_s)
+    try:
+        when = datetime.fromisoformat(text.strip())
+    except ValueError:
+        raise ValueError(f"time {text!r}: expected {WHEN}") from None
+    return when.replace(tzinfo=UTC) if when.tzinfo is None else when.astimezone(UTC)
+
+
 def _bus_source(
     file: Path | None,
     bus: str,
@@ -111,7 +135,7 @@ def _bus_source(
     channel_map: Path | None,
 ) -> BusSource:
     """The bus's session that ``replay --bus`` reads, its times parsed once, here."""
-    from overplot.server.bus_replay import BusReplayError, BusSource, parse_when
+    from overplot.server.bus_replay import BusSource
 
     if file is not None:
         fail("replay reads a FILE or --bus, not both")
@@ -124,7 +148,7 @@ def _bus_source(
             bus, stream, since=None if since is None else parse_when(since),
             until=None if until is None else parse_when(until),
         )  # fmt: skip
-    except BusReplayError as exc:
+    except ValueError as exc:
         fail(str(exc))
 
 

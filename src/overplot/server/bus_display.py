@@ -32,7 +32,7 @@ from nats.js.errors import NotFoundError
 from overplot.pool import DataPool
 from overplot.server import messages
 from overplot.server.app import build_app
-from overplot.server.bus_link import BusLink
+from overplot.server.bus_link import BusDeniedError, BusLink
 from overplot.server.bus_subjects import (
     control_subject,
     every_kind,
@@ -165,9 +165,14 @@ class BusFollower:
         """``action`` done by the engine, or refused there (``RequestError``, its status)."""
         data = messages.encode({"token": token, "body": parsed})
         try:
-            reply = await self.link.client.request(
-                control_subject(self.stream, action), data, timeout=REQUEST_TIMEOUT_S
+            reply = await self.link.request(
+                control_subject(self.stream, action), data, timeout_s=REQUEST_TIMEOUT_S
             )
+        except BusDeniedError:  # a viewers-only display's bus user (docs/bus.md)
+            raise RequestError(
+                "this display server may not send control requests (its bus user is a viewer's)",
+                status=403,
+            ) from None
         except NoRespondersError:
             raise RequestError(f"no engine answers on stream {self.stream}", status=503) from None
         except NatsTimeout:

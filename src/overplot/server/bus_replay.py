@@ -16,10 +16,9 @@ over either comes back exactly.
 from __future__ import annotations
 
 import asyncio
-import re
 from collections.abc import Iterator
 from dataclasses import dataclass
-from datetime import UTC, datetime, timedelta
+from datetime import datetime, timedelta
 
 from nats.errors import TimeoutError as NatsTimeout
 from nats.js.api import ConsumerConfig, DeliverPolicy
@@ -36,35 +35,10 @@ from overplot.telemetry.intake import InputReport
 ANNOUNCE_LEAD_S = 2.0  # twice the datagram's announcement period: one is met before ``since``
 IDLE_S = 2.0  # no message for this long: the stream holds nothing more in the range
 UNKNOWN_SCHEMA = "unknown_schema"  # a data datagram before any announcement of its schema
-_RELATIVE = re.compile(r"^-(\d+(?:\.\d*)?)([smhd])$")
-_UNIT_S = {"s": 1.0, "m": 60.0, "h": 3600.0, "d": 86400.0}
-WHEN_HELP = (
-    "an ISO 8601 time (2026-12-17T10:30:00, UTC unless it gives an offset such as +01:00), "
-    "or a time back from now: -90s, -10m, -2h, -1d"
-)
 
 
 class BusReplayError(OverplotError, ValueError):
-    """A replay from the bus that cannot be done: a time not read, no stream, no frames."""
-
-
-def parse_when(text: str, *, now: datetime | None = None) -> datetime:
-    """The time ``text`` names (``WHEN_HELP``), aware, in UTC.
-
-    Raises
-    ------
-    BusReplayError
-        For text that is neither form.
-    """
-    relative = _RELATIVE.match(text.strip())
-    if relative:
-        back_s = float(relative[1]) * _UNIT_S[relative[2]]
-        return (now or datetime.now(UTC)) - timedelta(seconds=back_s)
-    try:
-        when = datetime.fromisoformat(text.strip())
-    except ValueError:
-        raise BusReplayError(f"time {text!r}: expected {WHEN_HELP}") from None
-    return when.replace(tzinfo=UTC) if when.tzinfo is None else when.astimezone(UTC)
+    """A replay from the bus that cannot be done: no such stream, no frames in the range."""
 
 
 @dataclass(frozen=True)
