@@ -20,7 +20,7 @@ if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
     from overplot.channels import Schema
     from overplot.lti.card import ModelCard
     from overplot.report import ManeuverRecord
-    from overplot.server.bus_replay import BusSource
+    from overplot.server.bus_replay import BusFrames, BusSource
 
 # The forms of --since and --until, read by parse_when.
 WHEN = "an ISO 8601 time (UTC unless it gives an offset), or back from now: -90s, -10m, -2h, -1d"
@@ -174,7 +174,6 @@ def run_file(
     from overplot.compare.replay import replay as run_replay
     from overplot.record import MetaEntry, Recorder
     from overplot.report import from_result
-    from overplot.server.bus_replay import BusFrames, read_bus
     from overplot.telemetry.channel_map import ChannelMap
     from overplot.telemetry.sources import FileFrames, open_frames
 
@@ -186,6 +185,8 @@ def run_file(
     if isinstance(file, Path):
         frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
     else:
+        from overplot.server.bus_replay import read_bus  # the bus's client only for the bus
+
         frames = read_bus(file)
     frames.check()  # a file mostly unusable is refused before a recording or metrics exist
     _check_channels(file, frames.schema(), cards)

@@ -22,7 +22,8 @@ class AnnouncingEncoder:
     """The datagrams of a stream of frames: each frame's data datagram, preceded by the
     schema announcement before the first frame, at a change of schema, and whenever a second
     has passed on the wall clock or in source time since the last announcement, whichever
-    comes first (so a late receiver waits at most a second, live or in a fast replay).
+    comes first (so a late receiver waits at most a second, live or in a fast replay). The
+    sequence numbers run on across a change of channels, as one sender's.
 
     Parameters
     ----------
@@ -36,6 +37,7 @@ class AnnouncingEncoder:
         self, *, announce_interval_s: float = 1.0, clock: Callable[[], float] = time.monotonic
     ) -> None:
         self._encoder: DatagramEncoder | None = None
+        self._encoded = 0
         self._interval = announce_interval_s
         self._clock = clock
         self._announced_wall = float("-inf")
@@ -44,7 +46,7 @@ class AnnouncingEncoder:
     def announcement(self, schema: Schema, source_t_s: float | None = None) -> bytes:
         """The announcement of ``schema`` (its encoder made if new), counted as sent now."""
         if self._encoder is None or self._encoder.schema.names != schema.names:
-            self._encoder = DatagramEncoder(schema)
+            self._encoder = DatagramEncoder(schema, first_seq=self._encoded)
         self._announced_wall = self._clock()
         if source_t_s is not None:
             self._announced_source = source_t_s
@@ -62,6 +64,7 @@ class AnnouncingEncoder:
             out.append(self.announcement(frame.schema, frame.t_s))
         assert self._encoder is not None
         out.append(self._encoder.encode(frame))
+        self._encoded += 1
         return out
 
 
