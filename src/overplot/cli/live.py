@@ -11,7 +11,6 @@ import typer
 
 from overplot.cli.app import MaxManeuverOpt, app, fail, non_negative, valid_port
 from overplot.compare.maneuver import MAX_MANEUVER_S
-from overplot.server.bus_subjects import DEFAULT_STREAM
 
 if TYPE_CHECKING:
     from overplot.bank.bank import ModelBank
@@ -127,13 +126,19 @@ def serve(
             "instead of running an engine here."
         ),
     ] = None,
-    stream: Annotated[str, typer.Option(help="--bus: the engine's stream.")] = DEFAULT_STREAM,
+    stream: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="--bus: an engine's stream; repeat it for several (the page then has a "
+            "selector); none, or '*': every stream on the bus, and those that appear."
+        ),
+    ] = None,
 ) -> None:
     """Serve the control-room display: telemetry in, live overplots in every browser.
 
     Anyone may watch; the operator (with the token) selects the test point, initializes and
-    halts. With --bus the display follows an engine's stream and the operator's actions go
-    to that engine, which checks the token."""
+    halts. With --bus the display follows an engine's stream (or several, one engine each)
+    and the operator's actions go to that engine, which checks the token."""
     if bus is not None:
         engine_only = {"--udp": udp, "--ch10-udp": ch10_udp, "--replay": replay,
                        "--map": channel_map, "--testpoint": testpoint, "--record": record,
@@ -142,10 +147,17 @@ def serve(
         if given:
             fail(f"serve --bus displays an engine's stream: {', '.join(given)} are the engine's")
         from overplot.server.bus_display import serve_bus
+        from overplot.server.bus_streams import EVERY, serve_streams
         from overplot.server.bus_subjects import check_stream
 
-        serve_bus(url=bus, stream=check_stream(stream), host=host, port=port,
-                  report_dir=reports, announce=typer.echo)  # fmt: skip
+        names = list(dict.fromkeys(stream or [EVERY]))
+        names = [name if name == EVERY else check_stream(name) for name in names]
+        if len(names) == 1 and names[0] != EVERY:
+            serve_bus(url=bus, stream=names[0], host=host, port=port,
+                      report_dir=reports, announce=typer.echo)  # fmt: skip
+        else:
+            serve_streams(url=bus, streams=names, host=host, port=port,
+                          report_dir=reports, announce=typer.echo)  # fmt: skip
         return
     from overplot.server.run import serve as run_server
 

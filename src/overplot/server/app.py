@@ -16,7 +16,9 @@ Routes:
 - ``POST /api/initialize`` (``{"window_s": s}`` optional), ``POST /api/halt``,
   ``POST /api/testpoint`` (``{"name": "..."}``);
 - ``GET /reports/{name}`` a hard copy (a PDF of the report folder, nothing else);
-- ``WS /ws`` the viewers' stream (see ``messages``).
+- ``WS /ws`` the viewers' stream (see ``messages``);
+- ``GET /api/streams`` the streams this server shows (``display.stream_entry``): one, or of
+  several (``bus_streams``) each, where every route above takes ``?stream=NAME``.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from overplot.errors import OverplotError
 from overplot.pool import DataPool
 from overplot.server import messages
 from overplot.server.control import ACTIONS, TITLES, perform, refusal, refused
-from overplot.server.display import Display, display_of
+from overplot.server.display import Display, DisplaySet, display_of, stream_entry
 from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveOptions, LiveSession
 from overplot.server.messages import RequestError
@@ -157,11 +159,13 @@ def create_app(
     return build_app(display)
 
 
-def build_app(display: Display) -> Starlette:
-    """The routes and the lifespan of ``display``: its host runs from startup to shutdown."""
+def build_app(display: Display | DisplaySet) -> Starlette:
+    """The routes and the lifespan of ``display`` (or of a set of them, each a stream): its
+    host runs from startup to shutdown."""
     routes = [
         Route("/", index),
         Route("/api/status", status),
+        Route("/api/streams", streams),
         Route("/api/session", session),
         Route("/api/testpoints", testpoints),
         Route("/api/reports", reports),
@@ -177,18 +181,20 @@ def build_app(display: Display) -> Starlette:
 
     @contextlib.asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
-        host = display.host
-        display._tasks = [
-            asyncio.create_task(host.run(), name="overplot-engine"),
-            asyncio.create_task(_push_status(display), name="overplot-status"),
-        ]
+        if isinstance(display, Display):
+            start(display)
+            try:
+                yield
+            finally:
+                await stop(display)
+            return
+        task = asyncio.create_task(display.run(), name="overplot-streams")
         try:
             yield
         finally:
-            host.close()
-            for task in display._tasks:
-                task.cancel()
-            await asyncio.gather(*display._tasks, return_exceptions=True)
+            display.close()
+            task.cancel()
+            await asyncio.gather(task, return_exceptions=True)
 
     app = Starlette(
         routes=routes,
@@ -196,8 +202,26 @@ def build_app(display: Display) -> Starlette:
         lifespan=lifespan,
         exception_handlers={RequestError: _refused},  # type: ignore[dict-item]
     )
-    app.state.display = display
+    if isinstance(display, Display):
+        app.state.display = display
+    else:
+        app.state.streams = display
     return app
+
+
+def start(display: Display) -> None:
+    """Run ``display``'s host, and push its status to its viewers, until ``stop``."""
+    display._tasks = [
+        asyncio.create_task(display.host.run(), name="overplot-engine"),
+        asyncio.create_task(_push_status(display), name="overplot-status"),
+    ]
+
+
+async def stop(display: Display) -> None:
+    display.host.close()
+    for task in display._tasks:
+        task.cancel()
+    await asyncio.gather(*display._tasks, return_exceptions=True)
 
 
 class SecurityHeaders:
@@ -239,6 +263,14 @@ async def index(request: Request) -> Response:
 
 async def status(request: Request) -> Response:
     return JSONResponse(display_of(request).status())
+
+
+async def streams(request: Request) -> Response:
+    several: DisplaySet | None = getattr(request.app.state, "streams", None)
+    if several is not None:
+        return JSONResponse(several.listing())
+    entry = stream_entry(display_of(request))
+    return JSONResponse({"streams": [entry], "default": entry["stream"]})
 
 
 async def session(request: Request) -> Response:

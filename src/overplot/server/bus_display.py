@@ -52,6 +52,7 @@ log = logging.getLogger(__name__)
 
 REQUEST_TIMEOUT_S = 5.0
 RETRY_S = 1.0  # while the engine has not made its stream yet
+STATUS_INTERVAL_S = 0.25  # how often a display pushes the status to its viewers
 LATEST = ("session", "events", "status")  # taken first: the stream may hold them from long ago
 
 
@@ -68,6 +69,7 @@ class BusFollower:
         self._floors: dict[str, int] = {}  # per kind: sequences up to it are taken or stale
         self._engine: dict[str, Any] | None = None
         self._newest_frame_at: float | None = None  # the bus's timestamp, Unix s
+        self._engine_at: float | None = None  # the bus's timestamp of its newest status, Unix s
 
     async def run(self) -> None:
         js = self.link.client.jetstream()
@@ -99,6 +101,8 @@ class BusFollower:
             if raw.seq is None or raw.data is None:
                 continue
             self._floors[kind] = raw.seq
+            if kind == "status" and raw.time is not None:
+                self._engine_at = raw.time.timestamp()
             self._take(kind, raw.data)
         self._floors["*"] = self._floors.get("session", 0)
 
@@ -114,6 +118,8 @@ class BusFollower:
             return
         if kind in ("frames", "paired"):
             self._newest_frame_at = meta.timestamp.timestamp()
+        elif kind == "status":
+            self._engine_at = meta.timestamp.timestamp()
         self._take(kind, msg.data)
 
     def _take(self, kind: str, data: bytes) -> None:
@@ -134,7 +140,8 @@ class BusFollower:
             out = engine_status(
                 None, stats=TelemetryStats(), subscription_lost=0, internal_errors=0
             )
-        lag_s = None if self._newest_frame_at is None else time.time() - self._newest_frame_at
+        now = time.time()
+        lag_s = None if self._newest_frame_at is None else now - self._newest_frame_at
         out["bus"] = {
             "url": self.link.url,
             "stream": self.stream,
@@ -144,6 +151,7 @@ class BusFollower:
             "messages": self.messages,
             "losses": self.link.losses,
             "engine": out.get("bus"),
+            "engine_age_s": None if self._engine_at is None else now - self._engine_at,
         }
         return out
 
@@ -179,6 +187,17 @@ class BusFollower:
         return body
 
 
+def follower_display(link: BusLink, stream: str, report_dir: Path) -> Display:
+    """The display of ``stream`` on ``link``'s bus: its own follower, feed and viewers."""
+    viewers = Broadcaster()
+    follower = BusFollower(link, stream, viewers)
+    return Display(
+        bank=None, pool=DataPool(), host=follower, live=None, remote=follower,
+        viewers=viewers, stats=TelemetryStats(), report_dir=report_dir,
+        operator_token="", status_interval_s=STATUS_INTERVAL_S,
+    )  # fmt: skip
+
+
 def serve_bus(
     *,
     url: str,
@@ -201,13 +220,7 @@ def serve_bus(
     async def main() -> None:
         link = BusLink(url, name=f"overplot-display-{stream}", announce=announce)
         await link.connect()
-        viewers = Broadcaster()
-        follower = BusFollower(link, stream, viewers)
-        display = Display(
-            bank=None, pool=DataPool(), host=follower, live=None, remote=follower,
-            viewers=viewers, stats=TelemetryStats(), report_dir=report_dir,
-            operator_token="", status_interval_s=0.25,
-        )  # fmt: skip
+        display = follower_display(link, stream, report_dir)
         server = DisplayServer(build_app(display), host=host, port=port, announce=announce)
         try:
             await server.start()

@@ -60,6 +60,14 @@ def kind_of(subject_name: str) -> str:
     return subject_name.rsplit(".", 1)[-1]
 
 
+def stream_of(subject_name: str) -> str | None:
+    """The stream of a subject ``overplot.<stream>...`` (None: not one of ours)."""
+    parts = subject_name.split(".")
+    if len(parts) < 3 or parts[0] != "overplot" or not _NAME.match(parts[1]):
+        return None
+    return parts[1]
+
+
 def control_subject(stream: str, action: str) -> str:
     if action not in ACTIONS and action != "*":
         raise ValueError(f"unknown action {action!r}; expected one of {ACTIONS}")

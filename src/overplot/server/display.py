@@ -3,7 +3,8 @@ puts in ``app.state.display``, and ``display_of`` a request or a websocket.
 
 What feeds a display is its ``host``: the live session in this process (``live``), or a
 follower of the bus (``bus_display``), which also carries the operator's actions to the
-engine (``remote``)."""
+engine (``remote``). Several streams behind one app (``bus_streams``) are a ``DisplaySet``:
+a display each, chosen by the connection's ``?stream=NAME``."""
 
 from __future__ import annotations
 
@@ -44,6 +45,41 @@ class Remote(Protocol):
     async def request(
         self, action: str, parsed: dict[str, Any], token: str | None
     ) -> dict[str, Any]: ...
+
+
+class DisplaySet(Protocol):
+    """Several displays behind one app, one a stream; it runs their hosts itself."""
+
+    async def run(self) -> None: ...
+
+    def close(self) -> None: ...
+
+    def choose(self, name: str | None) -> Display:
+        """The display of stream ``name`` (None: the first); ``RequestError`` 404 if none."""
+        ...
+
+    def listing(self) -> dict[str, Any]:
+        """The body of ``GET /api/streams``."""
+        ...
+
+
+ENGINE_LIVE_S = 2.0  # the engine publishes its status 4 times a second: 8 missed, not live
+
+
+def stream_entry(display: Display) -> dict[str, Any]:
+    """``display``'s entry in ``GET /api/streams``: its ``stream`` (None: the engine runs in
+    this process), its ``testpoint``, and whether its engine is ``live`` (here: always; on
+    the bus: its status came in the last ``ENGINE_LIVE_S``)."""
+    status = display.host.status()
+    bus = status.get("bus")
+    if bus is None:
+        return {"stream": None, "testpoint": status.get("testpoint"), "live": True}
+    age_s = bus.get("engine_age_s")
+    return {
+        "stream": bus["stream"],
+        "testpoint": status.get("testpoint"),
+        "live": age_s is not None and age_s < ENGINE_LIVE_S,
+    }
 
 
 def is_operator(token: str | None, operator_token: str) -> bool:
@@ -94,6 +130,9 @@ class Display:
 
 
 def display_of(connection: HTTPConnection) -> Display:
-    """The display a request or a websocket belongs to."""
+    """The display a request or a websocket belongs to: of several, its ``?stream=``'s."""
+    streams: DisplaySet | None = getattr(connection.app.state, "streams", None)
+    if streams is not None:
+        return streams.choose(connection.query_params.get("stream"))
     display: Display = connection.app.state.display
     return display

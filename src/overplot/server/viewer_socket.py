@@ -1,6 +1,7 @@
 """The viewers' websocket (``WS /ws``): one sender task per viewer, fed by its own slots in
 the fan-out; what a viewer sends in (``ping``, ``ack``) is checked and answered, and anything
-else gets an ``error`` message while the connection goes on."""
+else gets an ``error`` message while the connection goes on. ``/ws?stream=NAME`` chooses the
+stream of a server that has several (``bus_streams``)."""
 
 from __future__ import annotations
 
@@ -18,12 +19,18 @@ from overplot.server.messages import RequestError
 log = logging.getLogger(__name__)
 
 LOGGED_BAD_MESSAGES = 5  # per viewer; the rest are only counted
+NO_SUCH_STREAM = 4404  # the close code (an application's: 4000 to 4999)
 
 
 async def viewer_socket(websocket: WebSocket) -> None:
     """One viewer: its own sender task; what it sends in is checked and answered."""
-    display = display_of(websocket)
     await websocket.accept()
+    try:
+        display = display_of(websocket)
+    except RequestError as exc:  # ?stream= of a stream this server does not have (yet)
+        await websocket.send_bytes(messages.error(str(exc)))
+        await websocket.close(code=NO_SUCH_STREAM)
+        return
     client = websocket.client
     peer = f"{client.host}:{client.port}" if client else "?"
     viewer = display.viewers.join(peer=peer, history=display.host.history())
