@@ -1,18 +1,20 @@
 // The viewer's websocket: binary messages of UTF-8 JSON (see server/messages.py), each handed
-// to onMessage; reconnects by itself with a growing delay (0.5 s to 5 s) when the link drops.
+// to onMessage; reconnects by itself with a growing delay (0.5 s to 5 s) when the link drops,
+// and at once to ``path()`` (the stream chosen) when asked to (``reopen``).
 
 const decoder = new TextDecoder();
 const ACK_EVERY = 2;  // frames (the server's ACK_WINDOW is 8)
 
-export function connect({ onMessage, onOpen, onClose }) {
+export function connect({ onMessage, onOpen, onClose, path = () => "/ws" }) {
   let delayMs = 500;
   let socket = null;
+  let retry = null;
   let nextPing = 1;
   let framesTaken = 0;  // frame messages of this connection handled
 
   function open() {
     const scheme = location.protocol === "https:" ? "wss:" : "ws:";
-    socket = new WebSocket(`${scheme}//${location.host}/ws`);
+    socket = new WebSocket(`${scheme}//${location.host}${path()}`);
     socket.binaryType = "arraybuffer";
     socket.onopen = () => {
       delayMs = 500;
@@ -39,13 +41,23 @@ export function connect({ onMessage, onOpen, onClose }) {
     };
     socket.onclose = () => {
       onClose();
-      setTimeout(open, delayMs);
+      retry = setTimeout(open, delayMs);
       delayMs = Math.min(delayMs * 2, 5000);
     };
   }
 
   open();
   return {
+    // Drop this connection and open another now (the page chose another stream).
+    reopen() {
+      clearTimeout(retry);
+      socket.onclose = null;
+      socket.onmessage = null;
+      socket.close();
+      onClose();
+      delayMs = 500;
+      open();
+    },
     // The round trip to the server and back (the benchmark's transport baseline).
     ping() {
       if (socket && socket.readyState === WebSocket.OPEN) {

@@ -24,10 +24,12 @@ export class MessageLine {
 
 // ``elements``: the test-point picker ``testpoint``, the buttons ``initialize`` and ``halt``,
 // the ``role`` badge, the ``tokenForm`` and its ``token`` field, the ``reports`` list, and
-// the ``body`` (its class "operator" hides the token form); ``messages``, a MessageLine.
+// the ``body`` (its class "operator" hides the token form); ``messages``, a MessageLine;
+// ``path(p)``, the server's route ``p`` for the stream shown (js/stream_select.js).
 export class Controls {
-  constructor(elements, messages) {
+  constructor(elements, messages, path = (p) => p) {
     this.el = elements;
+    this.path = path;
     this.messages = messages;
     this.token = null;
     this.operator = false;
@@ -47,6 +49,12 @@ export class Controls {
     setInterval(() => this.refreshReports(), REPORTS_EVERY_MS);
   }
 
+  // Another stream shown: its engine checks the token again, its hard copies are listed.
+  streamChanged() {
+    this.check(this.token ?? sessionStorage.getItem(TOKEN_KEY), false);
+    this.refreshReports();
+  }
+
   takeTokenFromUrl() {
     const url = new URL(location.href);
     const token = url.searchParams.get("token");
@@ -63,7 +71,7 @@ export class Controls {
       return;
     }
     try {
-      const answer = await fetch("/api/operator", { headers: { "X-Operator-Token": token } });
+      const answer = await fetch(this.path("/api/operator"), { headers: { "X-Operator-Token": token } });
       const ok = answer.ok && (await answer.json()).operator === true;
       if (ok) {
         this.token = token;
@@ -107,7 +115,7 @@ export class Controls {
   async post(path, body, done) {
     if (!this.operator) return;
     try {
-      const answer = await fetch(path, {
+      const answer = await fetch(this.path(path), {
         method: "POST",
         headers: { "Content-Type": "application/json", "X-Operator-Token": this.token },
         body: JSON.stringify(body),
@@ -122,7 +130,7 @@ export class Controls {
 
   async refreshReports() {
     try {
-      const answer = await fetch("/api/reports");
+      const answer = await fetch(this.path("/api/reports"));
       if (!answer.ok) return;
       const { reports } = await answer.json();
       const list = this.el.reports;

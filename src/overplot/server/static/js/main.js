@@ -16,6 +16,7 @@ import * as layouts from "./layout.js";
 import { connect } from "./connection.js";
 import { ChannelCatalog } from "./channels.js";
 import { Palette } from "./palette.js";
+import { StreamSelect, streamPath } from "./stream_select.js";
 
 const REDRAW_PERIOD_MS = 400;
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
@@ -38,7 +39,7 @@ const statusBar = new StatusBar({
 const controls = new Controls({
   testpoint: $("testpoint"), initialize: $("initialize"), halt: $("halt"), role: $("role"),
   tokenForm: $("token-form"), token: $("token"), reports: $("reports"), body,
-}, messages);
+}, messages, streamPath);
 const panels = [];
 for (let i = 0; i < layouts.PANELS; i++) {
   panels.push(new Panel(i, $("panels"), { palette, catalog, onChannel: chooseChannel, onFixed: chooseFixed }));
@@ -214,6 +215,16 @@ const link = connect({
   onMessage,
   onOpen: () => statusBar.setConnected(true),
   onClose: () => statusBar.setConnected(false),
+  path: () => streamPath("/ws"),
+});
+
+// Another stream chosen: what this page showed of the last one goes; the new stream's
+// session, history and events come on the new connection.
+new StreamSelect({ select: $("stream"), label: $("stream-choice") }, () => {
+  store.events = [];
+  $("quicklook-box").hidden = true;
+  link.reopen();
+  controls.streamChanged();
 });
 
 applyLayout(layout);
