@@ -21,7 +21,8 @@ import threading
 import time
 import urllib.error
 import urllib.request
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -224,3 +225,54 @@ class Viewer:
     def close(self) -> None:
         self._socket.close()
         self._reader.join(5)
+
+
+OTHER_TESTPOINT = "DEMO-TP2-500FPS-H05K"  # the demo bank's other test point, another condition
+STREAMS = {"alpha": TESTPOINT, "bravo": OTHER_TESTPOINT}  # two engines, one a test point
+FEED_SCRIPT = "x29-demo"  # 34 s of flight, long enough for the tests on a running pair
+
+
+@contextlib.contextmanager
+def two_streams(bank: ModelBank, folder: Path) -> Iterator[dict[str, Any]]:
+    """nats-server; ``every``, a display of every stream started before there is any (its
+    first answers kept as ``early``); an engine per ``STREAMS`` fed by its own ``overplot
+    sim`` (each at its test point's condition: no frame of one is a frame of the other);
+    ``two``, a display of ``--stream alpha --stream bravo``; all stopped on the way out."""
+    with contextlib.ExitStack() as stack:
+        url, server = start_nats(folder)
+        stack.callback(server.stop)
+        every_process, every = start_display(url, None, folder / "every.stderr")
+        stack.callback(every_process.stop)
+        early = {"streams": get(every, "api/streams"), "status": get(every, "api/status")}
+        engines: dict[str, Process] = {}
+        ports: dict[str, int] = {}
+        for name, testpoint in STREAMS.items():
+            (folder / name).mkdir()
+            engines[name], ports[name] = start_engine(
+                bank, url, folder / name, "--stream", name, testpoint=testpoint
+            )
+            stack.callback(engines[name].stop)
+        two_process, two = start_display(url, "alpha", folder / "two.stderr", "--stream", "bravo")
+        stack.callback(two_process.stop)
+        for name, testpoint in STREAMS.items():
+            flying = sim(ports[name], folder / f"sim-{name}.stderr", "--models", str(bank.folder),
+                         "--testpoint", testpoint, script=FEED_SCRIPT)  # fmt: skip
+            stack.callback(flying.stop)
+        for address in (every, two):
+            for name in STREAMS:
+                until(partial(flowing, address, name), timeout_s=60,
+                      say=f"{name}'s frames reach {address}")  # fmt: skip
+        yield {"url": url, "every": every, "two": two, "early": early, "engines": engines,
+               "every_process": every_process}  # fmt: skip
+
+
+def flowing(url: str, stream: str) -> bool:
+    """The display at ``url`` shows ``stream`` and has taken 80 of its frames."""
+    code, body = get(url, f"api/status?stream={stream}")
+    return code == 200 and body["telemetry"]["frames_accepted"] >= 80
+
+
+def stream_status(url: str, stream: str) -> dict[str, Any]:
+    code, body = get(url, f"api/status?stream={stream}")
+    assert code == 200, body
+    return body

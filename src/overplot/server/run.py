@@ -132,14 +132,15 @@ class DisplayServer:
         frames = (
             None if self.replay_path is None else open_frames(self.replay_path, self.channel_map)
         )
-        self.receivers = await open_receivers(
-            self.display.pool,
-            self.display.stats,
-            host=self.host,
-            udp_port=self.udp_port,
-            ch10_udp_port=self.ch10_udp_port,
-            channel_map=self.channel_map,
-        )
+        if self.udp_port is not None or self.ch10_udp_port is not None:  # (a bus-fed app: none)
+            self.receivers = await open_receivers(
+                self.display.pool,
+                self.display.stats,
+                host=self.host,
+                udp_port=self.udp_port,
+                ch10_udp_port=self.ch10_udp_port,
+                channel_map=self.channel_map,
+            )
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         # The connections inherit a fixed send buffer: the kernel would otherwise grow it to
