@@ -36,6 +36,7 @@ from bus_helpers import (
     until,
 )
 from overplot.bank.bank import ModelBank
+from overplot_command import overplot
 
 FRAMES = 40  # a second of frames at each viewer
 
@@ -128,3 +129,12 @@ def test_a_stopped_engine_is_listed_as_not_live(running: dict[str, Any]) -> None
 
         until(lambda: live() == {"alpha": True, "bravo": False}, timeout_s=10,
               say="bravo not live, alpha live")  # fmt: skip
+
+
+def test_a_stream_name_that_cannot_be_a_subject_is_one_line() -> None:
+    run = overplot("serve", "--bus", "nats://127.0.0.1:1", "--stream", "alpha", "--stream",
+                   "no.dots", timeout_s=60)  # fmt: skip
+    assert run.returncode == 1 and run.stdout == ""
+    assert run.stderr.splitlines() == [
+        "overplot: stream name 'no.dots': use letters, digits, '_' and '-' (at most 64)"
+    ]
