@@ -218,6 +218,7 @@ def start(display: Display) -> None:
 
 
 async def stop(display: Display) -> None:
+    """Close ``display``'s host and end what ``start`` ran."""
     display.host.close()
     for task in display._tasks:
         task.cancel()
