@@ -18,29 +18,28 @@ is stopped on the way out.
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import csv
 import json
 import re
 import signal
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import nats
 import pytest
-from nats.js.api import DeliverPolicy
-from websockets.sync.client import ClientConnection, connect
+from websockets.sync.client import connect
 
 from bus_helpers import (
     TESTPOINT,
     TOKEN,
+    Viewer,
+    frames_since_session,
     free_port,
     get,
     post,
+    published,
     sim,
     start_display,
     start_engine,
@@ -51,58 +50,6 @@ from bus_helpers import (
 from overplot.bank.bank import ModelBank
 from overplot.record import read_recording
 from overplot_command import overplot
-
-
-def published(url: str, stream: str) -> list[tuple[str, bytes]]:
-    """What the stream holds now, in order, read by a JetStream client of the test's own."""
-
-    async def read() -> list[tuple[str, bytes]]:
-        client = await nats.connect(url)
-        try:
-            js = client.jetstream()
-            info = await js.stream_info("OVERPLOT_" + stream.upper().replace("-", "_"))
-            sub = await js.subscribe(
-                f"overplot.{stream}.*", ordered_consumer=True, deliver_policy=DeliverPolicy.ALL
-            )
-            out = []
-            while not out or out[-1][0] < info.state.last_seq:  # the engine publishes on
-                msg = await sub.next_msg(timeout=5.0)
-                out.append((msg.metadata.sequence.stream, msg.subject.rsplit(".", 1)[1], msg.data))
-            return [(kind, data) for _, kind, data in out]
-        finally:
-            await client.close()
-
-    return asyncio.run(read())
-
-
-def frames_since_session(held: list[tuple[str, bytes]]) -> list[bytes]:
-    last = max(i for i, (kind, _) in enumerate(held) if kind == "session")
-    return [data for kind, data in held[last:] if kind in ("frames", "paired")]
-
-
-class Viewer:
-    """A websocket viewer keeping every message as the bytes it was sent."""
-
-    def __init__(self, socket_: ClientConnection) -> None:
-        self._socket = socket_
-        self.raw: list[bytes] = []
-        self._lock = threading.Lock()
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        with contextlib.suppress(Exception):  # the connection closing ends the reader
-            for data in self._socket:
-                with self._lock:
-                    self.raw.append(data if isinstance(data, bytes) else data.encode())
-
-    def of(self, kind: str) -> list[bytes]:
-        with self._lock:
-            return [m for m in self.raw if json.loads(m)["type"] == kind]
-
-    def close(self) -> None:
-        self._socket.close()
-        self._reader.join(5)
 
 
 @pytest.fixture(scope="module")
