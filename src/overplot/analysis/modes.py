@@ -55,7 +55,9 @@ class ModeEstimate:
     ``quality`` is the coefficient of determination: of the fit over the window (method
     ``"fit"``), or of the straight line through ``ln |peak|`` (``"log_decrement"``).
     ``rms`` is the fit's residual rms in the trace's unit (0 for a log decrement);
-    ``overshoots`` the peaks the log decrement used (0 for a fit).
+    ``overshoots`` the peaks the log decrement used (0 for a fit); ``pole_radps`` the fit's
+    real pole where it had one (a roll-rate response: the roll mode, time constant ``1 /
+    pole_radps``).
     """
 
     wn_radps: float
@@ -64,6 +66,7 @@ class ModeEstimate:
     quality: float
     rms: float
     overshoots: int
+    pole_radps: float | None = None
 
     @property
     def wd_radps(self) -> float:
@@ -221,7 +224,7 @@ def fit_second_order(
     lower = [math.log(WN_RANGE_RADPS[0]), ZETA_RANGE[0]] + ([math.log(0.05)] if real_pole else [])
     upper = [math.log(WN_RANGE_RADPS[1]), ZETA_RANGE[1]] + ([math.log(100.0)] if real_pole else [])
     solution = least_squares(residual, start, bounds=(lower, upper), x_scale=1.0)
-    wn, zeta, _ = unpack(solution.x)
+    wn, zeta, pole = unpack(solution.x)
     final = residual(solution.x)
     return ModeEstimate(
         wn_radps=wn,
@@ -230,6 +233,7 @@ def fit_second_order(
         quality=1.0 - float(np.sum(final**2)) / spread,
         rms=float(np.sqrt(np.mean(final**2))),
         overshoots=0,
+        pole_radps=pole,
     )
 
 

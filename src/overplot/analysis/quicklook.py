@@ -7,7 +7,10 @@ Dutch roll of maneuver 3" rather than for a transfer function:
   short period, the only one that is meaningful on an aircraft like the X-29A whose bare
   airframe is unstable; methods.md), or against the elevator where no stick is recorded;
 - ``dutch_roll``: the sideslip ``beta_deg`` (else ``r_dps``, else ``p_dps``) against the
-  rudder (else the pedal, else the aileron: a lateral stick input excites it too).
+  rudder (else the pedal, else the aileron: a lateral stick input excites it too);
+- ``roll``: the roll rate ``p_dps`` against the aileron (else the lateral stick): the fit's
+  real pole is the roll subsidence (``ModeEstimate.pole_radps``, time constant its inverse),
+  its oscillatory pair the Dutch roll as the roll rate sees it.
 
 Traces are taken as given, absolute or not: each is referred to its own mean over the first
 half second of the window (its trim). Spikes in any trace are excluded (``outliers``).
@@ -30,6 +33,7 @@ from overplot.lti.statespace import FloatArray
 AXIS_SIGNALS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "pitch": (("stick_pitch_in", "elevator_deg"), ("q_dps",)),
     "dutch_roll": (("rudder_deg", "pedal_in", "aileron_deg"), ("beta_deg", "r_dps", "p_dps")),
+    "roll": (("aileron_deg", "stick_roll_in"), ("p_dps",)),
 }
 """Per axis: the inputs and the channels to use, in order of preference."""
 
@@ -82,7 +86,7 @@ def axis_modes(
     responses
         Source -> channel -> trace, e.g. ``{"flight": {"beta_deg": ...}, "linear": {...}}``.
     axis
-        ``"pitch"`` or ``"dutch_roll"`` (``AXIS_SIGNALS``).
+        ``"pitch"``, ``"dutch_roll"`` or ``"roll"`` (``AXIS_SIGNALS``).
     input, channel
         Override the choice.
     method

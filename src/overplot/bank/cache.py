@@ -32,14 +32,22 @@ def cache_root() -> Path:
 def demo_bank(cache_dir: Path | None = None) -> Path:
     """The folder of the demo's model bank; built when missing (a few tenths of a second)."""
     text = resources.files("overplot").joinpath(DEMO_CARDS).read_text(encoding="utf-8")
+    return cached_bank(text, source=DEMO_CARDS, prefix="demo-bank", cache_dir=cache_dir)
+
+
+def cached_bank(
+    text: str, *, source: str, prefix: str = "bank", cache_dir: Path | None = None
+) -> Path:
+    """The folder of the model bank of the card file ``text`` (read from ``source``), built
+    when missing: a card edited (or a new release) builds afresh under a new hash."""
     digest = hashlib.sha256(f"{__version__}\n{text}".encode()).hexdigest()[:12]
     root = cache_dir or cache_root()
-    folder = root / f"demo-bank-{digest}"
+    folder = root / f"{prefix}-{digest}"
     if not (folder / "index.json").is_file():
         root.mkdir(parents=True, exist_ok=True)
-        building = Path(tempfile.mkdtemp(prefix="demo-bank-", dir=root))
+        building = Path(tempfile.mkdtemp(prefix=f"{prefix}-", dir=root))
         try:
-            build_bank(parse_cards(text, source=DEMO_CARDS), building)
+            build_bank(parse_cards(text, source=source), building)
             with contextlib.suppress(OSError):  # another process got there first: use its
                 building.rename(folder)
         finally:

@@ -16,7 +16,7 @@ import typer
 from typer._click.exceptions import ClickException, NoArgsIsHelpError
 
 # Imported for their commands, in the order ``overplot --help`` lists them.
-from overplot.cli import live, engine, models, sim, replay, identify, inspect  # noqa: F401
+from overplot.cli import live, engine, models, sim, replay, identify, inspect, campaign  # noqa: F401
 from overplot.cli.app import app
 from overplot.errors import OverplotError
 

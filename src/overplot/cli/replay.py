@@ -4,7 +4,6 @@ engine, and hard copies of a recording's maneuvers."""
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -14,8 +13,6 @@ from overplot.cli.app import MaxManeuverOpt, app, fail, finite, non_negative
 from overplot.compare.maneuver import MAX_MANEUVER_S
 
 if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
-    from overplot.channels import Schema
-    from overplot.lti.card import ModelCard
     from overplot.report import ManeuverRecord
 
 
@@ -85,33 +82,24 @@ def run_file(
     ``record``, the folder to record the session to (made once the file is found usable)."""
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
-    from overplot.compare.replay import replay as run_replay
-    from overplot.record import MetaEntry, Recorder
+    from overplot.compare.file_run import run_flight_file
     from overplot.report import from_result
-    from overplot.telemetry.channel_map import ChannelMap
-    from overplot.telemetry.sources import open_frames
 
     try:
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:
         fail(str(exc.args[0]))
-    frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
-    frames.check()  # a file mostly unusable is refused before a recording or metrics exist
-    _check_channels(file, frames.schema(), cards)
-    recorder = (
-        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
-    )
     printed: list[ManeuverRecord] = []
-    run = run_replay(
-        frames,
+    _, metrics = run_flight_file(
+        file,
         cards,
+        channel_map=channel_map,
         init_at_s=init_at_s,
         speed=speed,
-        recorder=recorder,
+        record=record,
         max_maneuver_s=max_maneuver_s,
         on_maneuver=(lambda result: printed.append(from_result(result))) if hard_copies else None,
     )
-    metrics = {**run.metrics, "input": frames.input.to_dict()}  # what the reader rejected
     replay_summary(metrics)
     return metrics, printed
 
@@ -122,24 +110,6 @@ def _print(records: list[ManeuverRecord], out: Path, none: str) -> None:
     if not records:
         fail(none)
     typer.echo(f"hard copy of {len(records)} maneuvers -> {write_hard_copies(records, out)}")
-
-
-def _check_channels(file: Path, schema: Schema | None, cards: Mapping[str, ModelCard]) -> None:
-    """Refuse, before anything is written, a file without a channel the models take or
-    predict (estimated surface rates aside): it could only give empty figures."""
-    wanted = dict.fromkeys(
-        c
-        for card in cards.values()
-        for c in (*card.model.inputs, *card.model.outputs)
-        if not c.endswith("_rate_dps")
-    )
-    names = schema.names if schema is not None else ()
-    missing = [c for c in wanted if c not in names]
-    if missing:
-        fail(
-            f"{file}: no channel {', '.join(missing)}, which the test point's models take or "
-            f"predict (the file has {', '.join(names) or 'none'}; --map can name them)"
-        )
 
 
 # -- hard copies ---------------------------------------------------------------------------

@@ -1,0 +1,198 @@
+"""One flight of a campaign -> its rows: every maneuver run through the engine's replay path
+(the live path, ``compare.file_run``: the reference), per channel and source its metrics and
+verdict, the excited mode's frequency and damping for the flight and each model (the quick
+look's fit, ``analysis.quicklook``), the flight condition, and, asked, the identified
+derivatives (``campaign.identified``).
+
+A row is a plain dict (what a Dask worker sends back and ``campaign.table`` writes): one per
+maneuver, channel and source (``flight``, ``linear``, ``nonlinear``). The metrics are the
+metrics JSON's (``replay --metrics-json``) on the model sources; on the flight's row only
+what belongs to the flight (``noise_rms``, ``excited``). The mode's columns are filled on the
+rows of the channel the mode was fitted from, the condition on every row.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from overplot.analysis.quicklook import axis_modes
+from overplot.bank.bank import ModelBank
+from overplot.campaign.identified import identified_columns
+from overplot.campaign.plan import ABSCISSAE, Flight
+from overplot.channels import PILOT_CONTROLS, Schema
+from overplot.compare.file_run import check_channels, run_flight_file
+from overplot.compare.replay import ManeuverResult, replay
+from overplot.errors import ModelError
+from overplot.lti.card import ModelCard
+from overplot.record import read_recording
+from overplot.telemetry.frame import Frame
+
+METRIC_FIELDS = ("tic", "rms", "max_abs", "within_tolerance", "noise_rms", "excited", "verdict")
+"""The metrics JSON's fields a campaign row carries, per channel and model source."""
+FLIGHT_FIELDS = ("noise_rms", "excited")
+"""The fields that belong to the measured trace itself (the flight's row)."""
+
+MODE_OF_CONTROL = {
+    "stick_pitch_in": "short_period",
+    "stick_roll_in": "roll",
+    "pedal_in": "dutch_roll",
+    "elevator_deg": "short_period",
+    "aileron_deg": "roll",
+    "rudder_deg": "dutch_roll",
+}
+"""The mode a maneuver shows, by the control the pilot moved most (surfaces where the file
+has no pilot's controls)."""
+QUICKLOOK_AXIS = {"short_period": "pitch", "dutch_roll": "dutch_roll", "roll": "roll"}
+
+
+@dataclass(frozen=True)
+class ManeuverModes:
+    """What a maneuver showed, worked out as it ended: its mode (None: no control moved,
+    or the fit failed, ``why``), the channel it was fitted from, per source (wn, zeta, tau),
+    and the mean measured flight condition over the maneuver."""
+
+    mode: str | None
+    channel: str | None
+    fits: dict[str, tuple[float, float, float | None, float]]
+    condition: dict[str, float]
+    why: str = ""
+
+
+def maneuver_modes(result: ManeuverResult) -> ManeuverModes:
+    """The mode a maneuver excited, fitted on the flight and on each model's prediction."""
+    own = [p for p in result.paired if p.maneuver == result.maneuver.number]
+    condition = {
+        c: float(np.nanmean([p.measured.get(c, np.nan) for p in own])) if own else np.nan
+        for c in ABSCISSAE
+    }
+    frames = result.paired
+    moved = {
+        c: float(np.ptp([p.flight.get(c, 0.0) for p in frames]))
+        for c in MODE_OF_CONTROL
+        if frames and c in frames[0].flight
+    }
+    pilot = {c: v for c, v in moved.items() if c in PILOT_CONTROLS and v > 0}
+    pool = pilot or {c: v for c, v in moved.items() if v > 0}
+    if not pool:
+        return ManeuverModes(None, None, {}, condition, "no control moved")
+    mode = MODE_OF_CONTROL[max(pool, key=lambda c: pool[c])]
+    t = np.array([p.t_s for p in frames])
+    flight = {c: np.array([p.flight.get(c, np.nan) for p in frames]) for c in frames[0].flight}
+    sources = result.session.sources
+    responses: dict[str, Mapping[str, np.ndarray]] = {"flight": flight}
+    for s in sources:
+        responses[s] = {
+            c: np.array([p.predicted.get(s, {}).get(c, np.nan) for p in frames])
+            for c in result.session.channels
+        }
+    try:
+        found = axis_modes(t, flight, responses, axis=QUICKLOOK_AXIS[mode])
+    except (ModelError, ValueError, np.linalg.LinAlgError) as exc:
+        return ManeuverModes(mode, None, {}, condition, str(exc))
+    fits = {
+        s: (
+            m.wn_radps,
+            m.zeta,
+            1.0 / m.pole_radps if mode == "roll" and m.pole_radps else None,
+            m.quality,
+        )
+        for s, m in found.modes.items()
+    }
+    return ManeuverModes(mode, found.channel, fits, condition)
+
+
+def recording_frames(folder: Path) -> Iterator[Frame]:
+    """The frames of an overplot recording, as it recorded them (its first stream)."""
+    columns = read_recording(folder).frames
+    names = [c for c in columns if c != "t"]
+    schema = Schema.of(names)
+    values = np.column_stack([np.asarray(columns[c], dtype=np.float64) for c in names])
+    for t_s, row in zip(columns["t"], values, strict=True):
+        yield Frame(float(t_s), schema, row.copy())
+
+
+def _run(flight: Flight, cards: Mapping[str, ModelCard]) -> tuple[dict[str, Any], dict[int, Any]]:
+    """The flight through the engine at one test point's cards: the metrics document, and
+    per maneuver its modes (worked out as each ends, its frames let go)."""
+    modes: dict[int, ManeuverModes] = {}
+
+    def on_maneuver(result: ManeuverResult) -> None:
+        modes[result.maneuver.number] = maneuver_modes(result)
+
+    if flight.path.is_dir():
+        frames = list(recording_frames(flight.path))
+        check_channels(flight.path, frames[0].schema if frames else None, cards)
+        metrics = replay(frames, cards, on_maneuver=on_maneuver).metrics
+    else:
+        _, metrics = run_flight_file(
+            flight.path, cards, channel_map=flight.channel_map, on_maneuver=on_maneuver
+        )
+    return metrics, modes
+
+
+def flight_rows(flight: Flight, bank: Path, *, identify: bool = False) -> list[dict[str, Any]]:
+    """Every row of one flight (one flight in memory: what a campaign's task does)."""
+    models = ModelBank(bank)
+    rows: list[dict[str, Any]] = []
+    for testpoint in dict.fromkeys([flight.testpoint, *flight.maneuver_testpoints.values()]):
+        try:
+            cards = models.cards(testpoint)
+        except KeyError as exc:
+            raise ModelError(f"flight {flight.name}: {exc.args[0]}") from None
+        metrics, modes = _run(flight, cards)
+        numbers = [
+            m["number"]
+            for m in metrics["maneuvers"]
+            if flight.testpoint_of(m["number"]) == testpoint
+        ]
+        identified = identified_columns(flight, cards, numbers, metrics) if identify else {}
+        for maneuver in metrics["maneuvers"]:
+            if maneuver["number"] in numbers:
+                found = modes.get(maneuver["number"])
+                rows += _maneuver_rows(flight, testpoint, maneuver, found, identified)
+    return rows
+
+
+def _maneuver_rows(
+    flight: Flight,
+    testpoint: str,
+    maneuver: Mapping[str, Any],
+    modes: ManeuverModes | None,
+    identified: Mapping[int, Mapping[str, float]],
+) -> list[dict[str, Any]]:
+    head: dict[str, Any] = {
+        "flight": flight.name,
+        "testpoint": testpoint,
+        "maneuver": maneuver["number"],
+        "t_start_s": maneuver["t_start"],
+        "t_end_s": maneuver["t_end"],
+        "halted_by": maneuver["halted_by"],
+        "cut_short": maneuver["cut_short"],
+        "mode": modes.mode if modes else None,
+        **(modes.condition if modes else dict.fromkeys(ABSCISSAE, np.nan)),
+    }
+    per_source: dict[str, dict[str, Any]] = maneuver["sources"]
+    channels = list(dict.fromkeys(c for per in per_source.values() for c in per))
+    rows = []
+    for channel in channels:
+        first = next(per[channel] for per in per_source.values() if channel in per)
+        for source in ("flight", *per_source):
+            row = {**head, "channel": channel, "source": source}
+            values = first if source == "flight" else per_source[source].get(channel, {})
+            for name in METRIC_FIELDS:
+                row[name] = (
+                    values.get(name) if source != "flight" or name in FLIGHT_FIELDS else None
+                )
+            fit = modes.fits.get(source) if modes and channel == modes.channel else None
+            row["mode_wn_radps"], row["mode_zeta"], row["mode_tau_s"], row["mode_fit_r2"] = (
+                fit if fit else (None, None, None, None)
+            )
+            if source == "flight" and fit:
+                row.update(identified.get(maneuver["number"], {}))
+            rows.append(row)
+    return rows

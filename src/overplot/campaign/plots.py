@@ -1,0 +1,148 @@
+"""The campaign's trend plots: per mode, frequency and damping (the roll mode: its time
+constant) against the abscissa; the flight's test points with their error bars (the standard
+error of the mean of the maneuvers there), each model's, the linear model at the planned next
+points and the flight predicted there with its 2-sigma bound, the requirement as a line, a
+flagged next point in red with its numbers. Into one PDF and the same figures as PNGs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no display is needed or wanted
+
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
+
+from overplot.campaign.trend import ModeTrend
+from overplot.palette import TRACE_COLOURS
+from overplot.paths import write_file
+
+PDF_NAME = "campaign.pdf"
+PNG_FOLDER = "png"
+FLAGGED = "#d00000"
+TITLES = {"short_period": "Short period", "dutch_roll": "Dutch roll", "roll": "Roll subsidence"}
+LABELS = {"mach": "Mach", "qbar_psf": "dynamic pressure, psf", "alt_ft": "altitude, ft"}
+
+
+def _sources(trend: ModeTrend) -> list[str]:
+    return list(dict.fromkeys(s for p in trend.points for s in p.wn if s != "discrepancy"))
+
+
+def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
+    key = "wn" if frequency else "value"
+    for source in _sources(trend):
+        have = [p for p in trend.points if source in getattr(p, key)]
+        xs = [p.x for p in have]
+        means = [getattr(p, key)[source][0] for p in have]
+        errors = [getattr(p, key)[source][1] for p in have]
+        colour = TRACE_COLOURS.get(source, TRACE_COLOURS["other"])
+        if source == "flight":
+            ax.errorbar(
+                xs,
+                means,
+                yerr=[0.0 if math.isnan(e) else e for e in errors],
+                fmt="o",
+                color=colour,
+                capsize=3,
+                label="flight",
+            )
+        else:
+            ax.plot(
+                xs,
+                means,
+                "-" if source == "linear" else "--",
+                marker=".",
+                color=colour,
+                label=f"{source} model",
+            )
+    nexts = trend.next_points
+    if nexts:
+        model = [n.model.wn_radps if frequency else n.model_value for n in nexts]
+        ax.plot(
+            [n.x for n in nexts],
+            model,
+            "s",
+            mfc="none",
+            color=TRACE_COLOURS["linear"],
+            label="linear model, next points",
+        )
+    if not frequency:
+        for n in nexts:
+            colour = FLAGGED if n.flagged else TRACE_COLOURS["flight"]
+            spread = abs(n.predicted - n.bound)
+            ax.errorbar(
+                [n.x],
+                [n.predicted],
+                yerr=[[spread], [spread]],
+                fmt="D",
+                mfc="none",
+                color=colour,
+                capsize=4,
+            )
+            if n.flagged:
+                ax.annotate(
+                    f"{n.testpoint}\npredicted {n.predicted:.3f}, 2-sigma bound {n.bound:.3f}\n"
+                    f"{'maximum' if trend.quantity == 'tau_s' else 'minimum'} {n.limit:g}",
+                    (n.x, n.bound),
+                    xytext=(-14, 0),
+                    textcoords="offset points",
+                    ha="right",
+                    va="center",
+                    color=FLAGGED,
+                    fontsize=7,
+                )
+        limit = nexts[0].limit if nexts else None
+        if limit is not None:
+            ax.axhline(limit, color=FLAGGED, lw=0.8, ls=":", label=f"requirement {limit:g}")
+    ax.set_ylabel(
+        "natural frequency, rad/s"
+        if frequency
+        else ("time constant, s" if trend.quantity == "tau_s" else "damping ratio")
+    )
+    ax.grid(True, lw=0.3)
+
+
+def trend_figure(trend: ModeTrend, campaign: str) -> Figure:
+    """One mode's page: frequency above, damping (or time constant) below."""
+    figure = Figure(figsize=(8.27, 11.69 / 1.6))
+    top, bottom = figure.subplots(2, 1, sharex=True)
+    _panel(top, trend, frequency=True)
+    _panel(bottom, trend, frequency=False)
+    bottom.set_xlabel(LABELS.get(trend.against, trend.against))
+    flagged = [n.testpoint for n in trend.next_points if n.flagged]
+    figure.suptitle(
+        f"{campaign}: {TITLES[trend.mode]}"
+        + (f" - FLAGGED: {', '.join(flagged)}" if flagged else ""),
+        color=FLAGGED if flagged else "black",
+    )
+    if not trend.points:
+        top.text(0.5, 0.5, "no maneuver excited this mode", transform=top.transAxes, ha="center")
+    top.legend(fontsize=7, loc="best")
+    bottom.legend(fontsize=7, loc="best")
+    figure.tight_layout()
+    return figure
+
+
+def write_plots(trends: Sequence[ModeTrend], campaign: str, out: Path) -> tuple[Path, list[Path]]:
+    """The campaign PDF (a page a mode) and one PNG a mode, in ``out``."""
+    figures = [trend_figure(t, campaign) for t in trends]
+
+    def pdf(partial: Path) -> None:
+        with PdfPages(partial) as pages:
+            for figure in figures:
+                pages.savefig(figure)
+
+    def png(figure: Figure) -> Callable[[Path], None]:
+        return lambda partial: figure.savefig(partial, format="png", dpi=110)
+
+    pngs = [
+        write_file(out / PNG_FOLDER / f"{t.mode}.png", png(f), replace=True)
+        for t, f in zip(trends, figures, strict=True)
+    ]
+    return write_file(out / PDF_NAME, pdf, replace=True), pngs

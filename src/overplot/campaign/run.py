@@ -1,0 +1,78 @@
+"""A campaign's flights on Dask (``dask.distributed``): each task one flight
+(``campaign.flight.flight_rows``), so a worker holds one flight at a time; a local cluster of
+processes by default, or an existing cluster's scheduler (``tcp://HOST:8786``), whose workers
+must see the same files at the same paths (the campaign's paths are made absolute here).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from overplot.bank.cache import cached_bank
+from overplot.campaign.flight import flight_rows
+from overplot.campaign.plan import Campaign
+
+DEFAULT_WORKERS = 2
+
+
+def default_workers() -> int:
+    """Two local workers, or fewer on a machine of one core."""
+    return max(1, min(DEFAULT_WORKERS, os.cpu_count() or 1))
+
+
+def model_bank(campaign: Campaign) -> Path:
+    """The campaign's model bank folder: given, or built from its cards once and cached."""
+    if campaign.models is not None:
+        return campaign.models.resolve()
+    assert campaign.cards is not None  # plan: one of the two
+    text = campaign.cards.read_text(encoding="utf-8")
+    return cached_bank(text, source=str(campaign.cards), prefix="campaign-bank").resolve()
+
+
+def run_flights(
+    campaign: Campaign,
+    bank: Path,
+    *,
+    identify: bool = False,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    on_done: Callable[[str], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Every flight's rows, in the campaign's order, run on Dask; ``on_done`` is told each
+    flight's name as it completes (in the order they complete)."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    if scheduler is not None:
+        client = Client(scheduler, timeout="10s")  # type: ignore[no-untyped-call]
+        cluster = None
+    else:
+        cluster = LocalCluster(  # type: ignore[no-untyped-call]
+            n_workers=workers or default_workers(),
+            threads_per_worker=1,  # one flight in memory per worker
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+        client = Client(cluster)  # type: ignore[no-untyped-call]
+    try:
+        futures = {
+            client.submit(
+                flight_rows, flight, bank, identify=identify, key=f"flight-{k}-{flight.name}"
+            ): flight.name
+            for k, flight in enumerate(campaign.flights)
+        }
+        done: dict[str, list[dict[str, Any]]] = {}
+        for future in as_completed(futures):  # type: ignore[no-untyped-call]
+            name = futures[future]
+            done[name] = future.result()
+            if on_done is not None:
+                on_done(name)
+    finally:
+        client.close()  # type: ignore[no-untyped-call]
+        if cluster is not None:
+            cluster.close()
+    return [row for flight in campaign.flights for row in done[flight.name]]

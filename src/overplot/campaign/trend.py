@@ -1,0 +1,235 @@
+"""The campaign's trend: per mode, frequency and damping against the flight condition for the
+flight and each model, the linear model's prediction at the planned next points, the
+flight-minus-model discrepancy extrapolated to them, and the next points flagged where the
+extrapolated damping may fall below the minimum (docs/campaign.md, "The trend").
+
+The discrepancy (flight minus the linear model, the same fit of each: whatever the fit's own
+bias, it cancels) is taken per test point (the mean of its maneuvers, weighted by their
+number) and a weighted least-squares line is drawn through it against the abscissa; at a next
+point ``x0`` it predicts ``d(x0)`` with the 2-sigma prediction interval of one new maneuver,
+
+    sigma_pred^2 = s^2 (1 + x0' (X' W X)^-1 x0),   s^2 = sum w_i r_i^2 / (n - 2),
+
+the textbook formula (with unit weights: ``s^2 (1 + 1/n + (x0 - xbar)^2 / Sxx)``). With fewer
+than three test points there is no line: the weighted mean discrepancy is carried flat, its
+interval the maneuvers' spread (none with one maneuver). The flight's predicted damping at a
+next point is the linear model's (its eigenvalues there, ``analysis.card_modes``) plus
+``d(x0)``; it is flagged when its lower 2-sigma bound is below the minimum (for the roll mode:
+the upper bound of its time constant above the maximum).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from overplot.aircraft.atmosphere import adc_mach_qbar
+from overplot.analysis.card_modes import CardMode, predicted_modes
+from overplot.campaign.plan import MODES, Campaign
+from overplot.lti.card import ModelCard
+
+QUANTITIES = {"short_period": "zeta", "dutch_roll": "zeta", "roll": "tau_s"}
+"""What each mode's requirement is judged on: the damping ratio, or the roll time constant."""
+PREDICTION_SIGMAS = 2.0
+
+
+@dataclass(frozen=True)
+class Line:
+    """A weighted least-squares line (or, with fewer than three points, a level: ``slope``
+    0) and what its prediction interval needs."""
+
+    intercept: float
+    slope: float
+    s: float  # the residual standard deviation of a unit-weight point (NaN: unknown)
+    n: int
+    xtwx_inv: np.ndarray  # (X' W X)^-1 of the line (1x1 for a level)
+
+    def predict(self, x0: float) -> tuple[float, float]:
+        """The value at ``x0`` and the standard deviation of one new unit-weight point."""
+        row = np.array([1.0, x0]) if self.xtwx_inv.shape == (2, 2) else np.array([1.0])
+        value = self.intercept + self.slope * x0
+        return value, self.s * math.sqrt(1.0 + float(row @ self.xtwx_inv @ row))
+
+
+def fit_line(x: Sequence[float], y: Sequence[float], w: Sequence[float] | None = None) -> Line:
+    """The weighted least-squares line through ``(x, y)`` with weights ``w`` (default 1);
+    a weighted level through fewer than three points (or points at one abscissa)."""
+    xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    ws = np.ones_like(xs) if w is None else np.asarray(w, dtype=np.float64)
+    n = xs.size
+    if n == 0:
+        raise ValueError("no points to draw a line through")
+    line = n >= 3 and float(np.ptp(xs)) > 0.0
+    design = np.column_stack([np.ones(n), xs]) if line else np.ones((n, 1))
+    xtwx_inv = np.linalg.inv(design.T @ (design * ws[:, None]))
+    beta = xtwx_inv @ design.T @ (ws * ys)
+    residuals = ys - design @ beta
+    dof = n - design.shape[1]
+    s = math.sqrt(float(np.sum(ws * residuals**2)) / dof) if dof > 0 else math.nan
+    return Line(float(beta[0]), float(beta[1]) if line else 0.0, s, n, xtwx_inv)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One test point flown: its abscissa, per source the mean (and the standard error of the
+    mean, NaN with one maneuver) of the mode's frequency and of its judged quantity."""
+
+    testpoint: str
+    x: float
+    n: int
+    wn: dict[str, tuple[float, float]]
+    value: dict[str, tuple[float, float]]
+
+
+@dataclass(frozen=True)
+class NextPoint:
+    """A planned next point: the linear model there, the extrapolated discrepancy and the
+    flight's predicted value with its 2-sigma bound, and whether it is flagged."""
+
+    testpoint: str
+    x: float
+    model: CardMode
+    model_value: float
+    discrepancy: float
+    sigma: float
+    predicted: float
+    bound: float
+    limit: float
+    flagged: bool
+    flown: int  # the test points the discrepancy was drawn from (0: the model alone)
+
+    def to_dict(self) -> dict[str, Any]:
+        out = {k: v for k, v in vars(self).items() if k != "model"}
+        out["model_wn_radps"], out["model_zeta"] = self.model.wn_radps, self.model.zeta
+        return {
+            k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in out.items()
+        }
+
+
+@dataclass(frozen=True)
+class ModeTrend:
+    mode: str
+    quantity: str
+    against: str
+    points: list[Point]
+    line: Line | None
+    next_points: list[NextPoint]
+
+
+def _mean_and_error(values: Sequence[float]) -> tuple[float, float]:
+    a = np.asarray(values, dtype=np.float64)
+    error = float(np.std(a, ddof=1) / math.sqrt(a.size)) if a.size > 1 else math.nan
+    return float(np.mean(a)), error
+
+
+def _points(rows: Sequence[Mapping[str, Any]], mode: str, against: str) -> list[Point]:
+    """The test points flown in ``mode``: per maneuver the fitted sources, grouped."""
+    quantity = "mode_tau_s" if QUANTITIES[mode] == "tau_s" else "mode_zeta"
+    by_maneuver: dict[tuple[str, int], dict[str, Mapping[str, Any]]] = {}
+    for row in rows:
+        fitted = row.get("mode_wn_radps") is not None and row.get(quantity) is not None
+        if row.get("mode") == mode and fitted:
+            by_maneuver.setdefault((row["flight"], row["maneuver"]), {})[row["source"]] = row
+    by_point: dict[str, list[dict[str, Mapping[str, Any]]]] = {}
+    for sources in by_maneuver.values():
+        if "flight" in sources and "linear" in sources:
+            by_point.setdefault(sources["flight"]["testpoint"], []).append(sources)
+    points = []
+    for testpoint, maneuvers in by_point.items():
+        names = dict.fromkeys(s for m in maneuvers for s in m)
+        wn, value = {}, {}
+        for source in names:
+            have = [m[source] for m in maneuvers if source in m]
+            wn[source] = _mean_and_error([r["mode_wn_radps"] for r in have])
+            value[source] = _mean_and_error([r[quantity] for r in have])
+        # the discrepancy, maneuver by maneuver (each flight against its own prediction)
+        d = [m["flight"][quantity] - m["linear"][quantity] for m in maneuvers]
+        value["discrepancy"] = _mean_and_error(d)
+        x = float(np.mean([m["flight"][against] for m in maneuvers]))
+        points.append(Point(testpoint, x, len(maneuvers), wn, value))
+    return sorted(points, key=lambda p: p.x)
+
+
+def abscissa(cards: Mapping[str, ModelCard], against: str) -> float:
+    """A test point's abscissa from its cards' condition (as the flight's channels give it)."""
+    condition = next(iter(cards.values())).condition
+    if against == "alt_ft":
+        return condition["alt_ft"]
+    mach, qbar = adc_mach_qbar(condition["vt_fps"], condition["alt_ft"])
+    return condition.get("mach", mach) if against == "mach" else qbar
+
+
+def mode_trend(
+    rows: Sequence[Mapping[str, Any]],
+    mode: str,
+    *,
+    against: str,
+    next_cards: Mapping[str, Mapping[str, ModelCard]],
+    limit: float,
+) -> ModeTrend:
+    """The trend of ``mode`` over the campaign's rows, and its next points (their cards by
+    test point), judged against ``limit`` (a minimum damping, or a maximum time constant)."""
+    points = _points(rows, mode, against)
+    quantity = QUANTITIES[mode]
+    line = None
+    if points:
+        line = fit_line(
+            [p.x for p in points],
+            [p.value["discrepancy"][0] for p in points],
+            [p.n for p in points],
+        )
+        if line.n < 3:  # a level: its spread from the maneuvers, when there are several
+            spread = [p.value["discrepancy"][1] * math.sqrt(p.n) for p in points if p.n > 1]
+            s = float(np.mean(spread)) if spread else math.nan
+            line = Line(line.intercept, 0.0, s, line.n, line.xtwx_inv)
+    nexts = []
+    for name, cards in next_cards.items():
+        model = predicted_modes(cards).get(mode)
+        if model is None:
+            continue
+        x0 = abscissa(cards, against)
+        model_value = model.tau_s if quantity == "tau_s" and model.tau_s else model.zeta
+        d, sigma = line.predict(x0) if line else (0.0, math.nan)
+        predicted = model_value + d
+        margin = PREDICTION_SIGMAS * sigma if math.isfinite(sigma) else 0.0
+        if quantity == "tau_s":
+            bound = predicted + margin
+            flagged = bound > limit
+        else:
+            bound = predicted - margin
+            flagged = bound < limit
+        nexts.append(
+            NextPoint(
+                name,
+                x0,
+                model,
+                model_value,
+                d,
+                sigma,
+                predicted,
+                bound,
+                limit,
+                flagged,
+                line.n if line else 0,
+            )
+        )
+    return ModeTrend(mode, quantity, against, points, line, nexts)
+
+
+def campaign_trends(
+    campaign: Campaign,
+    rows: Sequence[Mapping[str, Any]],
+    next_cards: Mapping[str, Mapping[str, ModelCard]],
+    against: str,
+) -> list[ModeTrend]:
+    """Every mode's trend (``plan.MODES``), judged against the campaign's limits."""
+    limits = {**campaign.minimum_damping, "roll": campaign.roll_tau_max_s}
+    return [
+        mode_trend(rows, mode, against=against, next_cards=next_cards, limit=limits[mode])
+        for mode in MODES
+    ]

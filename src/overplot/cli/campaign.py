@@ -1,0 +1,190 @@
+"""``overplot campaign``: every flight of a campaign against its prediction, the trend across
+the test points, and the planned next points judged (docs/campaign.md)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from overplot.cli.app import JsonOpt, app, fail
+
+if TYPE_CHECKING:
+    from overplot.campaign.plan import Campaign
+    from overplot.campaign.trend import ModeTrend
+
+
+@app.command()
+def campaign(
+    file: Annotated[Path, typer.Argument(help="The campaign file, TOML (docs/campaign.md).")],
+    out: Annotated[Path, typer.Option("--out", help="The folder for the table, PDF and PNGs.")],
+    identify: Annotated[
+        bool, typer.Option("--identify", help="Identify the derivatives of every maneuver too.")
+    ] = False,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            help="An existing Dask cluster's scheduler, tcp://HOST:8786 (default: local)."
+        ),
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Local Dask workers (default 2, or 1 on one core).", min=1)
+    ] = None,
+    against: Annotated[
+        str | None,
+        typer.Option(help="The trend's abscissa: mach, qbar_psf or alt_ft (default: the file's)."),
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Run every flight of a campaign through the engine (on Dask), and the trend to the next
+    test points: DIR/campaign.parquet, DIR/campaign.pdf, DIR/png/*.png."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from overplot.bank.bank import ModelBank
+    from overplot.campaign.plan import ABSCISSAE, load_campaign
+    from overplot.campaign.plots import write_plots
+    from overplot.campaign.run import model_bank, run_flights
+    from overplot.campaign.table import write_table
+    from overplot.campaign.trend import campaign_trends
+
+    plan = load_campaign(file)
+    abscissa = against or plan.trend_against
+    if abscissa not in ABSCISSAE:
+        fail(f"--against: expected one of {', '.join(ABSCISSAE)}, got {abscissa!r}")
+    if scheduler is not None and workers is not None:
+        fail("--workers is for a local cluster: an existing one (--scheduler) has its own")
+    bank = model_bank(plan)
+    models = ModelBank(bank)
+    try:
+        next_cards = {name: models.cards(name) for name in plan.next_points}
+    except KeyError as exc:
+        fail(f"{file}: next point: {exc.args[0]}")
+    with Progress(console=Console(stderr=True), transient=as_json) as progress:
+        task = progress.add_task("flights", total=len(plan.flights))
+        rows = run_flights(
+            plan,
+            bank,
+            identify=identify,
+            scheduler=scheduler,
+            workers=workers,
+            on_done=lambda _name: progress.advance(task),
+        )
+    trends = campaign_trends(plan, rows, next_cards, abscissa)
+    table = write_table(rows, out)
+    pdf, pngs = write_plots(trends, plan.name, out)
+    summary = _summary(plan, rows, trends, {"table": table, "pdf": pdf, "png": pngs})
+    if as_json:
+        typer.echo(json.dumps(summary, indent=1, allow_nan=False))
+        return
+    _print(plan, trends, summary)
+
+
+def _finite(value: Any) -> Any:
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _summary(
+    plan: Campaign, rows: list[dict[str, Any]], trends: list[ModeTrend], paths: dict[str, Any]
+) -> dict[str, Any]:
+    maneuvers = {(r["flight"], r["maneuver"]) for r in rows}
+    return {
+        "campaign": plan.name,
+        "against": trends[0].against if trends else plan.trend_against,
+        "flights": [
+            {"name": f.name, "maneuvers": len({m for n, m in maneuvers if n == f.name})}
+            for f in plan.flights
+        ],
+        "maneuvers": len(maneuvers),
+        "rows": len(rows),
+        "trends": {
+            t.mode: {
+                "quantity": t.quantity,
+                "points": [
+                    {
+                        "testpoint": p.testpoint,
+                        "x": p.x,
+                        "maneuvers": p.n,
+                        **{f"{s}_{t.quantity}": _finite(v[0]) for s, v in p.value.items()},
+                    }
+                    for p in t.points
+                ],
+                "discrepancy_line": None
+                if t.line is None
+                else {
+                    "intercept": t.line.intercept,
+                    "slope": t.line.slope,
+                    "s": _finite(t.line.s),
+                    "points": t.line.n,
+                },
+            }
+            for t in trends
+        },
+        "next_points": [{"mode": t.mode, **n.to_dict()} for t in trends for n in t.next_points],
+        "flagged": [
+            {"mode": t.mode, "testpoint": n.testpoint}
+            for t in trends
+            for n in t.next_points
+            if n.flagged
+        ],
+        "files": {
+            k: [str(p) for p in v] if isinstance(v, list) else str(v) for k, v in paths.items()
+        },
+    }
+
+
+def _print(plan: Campaign, trends: list[ModeTrend], summary: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    out = Console()
+    out.print(
+        f"{plan.name}: {len(plan.flights)} flights, {summary['maneuvers']} maneuvers, "
+        f"trend against {summary['against']}"
+    )
+    for trend in trends:
+        q = trend.quantity
+        table = Table(title=f"{trend.mode.replace('_', ' ')} ({q})", title_justify="left")
+        for head in (
+            "test point",
+            trend.against,
+            "n",
+            "flight",
+            "linear",
+            "nonlinear",
+            "flight-linear",
+        ):
+            table.add_column(head, justify="left" if head == "test point" else "right")
+        for p in trend.points:
+            cells = [p.value.get(s, (math.nan,))[0] for s in ("flight", "linear", "nonlinear")]
+            table.add_row(
+                p.testpoint,
+                f"{p.x:.3g}",
+                str(p.n),
+                *(f"{v:.3f}" for v in cells),
+                f"{p.value['discrepancy'][0]:+.3f}",
+            )
+        out.print(table)
+    nexts = Table(title="next points", title_justify="left")
+    for head in ("mode", "point", "at", "model", "d, 2-sigma", "flight", "bound", "limit", ""):
+        nexts.add_column(head, justify="left" if head in ("mode", "point", "") else "right")
+    for trend in trends:
+        for n in trend.next_points:
+            spread = f"±{2 * n.sigma:.3f}" if math.isfinite(n.sigma) else ""
+            nexts.add_row(
+                trend.mode.replace("_", " "),
+                n.testpoint,
+                f"{n.x:.3g}",
+                f"{n.model_value:.3f}",
+                f"{n.discrepancy:+.3f}{spread}" if n.flown else "none flown",
+                f"{n.predicted:.3f}",
+                f"{n.bound:.3f}",
+                f"{n.limit:g}",
+                "[bold red]FLAGGED[/]" if n.flagged else "ok",
+            )
+    out.print(nexts)
+    files = summary["files"]
+    out.print(f"-> {files['table']}, {files['pdf']}, {len(files['png'])} PNGs")
