@@ -12,10 +12,10 @@ point ``x0`` it predicts ``d(x0)`` with the 2-sigma prediction interval of one n
 
 the textbook formula (with unit weights: ``s^2 (1 + 1/n + (x0 - xbar)^2 / Sxx)``). With fewer
 than three test points there is no line: the weighted mean discrepancy is carried flat, its
-interval the maneuvers' spread (none with one maneuver). The flight's predicted damping at a
-next point is the linear model's (its eigenvalues there, ``analysis.card_modes``) plus
-``d(x0)``; it is flagged when its lower 2-sigma bound is below the minimum (for the roll mode:
-the upper bound of its time constant above the maximum).
+interval from the test points' spread about it (none from one test point). The flight's
+predicted damping at a next point is the linear model's (its eigenvalues there,
+``analysis.card_modes``) plus ``d(x0)``; it is flagged when its lower 2-sigma bound is below
+the minimum (for the roll mode: the upper bound of its time constant above the maximum).
 """
 
 from __future__ import annotations
@@ -57,7 +57,8 @@ class Line:
 
 def fit_line(x: Sequence[float], y: Sequence[float], w: Sequence[float] | None = None) -> Line:
     """The weighted least-squares line through ``(x, y)`` with weights ``w`` (default 1);
-    a weighted level through fewer than three points (or points at one abscissa)."""
+    a weighted level through fewer than three points (or points at one abscissa), its
+    ``s`` the points' spread about it (NaN for one point)."""
     xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     ws = np.ones_like(xs) if w is None else np.asarray(w, dtype=np.float64)
     n = xs.size
@@ -183,10 +184,6 @@ def mode_trend(
             [p.value["discrepancy"][0] for p in points],
             [p.n for p in points],
         )
-        if line.n < 3:  # a level: its spread from the maneuvers, when there are several
-            spread = [p.value["discrepancy"][1] * math.sqrt(p.n) for p in points if p.n > 1]
-            s = float(np.mean(spread)) if spread else math.nan
-            line = Line(line.intercept, 0.0, s, line.n, line.xtwx_inv)
     nexts = []
     for name, cards in next_cards.items():
         model = predicted_modes(cards).get(mode)
@@ -199,10 +196,10 @@ def mode_trend(
         margin = PREDICTION_SIGMAS * sigma if math.isfinite(sigma) else 0.0
         if quantity == "tau_s":
             bound = predicted + margin
-            flagged = bound > limit
+            flagged = bool(bound > limit)
         else:
             bound = predicted - margin
-            flagged = bound < limit
+            flagged = bool(bound < limit)
         nexts.append(
             NextPoint(
                 name,
