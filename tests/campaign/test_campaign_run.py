@@ -1,0 +1,97 @@
+"""``overplot campaign`` over two short flights: its table's rows are what ``overplot replay
+--metrics-json`` gives for the same files (an independent entry point), the flight condition
+is the flight file's own over each maneuver, and the PDF, PNGs and JSON summary are written."""
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from overplot.campaign.flight import FLIGHT_FIELDS, METRIC_FIELDS
+from overplot_command import overplot
+
+from .conftest import FLOWN
+
+
+@pytest.fixture(scope="module")
+def replayed(campaign_folder: Path, local_run: Path) -> dict[str, dict[str, Any]]:
+    """Each flight's metrics JSON from ``overplot replay`` against the bank the campaign used."""
+    out = {}
+    for testpoint, name in FLOWN.items():
+        run = overplot("replay", f"flights/{name}", "--models", "bank", "--testpoint", testpoint,
+                       "--metrics-json", f"{name}.json", cwd=campaign_folder)  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        out[testpoint] = json.loads((campaign_folder / f"{name}.json").read_text())
+    return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or (math.isnan(a) and math.isnan(b))
+    return bool(a == b)
+
+
+def test_the_tables_rows_are_replays_metrics(local_run: Path, replayed: dict[str, dict[str, Any]]) -> None:
+    rows = pq.read_table(local_run / "campaign.parquet").to_pylist()
+    for testpoint, metrics in replayed.items():
+        mine = [r for r in rows if r["testpoint"] == testpoint]
+        assert {r["maneuver"] for r in mine} == {m["number"] for m in metrics["maneuvers"]}
+        for maneuver in metrics["maneuvers"]:
+            of = [r for r in mine if r["maneuver"] == maneuver["number"]]
+            assert {r["t_start_s"] for r in of} == {maneuver["t_start"]}
+            assert {r["t_end_s"] for r in of} == {maneuver["t_end"]}
+            expected = {(c, s) for s, per in maneuver["sources"].items() for c in per}
+            expected |= {(c, "flight") for c, _ in expected}
+            assert {(r["channel"], r["source"]) for r in of} == expected  # one row each
+            for row in of:
+                if row["source"] == "flight":
+                    reference = maneuver["sources"]["linear"][row["channel"]]
+                    fields = FLIGHT_FIELDS
+                else:
+                    reference = maneuver["sources"][row["source"]][row["channel"]]
+                    fields = METRIC_FIELDS
+                for field in fields:
+                    assert _same(row[field], reference[field]), (row, field)
+
+
+def test_the_condition_is_the_flights_own_over_each_maneuver(campaign_folder: Path, local_run: Path) -> None:
+    rows = pq.read_table(local_run / "campaign.parquet").to_pylist()
+    for testpoint, name in FLOWN.items():
+        data = pq.read_table(campaign_folder / "flights" / name).to_pydict()
+        t = np.array(data["t"])
+        for row in (r for r in rows if r["testpoint"] == testpoint and r["source"] == "flight"):
+            inside = (t >= row["t_start_s"]) & (t <= row["t_end_s"])
+            for column, tol in (("mach", 1e-3), ("qbar_psf", 0.5), ("alt_ft", 2.0)):
+                assert row[column] == pytest.approx(np.mean(np.array(data[column])[inside]), abs=tol)
+
+
+def test_each_flight_shows_its_modes_and_the_plots_are_written(local_run: Path) -> None:
+    rows = pq.read_table(local_run / "campaign.parquet").to_pylist()
+    fitted = {(r["testpoint"], r["mode"], r["source"]) for r in rows if r["mode_zeta"] is not None}
+    for testpoint in FLOWN:  # x29-demo: pitch maneuvers, and a lateral stick one
+        for mode in ("short_period", "roll"):
+            assert {(testpoint, mode, s) for s in ("flight", "linear", "nonlinear")} <= fitted
+    assert all(r["mode_tau_s"] > 0 for r in rows if r["mode"] == "roll" and r["mode_zeta"] is not None)
+    assert (local_run / "campaign.pdf").read_bytes().startswith(b"%PDF")
+    pngs = sorted(p.name for p in (local_run / "png").iterdir())
+    assert pngs == ["dutch_roll.png", "roll.png", "short_period.png"]
+    assert all((local_run / "png" / p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
+
+
+def test_the_summary_names_the_flights_and_judges_the_next_point(local_run: Path, replayed: dict[str, dict[str, Any]]) -> None:
+    summary = json.loads((local_run / "summary.json").read_text())
+    assert [f["name"] for f in summary["flights"]] == ["flight-500", "flight-600"]
+    assert [f["maneuvers"] for f in summary["flights"]] == [len(replayed[t]["maneuvers"]) for t in FLOWN]
+    assert summary["maneuvers"] == sum(len(m["maneuvers"]) for m in replayed.values())
+    nexts = summary["next_points"]
+    assert {n["mode"] for n in nexts} == {"short_period", "dutch_roll", "roll"}
+    for n in nexts:
+        assert n["testpoint"] == "TP-700"
+        assert n["predicted"] == pytest.approx(n["model_value"] + n["discrepancy"])
+        below = n["bound"] > n["limit"] if n["mode"] == "roll" else n["bound"] < n["limit"]
+        assert n["flagged"] is below
+    assert summary["flagged"] == [{"mode": n["mode"], "testpoint": n["testpoint"]} for n in nexts if n["flagged"]]
