@@ -1,0 +1,27 @@
+"""The roll subsidence from a roll-rate response: the quick look's ``roll`` axis fits the
+roll rate against the aileron with a real pole, and that pole is the roll mode (its time
+constant the inverse), against a known transfer function simulated by scipy."""
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from overplot.analysis.quicklook import axis_modes
+
+
+@pytest.mark.parametrize("tau_s", [0.3, 0.6, 1.2])
+def test_the_fits_real_pole_is_the_roll_mode(tau_s: float) -> None:
+    t = np.arange(0.0, 12.0, 0.025)
+    u = np.where((t >= 1.0) & (t < 2.0), 5.0, 0.0) - np.where((t >= 2.0) & (t < 3.0), 5.0, 0.0)
+    # p / aileron: the roll mode, and the Dutch roll as the roll rate sees it
+    wn, zeta = 2.8, 0.12
+    roll = signal.lti([-20.0], [tau_s, 1.0])
+    dutch = signal.lti([0.6, 0.0], [1.0, 2.0 * zeta * wn, wn**2])
+    p = signal.lsim(roll, u, t)[1] + signal.lsim(dutch, u, t)[1]
+    found = axis_modes(t, {"aileron_deg": u}, {"flight": {"p_dps": p}}, axis="roll")
+    assert (found.input, found.channel) == ("aileron_deg", "p_dps")
+    mode = found.modes["flight"]
+    assert mode.pole_radps is not None
+    assert 1.0 / mode.pole_radps == pytest.approx(tau_s, rel=0.02)
+    assert mode.wn_radps == pytest.approx(wn, rel=0.02)
+    assert mode.zeta == pytest.approx(zeta, abs=0.02)
