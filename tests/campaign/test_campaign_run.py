@@ -92,6 +92,12 @@ def test_the_summary_names_the_flights_and_judges_the_next_point(local_run: Path
     for n in nexts:
         assert n["testpoint"] == "TP-700"
         assert n["predicted"] == pytest.approx(n["model_value"] + n["discrepancy"])
-        below = n["bound"] > n["limit"] if n["mode"] == "roll" else n["bound"] < n["limit"]
-        assert n["flagged"] is below
-    assert summary["flagged"] == [{"mode": n["mode"], "testpoint": n["testpoint"]} for n in nexts if n["flagged"]]
+        if n["mode"] == "roll":
+            below = n["bound"] > n["limit"]
+        else:  # the damping, and for the Dutch roll zeta times wn (0.35 rad/s, the default)
+            product = n["bound"] * n["model_wn_radps"]
+            below = n["bound"] < n["limit"] or (n["mode"] == "dutch_roll" and product < 0.35)
+        assert n["flagged"] is below and bool(n["why"]) is below
+    assert summary["flagged"] == [
+        {"mode": n["mode"], "testpoint": n["testpoint"], "why": n["why"]} for n in nexts if n["flagged"]
+    ]

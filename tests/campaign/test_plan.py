@@ -17,6 +17,7 @@ trend_against = "qbar_psf"
 [campaign.minimum_damping]
 dutch_roll = 0.08
 roll_tau_max_s = 1.4
+dutch_roll_zeta_wn_radps = 0.15
 
 [[flight]]
 name = "flight-01"
@@ -54,6 +55,7 @@ def test_the_agreed_format_is_read_with_paths_from_its_folder(folder: Path) -> N
     assert plan.cards == folder.resolve() / "cards.toml" and plan.models is None
     assert plan.minimum_damping == {**DEFAULT_MINIMUM_DAMPING, "dutch_roll": 0.08}
     assert plan.roll_tau_max_s == 1.4 != DEFAULT_ROLL_TAU_MAX_S
+    assert plan.dutch_roll_zeta_wn_radps == 0.15
     first, second = plan.flights
     assert first.path == folder.resolve() / "flights" / "f1.parquet"
     assert first.channel_map == folder.resolve() / "map.toml"

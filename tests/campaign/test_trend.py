@@ -92,6 +92,18 @@ def test_a_next_point_is_flagged_when_its_lower_bound_is_below_the_minimum(demo_
         assert nxt.predicted == pytest.approx(predicted, rel=1e-9)
         assert nxt.bound == pytest.approx(bound, rel=1e-9)
         assert nxt.flagged is flagged and nxt.flown == len(xs)
+        assert (f"damping bound {bound:.3f} below" in nxt.why) is flagged
+
+
+def test_the_dutch_roll_is_flagged_on_zeta_times_wn_too(demo_bank: ModelBank) -> None:
+    next_cards = {DEMO_TP1: demo_bank.cards(DEMO_TP1)}
+    model = predicted_modes(next_cards[DEMO_TP1])["dutch_roll"]
+    product = model.zeta * model.wn_radps  # no flight: the model alone
+    for minimum, flagged in ((product + 0.01, True), (product - 0.01, False)):
+        [nxt] = mode_trend([], "dutch_roll", against="mach", next_cards=next_cards,
+                           limit=model.zeta - 0.01, zeta_wn_min_radps=minimum).next_points
+        assert nxt.flagged is flagged and nxt.flown == 0
+        assert ("zeta*wn" in nxt.why) is flagged and "damping bound" not in nxt.why
 
 
 def test_the_cards_modes_are_their_eigenvalues(demo_bank: ModelBank) -> None:

@@ -25,10 +25,12 @@ DEFAULT_MINIMUM_DAMPING = {"short_period": 0.35, "dutch_roll": 0.19}
 """MIL-STD-1797A-style level 1 minimum damping ratios, class IV, Category A (docs/campaign.md)."""
 DEFAULT_ROLL_TAU_MAX_S = 1.0
 """MIL-STD-1797A-style level 1 maximum roll-mode time constant, class IV, Category A, s."""
+DEFAULT_DUTCH_ROLL_ZETA_WN_RADPS = 0.35
+"""MIL-STD-1797A-style level 1 minimum Dutch roll zeta times wn, class IV, Category A, rad/s."""
 
 _CAMPAIGN_FIELDS = {"name", "cards", "models", "trend_against", "minimum_damping"}
 _FLIGHT_FIELDS = {"name", "recording", "file", "map", "testpoint", "maneuver"}
-_LIMIT_FIELDS = {*DEFAULT_MINIMUM_DAMPING, "roll_tau_max_s"}
+_LIMIT_FIELDS = {*DEFAULT_MINIMUM_DAMPING, "roll_tau_max_s", "dutch_roll_zeta_wn_radps"}
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,7 @@ class Campaign:
     trend_against: str
     minimum_damping: dict[str, float]
     roll_tau_max_s: float
+    dutch_roll_zeta_wn_radps: float
     flights: tuple[Flight, ...]
     next_points: tuple[str, ...]
 
@@ -170,9 +173,12 @@ def parse_campaign(text: str, *, source: Path) -> Campaign:
         trend_against=against,
         minimum_damping={
             **DEFAULT_MINIMUM_DAMPING,
-            **{k: v for k, v in checked.items() if k != "roll_tau_max_s"},
+            **{k: v for k, v in checked.items() if k in DEFAULT_MINIMUM_DAMPING},
         },
         roll_tau_max_s=checked.get("roll_tau_max_s", DEFAULT_ROLL_TAU_MAX_S),
+        dutch_roll_zeta_wn_radps=checked.get(
+            "dutch_roll_zeta_wn_radps", DEFAULT_DUTCH_ROLL_ZETA_WN_RADPS
+        ),
         flights=flights,
         next_points=tuple(
             _str(entry, "testpoint", source, f"next[{k}]") for k, entry in enumerate(nexts)

@@ -87,8 +87,7 @@ def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
             )
             if n.flagged:
                 ax.annotate(
-                    f"{n.testpoint}\npredicted {n.predicted:.3f}, 2-sigma bound {n.bound:.3f}\n"
-                    f"{'maximum' if trend.quantity == 'tau_s' else 'minimum'} {n.limit:g}",
+                    f"{n.testpoint}: predicted {n.predicted:.3f}\n{n.why.replace('; ', chr(10))}",
                     (n.x, n.bound),
                     xytext=(-14, 0),
                     textcoords="offset points",

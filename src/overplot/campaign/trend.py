@@ -102,6 +102,7 @@ class NextPoint:
     limit: float
     flagged: bool
     flown: int  # the test points the discrepancy was drawn from (0: the model alone)
+    why: str = ""  # what the flag is for, with the numbers ("" when clear)
 
     def to_dict(self) -> dict[str, Any]:
         out = {k: v for k, v in vars(self).items() if k != "model"}
@@ -172,9 +173,11 @@ def mode_trend(
     against: str,
     next_cards: Mapping[str, Mapping[str, ModelCard]],
     limit: float,
+    zeta_wn_min_radps: float | None = None,
 ) -> ModeTrend:
     """The trend of ``mode`` over the campaign's rows, and its next points (their cards by
-    test point), judged against ``limit`` (a minimum damping, or a maximum time constant)."""
+    test point), judged against ``limit`` (a minimum damping, or a maximum time constant)
+    and, given, a minimum of the damping bound times the model's frequency (Dutch roll)."""
     points = _points(rows, mode, against)
     quantity = QUANTITIES[mode]
     line = None
@@ -194,12 +197,18 @@ def mode_trend(
         d, sigma = line.predict(x0) if line else (0.0, math.nan)
         predicted = model_value + d
         margin = PREDICTION_SIGMAS * sigma if math.isfinite(sigma) else 0.0
+        why = []
         if quantity == "tau_s":
             bound = predicted + margin
-            flagged = bool(bound > limit)
+            if bound > limit:
+                why.append(f"time constant bound {bound:.3f} s above {limit:g} s")
         else:
             bound = predicted - margin
-            flagged = bool(bound < limit)
+            if bound < limit:
+                why.append(f"damping bound {bound:.3f} below {limit:g}")
+            product = bound * model.wn_radps
+            if zeta_wn_min_radps is not None and product < zeta_wn_min_radps:
+                why.append(f"zeta*wn {product:.3f} rad/s below {zeta_wn_min_radps:g}")
         nexts.append(
             NextPoint(
                 name,
@@ -211,8 +220,9 @@ def mode_trend(
                 predicted,
                 bound,
                 limit,
-                flagged,
+                bool(why),
                 line.n if line else 0,
+                "; ".join(why),
             )
         )
     return ModeTrend(mode, quantity, against, points, line, nexts)
@@ -227,6 +237,13 @@ def campaign_trends(
     """Every mode's trend (``plan.MODES``), judged against the campaign's limits."""
     limits = {**campaign.minimum_damping, "roll": campaign.roll_tau_max_s}
     return [
-        mode_trend(rows, mode, against=against, next_cards=next_cards, limit=limits[mode])
+        mode_trend(
+            rows,
+            mode,
+            against=against,
+            next_cards=next_cards,
+            limit=limits[mode],
+            zeta_wn_min_radps=campaign.dutch_roll_zeta_wn_radps if mode == "dutch_roll" else None,
+        )
         for mode in MODES
     ]

@@ -125,7 +125,7 @@ def _summary(
         },
         "next_points": [{"mode": t.mode, **n.to_dict()} for t in trends for n in t.next_points],
         "flagged": [
-            {"mode": t.mode, "testpoint": n.testpoint}
+            {"mode": t.mode, "testpoint": n.testpoint, "why": n.why}
             for t in trends
             for n in t.next_points
             if n.flagged
@@ -186,5 +186,9 @@ def _print(plan: Campaign, trends: list[ModeTrend], summary: dict[str, Any]) -> 
                 "[bold red]FLAGGED[/]" if n.flagged else "ok",
             )
     out.print(nexts)
+    for flagged in summary["flagged"]:
+        out.print(
+            f"[bold red]FLAGGED[/] {flagged['testpoint']} {flagged['mode']}: {flagged['why']}"
+        )
     files = summary["files"]
     out.print(f"-> {files['table']}, {files['pdf']}, {len(files['png'])} PNGs")
