@@ -101,3 +101,23 @@ def test_the_summary_names_the_flights_and_judges_the_next_point(local_run: Path
     assert summary["flagged"] == [
         {"mode": n["mode"], "testpoint": n["testpoint"], "why": n["why"]} for n in nexts if n["flagged"]
     ]
+
+
+def test_identify_gives_overplot_identifys_estimates(campaign_folder: Path) -> None:
+    """With --identify, a pitch maneuver's derivatives are ``overplot identify --json``'s for
+    the same file, axis and maneuver (the command's own path through the file)."""
+    from overplot.campaign.flight import flight_rows
+    from overplot.campaign.plan import Flight
+
+    name = FLOWN["TP-600"]
+    flight = Flight("flight-600", campaign_folder / "flights" / name, "TP-600")
+    rows = flight_rows(flight, campaign_folder / "bank", identify=True)
+    run = overplot("identify", f"flights/{name}", "--models", "bank", "--testpoint", "TP-600",
+                   "--axis", "longitudinal", "--maneuver", "1", "--json", cwd=campaign_folder)  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    estimates = json.loads(run.stdout)["estimates"]
+    [row] = [r for r in rows if r["maneuver"] == 1 and r["source"] == "flight" and r["mode_zeta"] is not None]
+    assert row["mode"] == "short_period"
+    for derivative, value in estimates.items():
+        assert row[f"id_{derivative}"] == pytest.approx(value["value"], rel=1e-9)
+        assert row[f"id_{derivative}_2sigma"] == pytest.approx(value["bound_2sigma"], rel=1e-9)
