@@ -71,11 +71,12 @@ def test_the_condition_is_the_flights_own_over_each_maneuver(campaign_folder: Pa
 
 def test_each_flight_shows_its_modes_and_the_plots_are_written(local_run: Path) -> None:
     rows = pq.read_table(local_run / "campaign.parquet").to_pylist()
-    fitted = {(r["testpoint"], r["mode"], r["source"]) for r in rows if r["mode_zeta"] is not None}
+    fitted = {(r["testpoint"], r["mode"], r["source"]) for r in rows if r["mode_wn_radps"] is not None}
     for testpoint in FLOWN:  # x29-demo: pitch maneuvers, and a lateral stick one
         for mode in ("short_period", "roll"):
             assert {(testpoint, mode, s) for s in ("flight", "linear", "nonlinear")} <= fitted
-    assert all(r["mode_tau_s"] > 0 for r in rows if r["mode"] == "roll" and r["mode_zeta"] is not None)
+    for r in (r for r in rows if r["mode"] == "roll" and r["mode_wn_radps"] is not None):
+        assert r["mode_zeta"] is None and r["mode_tau_s"] == pytest.approx(1 / r["mode_wn_radps"])
     assert (local_run / "campaign.pdf").read_bytes().startswith(b"%PDF")
     pngs = sorted(p.name for p in (local_run / "png").iterdir())
     assert pngs == ["dutch_roll.png", "roll.png", "short_period.png"]

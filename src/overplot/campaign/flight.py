@@ -53,12 +53,13 @@ QUICKLOOK_AXIS = {"short_period": "pitch", "dutch_roll": "dutch_roll", "roll": "
 @dataclass(frozen=True)
 class ManeuverModes:
     """What a maneuver showed, worked out as it ended: its mode (None: no control moved,
-    or the fit failed, ``why``), the channel it was fitted from, per source (wn, zeta, tau),
-    and the mean measured flight condition over the maneuver."""
+    or the fit failed, ``why``), the channel it was fitted from, per source (wn, zeta, tau,
+    the fit's R^2: the roll mode's wn is its real pole, 1 / tau, with no zeta), and the mean
+    measured flight condition over the maneuver."""
 
     mode: str | None
     channel: str | None
-    fits: dict[str, tuple[float, float, float | None, float]]
+    fits: dict[str, tuple[float, float | None, float | None, float]]
     condition: dict[str, float]
     why: str = ""
 
@@ -94,15 +95,12 @@ def maneuver_modes(result: ManeuverResult) -> ManeuverModes:
         found = axis_modes(t, flight, responses, axis=QUICKLOOK_AXIS[mode])
     except (ModelError, ValueError, np.linalg.LinAlgError) as exc:
         return ManeuverModes(mode, None, {}, condition, str(exc))
-    fits = {
-        s: (
-            m.wn_radps,
-            m.zeta,
-            1.0 / m.pole_radps if mode == "roll" and m.pole_radps else None,
-            m.quality,
-        )
-        for s, m in found.modes.items()
-    }
+    fits: dict[str, tuple[float, float | None, float | None, float]] = {}
+    for source, m in found.modes.items():
+        if mode != "roll":
+            fits[source] = (m.wn_radps, m.zeta, None, m.quality)
+        elif m.pole_radps:  # a real pole: its frequency is its magnitude, it has no zeta
+            fits[source] = (m.pole_radps, None, 1.0 / m.pole_radps, m.quality)
     return ManeuverModes(mode, found.channel, fits, condition)
 
 
