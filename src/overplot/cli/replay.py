@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Mapping
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -17,10 +16,8 @@ from overplot.cli.app import MaxManeuverOpt, app, fail, finite, non_negative
 from overplot.compare.maneuver import MAX_MANEUVER_S
 
 if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
-    from overplot.channels import Schema
-    from overplot.lti.card import ModelCard
     from overplot.report import ManeuverRecord
-    from overplot.server.bus_replay import BusFrames, BusSource
+    from overplot.server.bus_replay import BusSource
 
 # The forms of --since and --until, read by parse_when.
 WHEN = "an ISO 8601 time (UTC unless it gives an offset), or back from now: -90s, -10m, -2h, -1d"
@@ -171,39 +168,33 @@ def run_file(
     the file is found usable)."""
     from overplot.bank.bank import ModelBank
     from overplot.cli.tables import replay_summary
-    from overplot.compare.replay import replay as run_replay
-    from overplot.record import MetaEntry, Recorder
+    from overplot.compare.file_run import run_frames
     from overplot.report import from_result
     from overplot.telemetry.channel_map import ChannelMap
-    from overplot.telemetry.sources import FileFrames, open_frames
+    from overplot.telemetry.sources import FlightFrames, open_frames
 
     try:
         cards = ModelBank(models).cards(testpoint)
     except KeyError as exc:
         fail(str(exc.args[0]))
-    frames: FileFrames | BusFrames
+    frames: FlightFrames
     if isinstance(file, Path):
         frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
     else:
         from overplot.server.bus_replay import read_bus  # the bus's client only for the bus
 
         frames = read_bus(file)
-    frames.check()  # a file mostly unusable is refused before a recording or metrics exist
-    _check_channels(file, frames.schema(), cards)
-    recorder = (
-        Recorder(record, meta=MetaEntry(source=str(file), testpoint=testpoint)) if record else None
-    )
     printed: list[ManeuverRecord] = []
-    run = run_replay(
+    _, metrics = run_frames(
         frames,
+        str(file),
         cards,
         init_at_s=init_at_s,
         speed=speed,
-        recorder=recorder,
+        record=record,
         max_maneuver_s=max_maneuver_s,
         on_maneuver=(lambda result: printed.append(from_result(result))) if hard_copies else None,
     )
-    metrics = {**run.metrics, "input": frames.input.to_dict()}  # what the reader rejected
     replay_summary(metrics)
     return metrics, printed
 
@@ -214,26 +205,6 @@ def _print(records: list[ManeuverRecord], out: Path, none: str) -> None:
     if not records:
         fail(none)
     typer.echo(f"hard copy of {len(records)} maneuvers -> {write_hard_copies(records, out)}")
-
-
-def _check_channels(
-    file: Path | BusSource, schema: Schema | None, cards: Mapping[str, ModelCard]
-) -> None:
-    """Refuse, before anything is written, a file without a channel the models take or
-    predict (estimated surface rates aside): it could only give empty figures."""
-    wanted = dict.fromkeys(
-        c
-        for card in cards.values()
-        for c in (*card.model.inputs, *card.model.outputs)
-        if not c.endswith("_rate_dps")
-    )
-    names = schema.names if schema is not None else ()
-    missing = [c for c in wanted if c not in names]
-    if missing:
-        fail(
-            f"{file}: no channel {', '.join(missing)}, which the test point's models take or "
-            f"predict (the file has {', '.join(names) or 'none'}; --map can name them)"
-        )
 
 
 # -- hard copies ---------------------------------------------------------------------------

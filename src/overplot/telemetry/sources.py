@@ -65,6 +65,15 @@ class CountedFrames(Protocol):
     def input(self) -> InputReport: ...
 
 
+class FlightFrames(CountedFrames, Protocol):
+    """A flight's frames as the engine replays them, from a file (``FileFrames``) or from
+    elsewhere (the bus): checked whole before anything is made of them, their channels known."""
+
+    def check(self) -> None: ...
+
+    def schema(self) -> Schema | None: ...
+
+
 # A recorder's file carries channels overplot does not read (1553 buses, video, ...) beside
 # the PCM and analog ones it does: those packets are counted and skipped, with a note, never
 # a refusal of the whole file (issue 15: a Heim GSS-100's recordings).
