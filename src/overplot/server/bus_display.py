@@ -5,8 +5,10 @@ bus (docs/bus.md). ``BusFollower`` is its host (``display.FeedHost``) and its re
 - at start (and when its stream appears) it takes the latest ``session``, ``events`` and
   ``status`` messages, then follows the stream from ``viewer_feed.HISTORY_S`` ago, so a
   late page starts from a full window; messages of an epoch before the latest session, and
-  those already taken, are skipped by their stream sequence. The ordered consumer resumes
-  after the last sequence it delivered when the connection comes back.
+  those already taken, are skipped by their stream sequence. When the connection comes back
+  it follows the stream again from the sequence after the last it took (``_follow``): the
+  client's ordered consumer does not outlive a restarted nats-server (its consumer is gone,
+  and no heartbeat comes to say so).
 - every message goes to its own ``ViewerFeed`` as the engine encoded it (``receive``).
 - the operator's actions are NATS requests to the engine with the token the page gave; the
   engine's answer, or its refusal, is the page's.
@@ -15,6 +17,7 @@ bus (docs/bus.md). ``BusFollower`` is its host (``display.FeedHost``) and its re
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import logging
 import time
@@ -24,9 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from nats.aio.msg import Msg
+from nats.errors import Error as NatsError
 from nats.errors import NoRespondersError
 from nats.errors import TimeoutError as NatsTimeout
 from nats.js.api import ConsumerConfig, DeliverPolicy
+from nats.js.client import JetStreamContext
 from nats.js.errors import NotFoundError
 
 from overplot.pool import DataPool
@@ -68,24 +73,48 @@ class BusFollower:
         self._floors: dict[str, int] = {}  # per kind: sequences up to it are taken or stale
         self._engine: dict[str, Any] | None = None
         self._newest_frame_at: float | None = None  # the bus's timestamp, Unix s
+        self._subscription: JetStreamContext.PushSubscription | None = None
 
     async def run(self) -> None:
+        self.link.on_back.append(self._resume)
+        await self._follow()
+        await asyncio.Event().wait()  # until cancelled, as the app stops
+
+    async def _follow(self) -> None:
+        """Subscribe to the stream: at first from the latest messages and ``HISTORY_S`` ago,
+        later from the sequence after the last taken; retried while the stream is not there
+        (the engine has not made it yet) or the bus does not answer."""
         js = self.link.client.jetstream()
         while True:
             try:
-                await self._take_latest()
-                start = datetime.now(UTC) - timedelta(seconds=HISTORY_S)
-                config = ConsumerConfig(
-                    deliver_policy=DeliverPolicy.BY_START_TIME, opt_start_time=start
-                )
-                await js.subscribe(
+                if self._last_seq:
+                    config = ConsumerConfig(
+                        deliver_policy=DeliverPolicy.BY_START_SEQUENCE,
+                        opt_start_seq=self._last_seq + 1,
+                    )
+                else:
+                    await self._take_latest()
+                    start = datetime.now(UTC) - timedelta(seconds=HISTORY_S)
+                    config = ConsumerConfig(
+                        deliver_policy=DeliverPolicy.BY_START_TIME, opt_start_time=start
+                    )
+                self._subscription = await js.subscribe(
                     every_kind(self.stream), stream=stream_name(self.stream), cb=self._on,
                     ordered_consumer=True, config=config,
                 )  # fmt: skip
-                break
-            except NotFoundError:
+                return
+            except NatsError as exc:
+                log.debug("bus %s: following %s: %s", self.link.url, self.stream, exc)
                 await asyncio.sleep(RETRY_S)
-        await asyncio.Event().wait()  # until cancelled, as the app stops
+
+    async def _resume(self) -> None:
+        """The connection is back: follow the stream again where it was left."""
+        old, self._subscription = self._subscription, None
+        if old is None:
+            return  # ``_follow`` is still trying
+        with contextlib.suppress(NatsError):
+            await old.unsubscribe()
+        await self._follow()
 
     async def _take_latest(self) -> None:
         js = self.link.client.jetstream()
@@ -105,6 +134,8 @@ class BusFollower:
     async def _on(self, msg: Msg) -> None:
         meta = msg.metadata
         seq = meta.sequence.stream
+        if seq <= self._last_seq:
+            return  # taken already (a consumer of before ``_resume`` still delivering)
         self.messages += 1
         if self._last_seq and seq > self._last_seq + 1:
             self.missed += seq - self._last_seq - 1
@@ -143,6 +174,9 @@ class BusFollower:
             "missed": self.missed,
             "messages": self.messages,
             "losses": self.link.losses,
+            "down_s": self.link.down_s(),
+            "last_gap_s": self.link.last_gap_s,
+            "last_gap_end": self.link.last_gap_end,
             "engine": out.get("bus"),
         }
         return out

@@ -8,6 +8,9 @@ encoded, and answering the operator's control requests (docs/bus.md).
   and its recording go on.
 - ``answer`` is a control request's answer: the token is checked by the HTTP API's rule
   (``display.is_operator``), the body by the same checks, the action done by ``control``.
+- A restarted engine numbers its epochs on from the last its stream holds
+  (``last_epoch``): its first session is a new epoch to the displays following the stream,
+  even where it is the same bytes as the old engine's first.
 - The session and events messages are published again every ``REFRESH_S`` (the stream keeps
   only ``--history-s``), the engine's status every ``STATUS_INTERVAL_S``.
 """
@@ -28,7 +31,7 @@ from nats.aio.client import Client
 from nats.aio.msg import Msg
 from nats.errors import Error as NatsError
 from nats.js.api import StorageType
-from nats.js.errors import BadRequestError
+from nats.js.errors import BadRequestError, NotFoundError
 
 from overplot.bank.bank import ModelBank
 from overplot.pool import DataPool
@@ -140,6 +143,15 @@ async def ensure_stream(client: Client, stream: str, history_s: float) -> None:
         await js.update_stream(**config)  # type: ignore[arg-type]
 
 
+async def last_epoch(client: Client, stream: str) -> int:
+    """The epoch of the latest session message on ``stream``'s JetStream stream (0: none)."""
+    try:
+        raw = await client.jetstream().get_last_msg(stream_name(stream), subject(stream, "session"))
+    except NotFoundError:
+        return 0
+    return int(json.loads(raw.data or b"{}").get("epoch", 0))
+
+
 async def run_engine(
     *,
     bank: ModelBank,
@@ -174,6 +186,8 @@ async def run_engine(
     live = LiveSession(
         bank=bank, frames=pool, viewers=Broadcaster(), stats=stats, report_dir=report_dir, **options
     )
+    live.feed.epoch = await last_epoch(client, stream)  # this run's first epoch is the next
+    live.feed.new_epoch(lambda _epoch: live.description())
     publisher = BusPublisher(link, stream)
     live.feed.sinks.append(publisher)
     live.feed.refresh()  # the session the engine started with

@@ -1,12 +1,15 @@
 """One connection to the bus (NATS), as the engine and a bus-fed display both hold it: the
 bus must answer at start (one line otherwise), and once connected the client reconnects by
-itself for as long as it runs; ``connected`` and the losses are what the status reports."""
+itself for as long as it runs; ``connected``, the losses and the outages (when the last began,
+how long the last one lasted) are what the status reports."""
 
 from __future__ import annotations
 
 import asyncio
 import logging
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Coroutine
+from typing import Any
 from urllib.parse import urlsplit
 
 import nats
@@ -34,7 +37,12 @@ class BusLink:
         self.name = name
         self.announce = announce
         self.losses = 0
+        self.lost_at: float | None = None  # Unix s the connection was lost; None while up
+        self.last_gap_s: float | None = None  # how long the last outage lasted
+        self.last_gap_end: float | None = None  # Unix s it ended
+        self.on_back: list[Callable[[], Coroutine[Any, Any, None]]] = []  # run when reconnected
         self._client: Client | None = None
+        self._tasks: set[asyncio.Task[None]] = set()
 
     @property
     def client(self) -> Client:
@@ -89,7 +97,21 @@ class BusLink:
         if self._client is not None and self._client.is_closed:
             return  # closed on purpose
         self.losses += 1
+        self.lost_at = time.time()
         self.announce(f"bus: lost {self.url}; reconnecting")
 
     async def _back(self) -> None:
-        self.announce(f"bus: reconnected to {self.url}")
+        now = time.time()
+        if self.lost_at is not None:
+            self.last_gap_s, self.last_gap_end = now - self.lost_at, now
+        self.lost_at = None
+        gap = "" if self.last_gap_s is None else f" after {self.last_gap_s:.1f} s"
+        self.announce(f"bus: reconnected to {self.url}{gap}")
+        for then in self.on_back:  # in tasks of their own: the client finishes reconnecting
+            task = asyncio.create_task(then(), name=f"{self.name}-back")
+            self._tasks.add(task)
+            task.add_done_callback(self._tasks.discard)
+
+    def down_s(self) -> float | None:
+        """How long the connection has been down, None while up."""
+        return None if self.lost_at is None else time.time() - self.lost_at

@@ -33,7 +33,8 @@ const statusBar = new StatusBar({
   rate: $("st-rate"), age: $("st-age"), stale: $("st-stale"), link: $("st-link"),
   dropped: $("st-dropped"), rejected: $("st-rejected"), testpoint: $("st-testpoint"),
   models: $("st-models"), maneuver: $("st-maneuver"), viewers: $("st-viewers"),
-  streamNote: $("stream-note"), body,
+  streamNote: $("stream-note"), bus: $("st-bus"), busLost: $("st-bus-lost"),
+  busItem: $("st-bus-item"), body,
 });
 const controls = new Controls({
   testpoint: $("testpoint"), initialize: $("initialize"), halt: $("halt"), role: $("role"),

@@ -8,8 +8,9 @@ const AXIS = { longitudinal: "long.", lateral: "lat.-dir." };
 
 // ``elements``: the fields ``rate``, ``age``, ``dropped``, ``rejected``, ``testpoint``,
 // ``models``, ``maneuver``, ``viewers``, the badges ``stale`` and ``link``, the banner's
-// ``streamNote`` (a new telemetry stream, until initialized on it), and the ``body`` (its
-// classes "stale" and "lost" colour the page).
+// ``streamNote`` (a new telemetry stream, until initialized on it), a bus-fed server's bus
+// (``busItem``, its text ``bus`` and badge ``busLost``), and the ``body`` (its classes
+// "stale", "lost" and "bus-lost" colour the page).
 export class StatusBar {
   constructor(elements) {
     this.el = elements;
@@ -61,6 +62,7 @@ export class StatusBar {
     el.maneuver.textContent = m.number ? `${m.number} · ${state}` : state;
     el.viewers.textContent = String(status.viewers);
     el.body.classList.toggle("lost", m.state === "lost");
+    this.showBus(status.bus);
     // The source's time went back (a restarted sender): the old trim is void until the
     // operator initializes on the new stream (status.telemetry.stream, docs/display.md).
     const s = t.stream;
@@ -69,6 +71,25 @@ export class StatusBar {
     el.streamNote.textContent = fresh
       ? `NEW STREAM (${t.new_streams}) — the telemetry time went back from ${s.previous_t_end_s.toFixed(2)} s to ${s.t_start_s.toFixed(2)} s (a restarted source): the old trim is void.`
       : "";
+  }
+
+  // A bus-fed server's connection (server/bus_display.py status): "BUS LOST" while it is
+  // down, and the last outage after, as the frames of that span never reached the bus.
+  showBus(bus) {
+    const el = this.el;
+    el.busItem.hidden = !bus;
+    if (!bus) return;
+    const lost = !bus.connected;
+    el.busLost.hidden = !lost;
+    el.body.classList.toggle("bus-lost", lost);
+    const parts = [lost ? `down ${(bus.down_s ?? 0).toFixed(1)} s` : "connected"];
+    if (!lost && bus.lag_s !== null) parts.push(`lag ${bus.lag_s.toFixed(2)} s`);
+    if (bus.last_gap_s !== null) {
+      const at = new Date(bus.last_gap_end * 1000).toLocaleTimeString();
+      parts.push(`bus gap ${bus.last_gap_s.toFixed(1)} s (to ${at})`);
+    }
+    if (bus.missed) parts.push(`missed ${bus.missed}`);
+    el.bus.textContent = parts.join(" · ");
   }
 
   // Staleness is checked every 50 ms, so the badge comes within a few frame periods; the age

@@ -5,6 +5,9 @@
 
 const KEEP_S = 60;          // the longest window a layout may choose
 const TRIM_EVERY = 400;     // drop the oldest samples in chunks, not one at a time
+// A step longer than this many frame periods is a gap (telemetry/resample.py GAP_PERIODS: a
+// bus down, a source paused): the traces break there rather than bridge it with a line.
+const GAP_PERIODS = 3;
 
 export class Store {
   constructor() {
@@ -19,6 +22,7 @@ export class Store {
     this.pred = {};
     this.w = [];
     this.maneuver = [];
+    this.periodS = null;  // breakBefore's
     const n = this.session ? this.session.channels.length : 0;
     for (let k = 0; k < n; k++) {
       this.flight.push([]);
@@ -53,6 +57,7 @@ export class Store {
     if (!this.session || frame.flight.length !== n) return false;  // from another session
     const last = this.t.length ? this.t[this.t.length - 1] : -Infinity;
     if (frame.t <= last) return false;
+    this.breakBefore(last, frame.t);
     this.t.push(frame.t);
     this.maneuver.push(frame.m);
     for (let k = 0; k < n; k++) {
@@ -66,6 +71,27 @@ export class Store {
     }
     this.trim();
     return true;
+  }
+
+  // The period is the last step that was not a gap (the telemetry's rate, which may be
+  // slower than the session's dt_s), and no shorter than dt_s.
+  breakBefore(last, tS) {
+    if (last === -Infinity) return;
+    const step = tS - last;
+    const period = Math.max(this.periodS ?? 0, this.session.dt_s);
+    if (this.periodS !== null && period > 0 && step > GAP_PERIODS * period) {
+      this.pushBreak((last + tS) / 2);
+    } else {
+      this.periodS = step;
+    }
+  }
+
+  // One sample of nulls at tS: uPlot and the pen (ink.js) lift the line there.
+  pushBreak(tS) {
+    this.t.push(tS);
+    this.maneuver.push(null);
+    for (const column of [...this.flight, ...this.w]) column.push(null);
+    for (const source of this.sources()) for (const column of this.pred[source]) column.push(null);
   }
 
   trim() {
