@@ -130,9 +130,10 @@ def start_display(url: str, stream: str, log: Path) -> tuple[Process, str]:
     return display, address
 
 
-def sim(port: int, log: Path, *extra: str) -> Process:
-    """x29-fig6 (22 s, trimmed and quiet until 5 s) streamed in real time to ``port``."""
-    return Process(["sim", "--script", "x29-fig6", "--udp", f"127.0.0.1:{port}", *extra], log)
+def sim(port: int, log: Path, *extra: str, script: str = "x29-fig6") -> Process:
+    """``script`` (x29-fig6: 22 s, trimmed and quiet until 5 s) streamed in real time to
+    ``port``."""
+    return Process(["sim", "--script", script, "--udp", f"127.0.0.1:{port}", *extra], log)
 
 
 def get(url: str, path: str, token: str | None = None) -> tuple[int, dict[str, Any]]:

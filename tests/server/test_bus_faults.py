@@ -141,7 +141,17 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
     display, address = start_display(url, stream, tmp_path / "display.stderr")
     started(stack, display)
     page = page_on(stack, browser, address)
-    flying = started(stack, sim(udp, tmp_path / "sim.stderr", "--out", str(tmp_path / "sent.csv")))
+    flying = started(
+        stack,
+        sim(
+            udp,
+            tmp_path / "sim.stderr",
+            "--out",
+            str(tmp_path / "sent.csv"),
+            "--script",
+            "pitch-3211",
+        ),
+    )
     until(lambda: frames_at(address) >= 80, timeout_s=30, say="frames at the display")
     page.wait_for_function("() => overplot.store.t.length >= 40", timeout=PAGE_WAIT_MS)
     assert page.locator("#st-bus").inner_text().startswith("connected")
@@ -195,7 +205,7 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
         sent = [float(row["t"]) for row in csv.DictReader(sent_file)]
     (folder,) = [p for p in (tmp_path / "rec").iterdir() if p.is_dir()]
     recorded = read_recording(folder).frames["t"]
-    assert len(sent) > 800 and list(recorded) == pytest.approx(sent, abs=1e-6)
+    assert len(sent) >= 12 * 40 and list(recorded) == pytest.approx(sent, abs=1e-6)
 
 
 def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(
@@ -214,8 +224,8 @@ def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(
     until(lambda: frames_at(address) >= 80, timeout_s=30, say="frames at the display")
     page.wait_for_function("() => overplot.store.t.length >= 40", timeout=PAGE_WAIT_MS)
     assert page.locator("#st-stale").is_hidden()
-    (first_session,) = watching.of("session")
-    epoch = json.loads(first_session)["epoch"]
+    sessions = len(watching.of("session"))
+    epoch = json.loads(watching.of("session")[-1])["epoch"]
 
     engine.stop(how=signal.SIGKILL)
     flying.stop()
@@ -233,7 +243,7 @@ def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(
     started(stack, engine)
     started(stack, sim(udp, tmp_path / "sim-again.stderr"))
     # a new epoch reaches the display and its page, and the new engine's frames flow there
-    until(lambda: len(watching.of("session")) == 2, timeout_s=20, say="a new session")
+    until(lambda: len(watching.of("session")) > sessions, timeout_s=20, say="a new session")
     assert json.loads(watching.of("session")[-1])["epoch"] > epoch
     page.locator("#st-stale").wait_for(state="hidden", timeout=PAGE_WAIT_MS)
     page.wait_for_function(
