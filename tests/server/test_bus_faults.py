@@ -110,7 +110,7 @@ def test_a_display_server_restarted_backfills_and_nobody_else_notices(
     bus = status(address_a)["bus"]
     assert bus["connected"] and bus["losses"] == 0 and bus["missed"] == 0
     assert bus["down_s"] is None and bus["last_gap_s"] is None
-    assert bus["lag_s"] is not None and 0 <= bus["lag_s"] < 1
+    assert bus["lag_s"] is not None and 0 <= bus["lag_s"] < 1 and bus["engine_age_s"] < 1
     assert bus["engine"]["connected"] and bus["engine"]["failed"] == 0
     assert engine.process.poll() is None
     assert not [line for line in engine.lines if line.startswith("bus:")]
@@ -230,10 +230,16 @@ def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(
     engine.stop(how=signal.SIGKILL)
     flying.stop()
     page.locator("#st-stale").wait_for(state="visible", timeout=PAGE_WAIT_MS)
-    lag_s = status(address)["bus"]["lag_s"]
+    then = status(address)
     time.sleep(1.0)
-    bus = status(address)["bus"]
-    assert bus["lag_s"] >= lag_s + 0.9  # the data age grows with the clock
+    now = status(address)
+    bus = now["bus"]
+    # the data age grows with the clock: the bus's lag, the engine's silence, the telemetry's
+    # age as the engine last told it, and the status says stale as the page does
+    for age in (lambda s: s["bus"]["lag_s"], lambda s: s["bus"]["engine_age_s"],
+                lambda s: s["telemetry"]["data_age_s"]):  # fmt: skip
+        assert age(now) >= age(then) + 0.9 and age(now) > 1.0
+    assert now["telemetry"]["stale"] is True
     assert bus["connected"] and bus["losses"] == 0  # the bus is fine: the engine is gone
     age = page.locator("#st-age").inner_text()
     assert re.match(r"^\d+\.\d s$", age) and float(age[:-2]) >= 1.0, age
@@ -251,5 +257,7 @@ def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(
         arg=epoch, timeout=PAGE_WAIT_MS,
     )  # fmt: skip
     until(lambda: frames_at(address) >= 80, timeout_s=30, say="the new engine's frames")
-    bus = status(address)["bus"]
-    assert bus["lag_s"] < 1 and bus["missed"] == 0 and bus["engine"]["connected"]
+    now = status(address)
+    bus = now["bus"]
+    assert bus["lag_s"] < 1 and bus["engine_age_s"] < 1 and bus["missed"] == 0
+    assert bus["engine"]["connected"] and now["telemetry"]["stale"] is False

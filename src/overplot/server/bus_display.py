@@ -50,7 +50,7 @@ from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
 from overplot.server.run import DisplayServer
 from overplot.server.status import engine_status
-from overplot.server.telemetry_stats import TelemetryStats
+from overplot.server.telemetry_stats import STALE_PERIODS, TelemetryStats
 from overplot.server.viewer_feed import HISTORY_S, ViewerFeed
 
 log = logging.getLogger(__name__)
@@ -72,6 +72,7 @@ class BusFollower:
         self._last_seq = 0
         self._floors: dict[str, int] = {}  # per kind: sequences up to it are taken or stale
         self._engine: dict[str, Any] | None = None
+        self._engine_at = 0.0  # the bus's timestamp of the engine's status, Unix s
         self._newest_frame_at: float | None = None  # the bus's timestamp, Unix s
         self._subscription: JetStreamContext.PushSubscription | None = None
 
@@ -128,7 +129,7 @@ class BusFollower:
             if raw.seq is None or raw.data is None:
                 continue
             self._floors[kind] = raw.seq
-            self._take(kind, raw.data)
+            self._take(kind, raw.data, at=raw.time.timestamp() if raw.time else time.time())
         self._floors["*"] = self._floors.get("session", 0)
 
     async def _on(self, msg: Msg) -> None:
@@ -145,11 +146,11 @@ class BusFollower:
             return
         if kind in ("frames", "paired"):
             self._newest_frame_at = meta.timestamp.timestamp()
-        self._take(kind, msg.data)
+        self._take(kind, msg.data, at=meta.timestamp.timestamp())
 
-    def _take(self, kind: str, data: bytes) -> None:
+    def _take(self, kind: str, data: bytes, *, at: float) -> None:
         if kind == "status":
-            self._engine = json.loads(data)
+            self._engine, self._engine_at = json.loads(data), at
         else:
             self.feed.receive(kind, data)
 
@@ -159,8 +160,10 @@ class BusFollower:
     # -- display.FeedHost ------------------------------------------------------------------
     def status(self) -> dict[str, Any]:
         """The engine's half of the status as it last published it, and the bus's."""
-        if self._engine is not None:
+        silent_s = None if self._engine is None else time.time() - self._engine_at
+        if self._engine is not None and silent_s is not None:
             out = dict(self._engine)
+            out["telemetry"] = aged(out["telemetry"], silent_s)
         else:
             out = engine_status(
                 None, stats=TelemetryStats(), subscription_lost=0, internal_errors=0
@@ -172,6 +175,7 @@ class BusFollower:
             "connected": self.link.connected,
             "lag_s": lag_s,
             "missed": self.missed,
+            "engine_age_s": silent_s,
             "messages": self.messages,
             "losses": self.link.losses,
             "down_s": self.link.down_s(),
@@ -211,6 +215,18 @@ class BusFollower:
             raise RequestError(str(answer.get("error")), status=int(answer.get("status", 502)))
         body: dict[str, Any] = answer["body"]
         return body
+
+
+def aged(telemetry: dict[str, Any], silent_s: float) -> dict[str, Any]:
+    """The engine's telemetry status ``silent_s`` after it was published: its data is that
+    much older, and stale once older than the rule (``telemetry_stats.STALE_PERIODS``) says,
+    so a display whose engine is gone does not show the last fresh age for ever."""
+    age = telemetry.get("data_age_s")
+    if age is None:
+        return telemetry
+    age += silent_s
+    stale = bool(telemetry.get("stale")) or age > STALE_PERIODS * telemetry["frame_period_s"]
+    return telemetry | {"data_age_s": round(age, 4), "stale": stale}
 
 
 def serve_bus(
