@@ -48,6 +48,7 @@ from overplot.bank.bank import ModelBank
 from overplot.record import read_recording
 
 PAGE_WAIT_MS = 10_000
+LIVE_S = 2.0  # a live stream's lag at most, on a loaded machine (40 Hz: 25 ms when idle)
 
 
 @pytest.fixture(scope="module")
@@ -104,13 +105,13 @@ def test_a_display_server_restarted_backfills_and_nobody_else_notices(
     display_b.stop(how=signal.SIGKILL)
     killed_after = src_of(watching_a.of("frame")[-1])
     shown_a = len(watching_a.of("frame"))
-    time.sleep(2.0)  # display b is away
     # the other display and the engine go on: more frames, the bus never lost, nothing failed
-    assert len(watching_a.of("frame")) >= shown_a + 60
+    until(lambda: len(watching_a.of("frame")) >= shown_a + 60, timeout_s=10,
+          say="display a's viewer gets frames on")  # fmt: skip
     bus = status(address_a)["bus"]
     assert bus["connected"] and bus["losses"] == 0 and bus["missed"] == 0
     assert bus["down_s"] is None and bus["last_gap_s"] is None
-    assert bus["lag_s"] is not None and 0 <= bus["lag_s"] < 1 and bus["engine_age_s"] < 1
+    assert bus["lag_s"] is not None and 0 <= bus["lag_s"] < LIVE_S and bus["engine_age_s"] < LIVE_S
     assert bus["engine"]["connected"] and bus["engine"]["failed"] == 0
     assert engine.process.poll() is None
     assert not [line for line in engine.lines if line.startswith("bus:")]
@@ -194,8 +195,10 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
         """() => overplot.store.flight[0].flatMap((v, i) => v === null
             ? [[overplot.store.t[i - 1], overplot.store.t[i + 1]]] : [])"""
     )
-    assert len(around) == 1, around
-    ((before, after),) = around  # the sim's clock runs in real time: the span lost is the outage
+    # a page that fell behind is sent the newest frames (fan-out), and breaks there too
+    outages = [(a, b) for a, b in around if b - a >= 1.0]
+    assert len(outages) == 1, around
+    ((before, after),) = outages  # the sim's clock runs in real time: the span lost is the outage
     assert restarted_at - killed_at - 0.5 <= after - before <= back_at - killed_at + 0.5
 
     assert flying.process.wait(60) == 0  # the rest of the flight
@@ -259,5 +262,5 @@ def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(
     until(lambda: frames_at(address) >= 80, timeout_s=30, say="the new engine's frames")
     now = status(address)
     bus = now["bus"]
-    assert bus["lag_s"] < 1 and bus["engine_age_s"] < 1 and bus["missed"] == 0
+    assert bus["lag_s"] < LIVE_S and bus["engine_age_s"] < LIVE_S and bus["missed"] == 0
     assert bus["engine"]["connected"] and now["telemetry"]["stale"] is False

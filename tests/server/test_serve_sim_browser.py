@@ -222,13 +222,15 @@ def assert_live_display(page: Page, probe: Any) -> float:
 
 def stored(page: Page) -> dict[str, Any]:
     """What the page's store holds: the time and maneuver columns, the measured columns by
-    channel, the linear prediction's, and the session (its trim and time of initialize)."""
+    channel, the linear prediction's, and the session (its trim and time of initialize); the
+    traces' breaks (store.js: a sample of nulls where frames did not come) left out."""
     return dict(
         page.evaluate(
             """() => {
                 const s = overplot.store, names = s.session.channels.map((c) => c.name);
-                const by = (cols) => Object.fromEntries(names.map((n, k) => [n, cols[k]]));
-                return {t: s.t, maneuver: s.maneuver, flight: by(s.flight), linear: s.pred.linear ? by(s.pred.linear) : {},
+                const kept = (column) => column.filter((_, i) => s.maneuver[i] !== null);
+                const by = (cols) => Object.fromEntries(names.map((n, k) => [n, kept(cols[k])]));
+                return {t: kept(s.t), maneuver: kept(s.maneuver), flight: by(s.flight), linear: s.pred.linear ? by(s.pred.linear) : {},
                         trim: s.session.trim, t_init: s.session.t_init,
                         predicted: names.filter((n, k) => s.session.channels[k].predicted.length)};
             }"""
