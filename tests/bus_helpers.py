@@ -1,10 +1,13 @@
-"""The bus tests' helpers (tests/server/test_bus_*.py): a real ``nats-server`` with JetStream in
-a temporary folder on a loopback port, ``overplot engine``, ``overplot serve --bus`` and
-``overplot sim`` as subprocesses whose stdout lines are read by a thread (so every wait is
-bounded), their HTTP API, and a websocket viewer that keeps the bytes it was sent."""
+"""The bus tests' helpers (issue 17, docs/bus.md): a real ``nats-server`` with JetStream in a
+temporary folder on a free loopback port, ``overplot engine``, ``serve --bus`` and ``sim``
+as subprocesses whose output lines are read with bounded waits, plain HTTP calls, what a
+stream holds read back by a JetStream client of the tests' own, and a websocket viewer that
+keeps every message as the bytes it was sent.
+"""
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import json
 import os
@@ -18,10 +21,13 @@ import threading
 import time
 import urllib.error
 import urllib.request
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 from typing import Any
 
+import nats
+from nats.js.api import DeliverPolicy
 from websockets.sync.client import ClientConnection
 
 from overplot.bank.bank import ModelBank
@@ -50,8 +56,15 @@ class Process:
     """An ``overplot`` command (or nats-server) in a subprocess; its stdout lines are read by
     a thread so that waiting for one is bounded."""
 
-    def __init__(self, args: list[str], log: Path, *, command: list[str] | None = None) -> None:
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    def __init__(
+        self,
+        args: list[str],
+        log: Path,
+        *,
+        command: list[str] | None = None,
+        env: dict[str, str] | None = None,
+    ) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
         env.pop("OVERPLOT_OPERATOR_TOKEN", None)
         self.log = log
         self.lines: list[str] = []
@@ -96,12 +109,23 @@ class Process:
         return code
 
 
-def start_nats(folder: Path, port: int | None = None) -> tuple[str, Process]:
+def start_nats(
+    folder: Path,
+    *,
+    port: int | None = None,
+    config: Path | None = None,
+    env: dict[str, str] | None = None,
+) -> tuple[str, Process]:
     """nats-server with JetStream stored in ``folder``, on ``port`` (else a free loopback
-    port), ready; started again on the same port and folder, it keeps its streams."""
+    port), ready: started again on the same port and folder, it keeps its streams; with
+    ``config``, started with it (its store: ``OVERPLOT_JETSTREAM_DIR``, set to ``folder``)."""
     port = port or free_port()
-    server = Process(["-a", "127.0.0.1", "-p", str(port), "-js", "-sd", str(folder)],
-                     folder / "nats.log", command=[NATS_SERVER])  # fmt: skip
+    if config is None:
+        args = ["-js", "-sd", str(folder)]
+    else:
+        args, env = ["-c", str(config)], {**(env or {}), "OVERPLOT_JETSTREAM_DIR": str(folder)}
+    server = Process([*args, "-a", "127.0.0.1", "-p", str(port)], folder / "nats.log",
+                     command=[NATS_SERVER], env=env)  # fmt: skip
 
     def answers() -> bool:
         with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.5):
@@ -112,11 +136,20 @@ def start_nats(folder: Path, port: int | None = None) -> tuple[str, Process]:
     return f"nats://127.0.0.1:{port}", server
 
 
-def start_engine(bank: ModelBank, url: str, folder: Path, *extra: str) -> tuple[Process, int]:
+def start_engine(
+    bank: ModelBank,
+    url: str,
+    folder: Path,
+    *extra: str,
+    testpoint: str = TESTPOINT,
+    env: dict[str, str] | None = None,
+) -> tuple[Process, int]:
+    """``overplot engine`` on ``url``, its UDP receiver on a free port (returned), its logs
+    and hard copies in ``folder``."""
     engine = Process(
         ["engine", "--bus", url, "--udp", "0", "--models", str(bank.folder), "--token", TOKEN,
-         "--testpoint", TESTPOINT, "--reports", str(folder / "reports"), *extra],
-        folder / "engine.stderr",
+         "--testpoint", testpoint, "--reports", str(folder / "reports"), *extra],
+        folder / "engine.stderr", env=env,
     )  # fmt: skip
     port = int(
         engine.wait_line(r"^telemetry udp: listening on 127\.0\.0\.1:(\d+)$", timeout_s=60)[1]
@@ -124,8 +157,13 @@ def start_engine(bank: ModelBank, url: str, folder: Path, *extra: str) -> tuple[
     return engine, port
 
 
-def start_display(url: str, stream: str, log: Path) -> tuple[Process, str]:
-    display = Process(["serve", "--bus", url, "--stream", stream, "--port", "0"], log)
+def start_display(
+    url: str, stream: str | None, log: Path, *more: str, env: dict[str, str] | None = None
+) -> tuple[Process, str]:
+    """``overplot serve --bus url``: of ``stream`` (and the ``more`` of ``--stream X ...``),
+    None: every stream; the page's address."""
+    streams = [] if stream is None else ["--stream", stream]
+    display = Process(["serve", "--bus", url, *streams, *more, "--port", "0"], log, env=env)
     address = display.wait_line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", timeout_s=60)[1]
     return display, address
 
@@ -163,6 +201,33 @@ def status(url: str) -> dict[str, Any]:
     return body
 
 
+def published(url: str, stream: str) -> list[tuple[str, bytes]]:
+    """What the stream holds now, in order, read by a JetStream client of the test's own."""
+
+    async def read() -> list[tuple[str, bytes]]:
+        client = await nats.connect(url)
+        try:
+            js = client.jetstream()
+            info = await js.stream_info("OVERPLOT_" + stream.upper().replace("-", "_"))
+            sub = await js.subscribe(
+                f"overplot.{stream}.*", ordered_consumer=True, deliver_policy=DeliverPolicy.ALL
+            )
+            out = []
+            while not out or out[-1][0] < info.state.last_seq:  # the engine publishes on
+                msg = await sub.next_msg(timeout=5.0)
+                out.append((msg.metadata.sequence.stream, msg.subject.rsplit(".", 1)[1], msg.data))
+            return [(kind, data) for _, kind, data in out]
+        finally:
+            await client.close()
+
+    return asyncio.run(read())
+
+
+def frames_since_session(held: list[tuple[str, bytes]]) -> list[bytes]:
+    last = max(i for i, (kind, _) in enumerate(held) if kind == "session")
+    return [data for kind, data in held[last:] if kind in ("frames", "paired")]
+
+
 class Viewer:
     """A websocket viewer keeping every message as the bytes it was sent."""
 
@@ -188,7 +253,52 @@ class Viewer:
         self._reader.join(5)
 
 
-def stream_of(bank: ModelBank) -> str:
-    """The engine's default stream name: the test point's aircraft, else ``demo``."""
-    aircraft = {e["testpoint"]: e.get("aircraft") for e in bank.entries}[TESTPOINT]
-    return str(aircraft or "demo")
+OTHER_TESTPOINT = "DEMO-TP2-500FPS-H05K"  # the demo bank's other test point, another condition
+STREAMS = {"alpha": TESTPOINT, "bravo": OTHER_TESTPOINT}  # two engines, one a test point
+FEED_SCRIPT = "x29-demo"  # 34 s of flight, long enough for the tests on a running pair
+
+
+@contextlib.contextmanager
+def two_streams(bank: ModelBank, folder: Path) -> Iterator[dict[str, Any]]:
+    """nats-server; ``every``, a display of every stream started before there is any (its
+    first answers kept as ``early``); an engine per ``STREAMS`` fed by its own ``overplot
+    sim`` (each at its test point's condition: no frame of one is a frame of the other);
+    ``two``, a display of ``--stream alpha --stream bravo``; all stopped on the way out."""
+    with contextlib.ExitStack() as stack:
+        url, server = start_nats(folder)
+        stack.callback(server.stop)
+        every_process, every = start_display(url, None, folder / "every.stderr")
+        stack.callback(every_process.stop)
+        early = {"streams": get(every, "api/streams"), "status": get(every, "api/status")}
+        engines: dict[str, Process] = {}
+        ports: dict[str, int] = {}
+        for name, testpoint in STREAMS.items():
+            (folder / name).mkdir()
+            engines[name], ports[name] = start_engine(
+                bank, url, folder / name, "--stream", name, testpoint=testpoint
+            )
+            stack.callback(engines[name].stop)
+        two_process, two = start_display(url, "alpha", folder / "two.stderr", "--stream", "bravo")
+        stack.callback(two_process.stop)
+        for name, testpoint in STREAMS.items():
+            flying = sim(ports[name], folder / f"sim-{name}.stderr", "--models", str(bank.folder),
+                         "--testpoint", testpoint, script=FEED_SCRIPT)  # fmt: skip
+            stack.callback(flying.stop)
+        for address in (every, two):
+            for name in STREAMS:
+                until(partial(flowing, address, name), timeout_s=60,
+                      say=f"{name}'s frames reach {address}")  # fmt: skip
+        yield {"url": url, "every": every, "two": two, "early": early, "engines": engines,
+               "every_process": every_process}  # fmt: skip
+
+
+def flowing(url: str, stream: str) -> bool:
+    """The display at ``url`` shows ``stream`` and has taken 80 of its frames."""
+    code, body = get(url, f"api/status?stream={stream}")
+    return code == 200 and body["telemetry"]["frames_accepted"] >= 80
+
+
+def stream_status(url: str, stream: str) -> dict[str, Any]:
+    code, body = get(url, f"api/status?stream={stream}")
+    assert code == 200, body
+    return body

@@ -41,7 +41,6 @@ from bus_helpers import (
     start_engine,
     start_nats,
     status,
-    stream_of,
     until,
 )
 from overplot.bank.bank import ModelBank
@@ -49,11 +48,6 @@ from overplot.record import read_recording
 
 PAGE_WAIT_MS = 10_000
 LIVE_S = 2.0  # a live stream's lag at most, on a loaded machine (40 Hz: 25 ms when idle)
-
-
-@pytest.fixture(scope="module")
-def stream(bank: ModelBank) -> str:
-    return stream_of(bank)
 
 
 @pytest.fixture
@@ -168,7 +162,7 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
     time.sleep(max(0.0, killed_at + 2.5 - time.time()))  # the bus stays down 2.5 s
 
     restarted_at = time.time()
-    _, server = start_nats(tmp_path, port)  # the same port and store: the stream is kept
+    _, server = start_nats(tmp_path, port=port)  # the same port and store: the stream is kept
     started(stack, server)
     page.locator("#st-bus-lost").wait_for(state="hidden", timeout=PAGE_WAIT_MS)
     page.locator("#st-stale").wait_for(state="hidden", timeout=PAGE_WAIT_MS)

@@ -37,7 +37,7 @@ from nats.js.errors import NotFoundError
 from overplot.pool import DataPool
 from overplot.server import messages
 from overplot.server.app import build_app
-from overplot.server.bus_link import BusLink
+from overplot.server.bus_link import BusDeniedError, BusLink
 from overplot.server.bus_subjects import (
     control_subject,
     every_kind,
@@ -57,6 +57,7 @@ log = logging.getLogger(__name__)
 
 REQUEST_TIMEOUT_S = 5.0
 RETRY_S = 1.0  # while the engine has not made its stream yet
+STATUS_INTERVAL_S = 0.25  # how often a display pushes the status to its viewers
 LATEST = ("session", "events", "status")  # taken first: the stream may hold them from long ago
 
 
@@ -72,9 +73,9 @@ class BusFollower:
         self._last_seq = 0
         self._floors: dict[str, int] = {}  # per kind: sequences up to it are taken or stale
         self._engine: dict[str, Any] | None = None
-        self._engine_at = 0.0  # the bus's timestamp of the engine's status, Unix s
         self._newest_frame_at: float | None = None  # the bus's timestamp, Unix s
         self._subscription: JetStreamContext.PushSubscription | None = None
+        self._engine_at: float | None = None  # the bus's timestamp of its newest status, Unix s
 
     async def run(self) -> None:
         self.link.on_back.append(self._resume)
@@ -129,7 +130,9 @@ class BusFollower:
             if raw.seq is None or raw.data is None:
                 continue
             self._floors[kind] = raw.seq
-            self._take(kind, raw.data, at=raw.time.timestamp() if raw.time else time.time())
+            if kind == "status" and raw.time is not None:
+                self._engine_at = raw.time.timestamp()
+            self._take(kind, raw.data)
         self._floors["*"] = self._floors.get("session", 0)
 
     async def _on(self, msg: Msg) -> None:
@@ -146,11 +149,13 @@ class BusFollower:
             return
         if kind in ("frames", "paired"):
             self._newest_frame_at = meta.timestamp.timestamp()
-        self._take(kind, msg.data, at=meta.timestamp.timestamp())
+        elif kind == "status":
+            self._engine_at = meta.timestamp.timestamp()
+        self._take(kind, msg.data)
 
-    def _take(self, kind: str, data: bytes, *, at: float) -> None:
+    def _take(self, kind: str, data: bytes) -> None:
         if kind == "status":
-            self._engine, self._engine_at = json.loads(data), at
+            self._engine = json.loads(data)
         else:
             self.feed.receive(kind, data)
 
@@ -160,28 +165,30 @@ class BusFollower:
     # -- display.FeedHost ------------------------------------------------------------------
     def status(self) -> dict[str, Any]:
         """The engine's half of the status as it last published it, and the bus's."""
-        silent_s = None if self._engine is None else time.time() - self._engine_at
-        if self._engine is not None and silent_s is not None:
+        now = time.time()
+        silent_s = None if self._engine_at is None else now - self._engine_at
+        if self._engine is not None:
             out = dict(self._engine)
-            out["telemetry"] = aged(out["telemetry"], silent_s)
+            if silent_s is not None:
+                out["telemetry"] = aged(out["telemetry"], silent_s)
         else:
             out = engine_status(
                 None, stats=TelemetryStats(), subscription_lost=0, internal_errors=0
             )
-        lag_s = None if self._newest_frame_at is None else time.time() - self._newest_frame_at
+        lag_s = None if self._newest_frame_at is None else now - self._newest_frame_at
         out["bus"] = {
             "url": self.link.url,
             "stream": self.stream,
             "connected": self.link.connected,
             "lag_s": lag_s,
             "missed": self.missed,
-            "engine_age_s": silent_s,
             "messages": self.messages,
             "losses": self.link.losses,
             "down_s": self.link.down_s(),
             "last_gap_s": self.link.last_gap_s,
             "last_gap_end": self.link.last_gap_end,
             "engine": out.get("bus"),
+            "engine_age_s": silent_s,
         }
         return out
 
@@ -203,9 +210,14 @@ class BusFollower:
         """``action`` done by the engine, or refused there (``RequestError``, its status)."""
         data = messages.encode({"token": token, "body": parsed})
         try:
-            reply = await self.link.client.request(
-                control_subject(self.stream, action), data, timeout=REQUEST_TIMEOUT_S
+            reply = await self.link.request(
+                control_subject(self.stream, action), data, timeout_s=REQUEST_TIMEOUT_S
             )
+        except BusDeniedError:  # a viewers-only display's bus user (docs/bus.md)
+            raise RequestError(
+                "this display server may not send control requests (its bus user is a viewer's)",
+                status=403,
+            ) from None
         except NoRespondersError:
             raise RequestError(f"no engine answers on stream {self.stream}", status=503) from None
         except NatsTimeout:
@@ -227,6 +239,17 @@ def aged(telemetry: dict[str, Any], silent_s: float) -> dict[str, Any]:
     age += silent_s
     stale = bool(telemetry.get("stale")) or age > STALE_PERIODS * telemetry["frame_period_s"]
     return telemetry | {"data_age_s": round(age, 4), "stale": stale}
+
+
+def follower_display(link: BusLink, stream: str, report_dir: Path) -> Display:
+    """The display of ``stream`` on ``link``'s bus: its own follower, feed and viewers."""
+    viewers = Broadcaster()
+    follower = BusFollower(link, stream, viewers)
+    return Display(
+        bank=None, pool=DataPool(), host=follower, live=None, remote=follower,
+        viewers=viewers, stats=TelemetryStats(), report_dir=report_dir,
+        operator_token="", status_interval_s=STATUS_INTERVAL_S,
+    )  # fmt: skip
 
 
 def serve_bus(
@@ -251,13 +274,7 @@ def serve_bus(
     async def main() -> None:
         link = BusLink(url, name=f"overplot-display-{stream}", announce=announce)
         await link.connect()
-        viewers = Broadcaster()
-        follower = BusFollower(link, stream, viewers)
-        display = Display(
-            bank=None, pool=DataPool(), host=follower, live=None, remote=follower,
-            viewers=viewers, stats=TelemetryStats(), report_dir=report_dir,
-            operator_token="", status_interval_s=0.25,
-        )  # fmt: skip
+        display = follower_display(link, stream, report_dir)
         server = DisplayServer(build_app(display), host=host, port=port, announce=announce)
         try:
             await server.start()
