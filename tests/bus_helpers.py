@@ -110,11 +110,16 @@ class Process:
 
 
 def start_nats(
-    folder: Path, *, config: Path | None = None, env: dict[str, str] | None = None
+    folder: Path,
+    *,
+    port: int | None = None,
+    config: Path | None = None,
+    env: dict[str, str] | None = None,
 ) -> tuple[str, Process]:
-    """nats-server with JetStream stored in ``folder``, on a free loopback port, ready; with
+    """nats-server with JetStream stored in ``folder``, on ``port`` (else a free loopback
+    port), ready: started again on the same port and folder, it keeps its streams; with
     ``config``, started with it (its store: ``OVERPLOT_JETSTREAM_DIR``, set to ``folder``)."""
-    port = free_port()
+    port = port or free_port()
     if config is None:
         args = ["-js", "-sd", str(folder)]
     else:
