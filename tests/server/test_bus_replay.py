@@ -2,7 +2,7 @@
 processes: a real ``nats-server``, one ``overplot engine`` fed by ``overplot sim`` over UDP and
 recording locally, then ``overplot replay --bus`` of the stream the engine left on the bus.
 
-The bus's path (the engine's ``raw`` datagrams, read back by ``server/bus_replay.py``) is judged
+The bus's path (the engine's ``raw`` datagrams, read back by ``bus/replay.py``) is judged
 against an independent one: the engine's own recording (Arrow, float64), written out here as a
 Parquet file with pyarrow and replayed as a file. Both must give the same frames, and so the
 same maneuvers, metrics and verdicts. The time forms of ``--since`` are checked against their

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from overplot.bus.subjects import DEFAULT_STREAM, HISTORY_S
 from overplot.cli.app import MaxManeuverOpt, app, fail, positive
 from overplot.cli.live import (
     Ch10UdpOpt,
@@ -23,7 +24,6 @@ from overplot.cli.live import (
     live_setup,
 )
 from overplot.compare.maneuver import MAX_MANEUVER_S
-from overplot.server.bus_subjects import DEFAULT_STREAM, HISTORY_S
 
 
 @app.command()
@@ -61,8 +61,8 @@ def engine(
     token. Ctrl-C stops."""
     import asyncio
 
+    from overplot.bus.subjects import check_stream
     from overplot.server.bus_engine import run_engine
-    from overplot.server.bus_subjects import check_stream
 
     if udp is None and ch10_udp is None and replay is None:
         fail("engine needs telemetry: --udp PORT, --ch10-udp PORT or --replay FILE")

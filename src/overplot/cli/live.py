@@ -146,9 +146,9 @@ def serve(
         given = [flag for flag, value in engine_only.items() if value is not None]
         if given:
             fail(f"serve --bus displays an engine's stream: {', '.join(given)} are the engine's")
+        from overplot.bus.subjects import check_stream
         from overplot.server.bus_display import serve_bus
         from overplot.server.bus_streams import EVERY, serve_streams
-        from overplot.server.bus_subjects import check_stream
 
         names = list(dict.fromkeys(stream or [EVERY]))
         names = [name if name == EVERY else check_stream(name) for name in names]

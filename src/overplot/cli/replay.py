@@ -16,8 +16,8 @@ from overplot.cli.app import MaxManeuverOpt, app, fail, finite, non_negative
 from overplot.compare.maneuver import MAX_MANEUVER_S
 
 if TYPE_CHECKING:  # imported when the command runs, not when the CLI starts
+    from overplot.bus.replay import BusSource
     from overplot.report import ManeuverRecord
-    from overplot.server.bus_replay import BusSource
 
 # The forms of --since and --until, read by parse_when.
 WHEN = "an ISO 8601 time (UTC unless it gives an offset), or back from now: -90s, -10m, -2h, -1d"
@@ -132,7 +132,7 @@ def _bus_source(
     channel_map: Path | None,
 ) -> BusSource:
     """The bus's session that ``replay --bus`` reads, its times parsed once, here."""
-    from overplot.server.bus_replay import BusSource
+    from overplot.bus.replay import BusSource
 
     if file is not None:
         fail("replay reads a FILE or --bus, not both")
@@ -181,7 +181,7 @@ def run_file(
     if isinstance(file, Path):
         frames = open_frames(file, ChannelMap.load(channel_map) if channel_map else None)
     else:
-        from overplot.server.bus_replay import read_bus  # the bus's client only for the bus
+        from overplot.bus.replay import read_bus  # the bus's client only for the bus
 
         frames = read_bus(file)
     printed: list[ManeuverRecord] = []

@@ -34,17 +34,17 @@ from nats.js.api import ConsumerConfig, DeliverPolicy
 from nats.js.client import JetStreamContext
 from nats.js.errors import NotFoundError
 
-from overplot.pool import DataPool
-from overplot.server import messages
-from overplot.server.app import build_app
-from overplot.server.bus_link import BusDeniedError, BusLink
-from overplot.server.bus_subjects import (
+from overplot.bus.link import BusDeniedError, BusLink
+from overplot.bus.subjects import (
     control_subject,
     every_kind,
     kind_of,
     stream_name,
     subject,
 )
+from overplot.pool import DataPool
+from overplot.server import messages
+from overplot.server.app import build_app
 from overplot.server.display import Display
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError

@@ -3,7 +3,7 @@ printer) with no web display, publishing its viewer messages to the bus as they 
 encoded, and answering the operator's control requests (docs/bus.md).
 
 - ``BusPublisher`` is the feed's sink (``viewer_feed.FeedSink``): each message onto its
-  subject (``bus_subjects``) in order, from one task, so the engine never waits for the bus.
+  subject (``bus.subjects``) in order, from one task, so the engine never waits for the bus.
   While the bus is down a message is not published: it is counted (``failed``), the engine
   and its recording go on.
 - ``answer`` is a control request's answer: the token is checked by the HTTP API's rule
@@ -15,7 +15,7 @@ encoded, and answering the operator's control requests (docs/bus.md).
   only ``--history-s``), the engine's status every ``STATUS_INTERVAL_S``.
 - Every telemetry frame the engine takes from its pool goes on ``raw`` as the overplot
   datagram, encoded once, with the schema announced by the datagram's rule
-  (``publish_raw``; ``bus_replay`` reads them back for ``replay --bus``).
+  (``publish_raw``; ``bus.replay`` reads them back for ``replay --bus``).
 """
 
 from __future__ import annotations
@@ -37,10 +37,10 @@ from nats.js.api import StorageType
 from nats.js.errors import BadRequestError, NotFoundError
 
 from overplot.bank.bank import ModelBank
+from overplot.bus.link import BusLink
+from overplot.bus.subjects import control_subject, stream_name, subject, subjects
 from overplot.pool import DataPool, Subscription
 from overplot.server import messages
-from overplot.server.bus_link import BusLink
-from overplot.server.bus_subjects import control_subject, stream_name, subject, subjects
 from overplot.server.control import ACTIONS, TITLES, perform, refusal, refused
 from overplot.server.display import is_operator
 from overplot.server.fanout import Broadcaster

@@ -19,10 +19,10 @@ from typing import Any
 
 from nats.errors import Error as NatsError
 
+from overplot.bus.link import BusLink
+from overplot.bus.subjects import STREAM_PREFIX, stream_name, stream_of
 from overplot.server.app import build_app, start, stop
 from overplot.server.bus_display import follower_display
-from overplot.server.bus_link import BusLink
-from overplot.server.bus_subjects import stream_name, stream_of
 from overplot.server.display import Display, stream_entry
 from overplot.server.messages import RequestError
 from overplot.server.run import DisplayServer
@@ -31,7 +31,6 @@ log = logging.getLogger(__name__)
 
 EVERY = "*"  # ``--stream '*'`` (or none): every stream on the bus
 DISCOVER_S = 2.0
-PREFIX = "OVERPLOT_"  # bus_subjects.stream_name's
 
 
 class BusStreams:
@@ -74,7 +73,7 @@ class BusStreams:
         found = set()
         for info in infos:
             config = info.config
-            if not config.name or not config.name.startswith(PREFIX):
+            if not config.name or not config.name.startswith(STREAM_PREFIX):
                 continue
             for name in config.subjects or []:
                 stream = stream_of(name)

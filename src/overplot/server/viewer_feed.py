@@ -19,7 +19,7 @@ MAX_EVENTS_SENT = 200
 
 class FeedSink(Protocol):
     """Somewhere else the feed's messages go, as encoded (the bus: ``bus_engine``); ``kind``
-    is a ``bus_subjects.KINDS``: ``session``, ``frames``, ``paired``, ``events``,
+    is a ``bus.subjects.KINDS``: ``session``, ``frames``, ``paired``, ``events``,
     ``hardcopies``."""
 
     def publish(self, kind: str, data: bytes) -> None: ...

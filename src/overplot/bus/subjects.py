@@ -5,10 +5,11 @@ subjects one a kind of viewer message, and the engine's control requests.
   ``ViewerFeed`` emits (``session``, ``frames`` before a model tick, ``paired`` with one,
   ``events``, ``hardcopies`` the quick look of a printed maneuver), ``maneuvers`` (reserved),
   ``status`` the engine's half of ``/api/status``, and ``raw`` every telemetry frame the
-  engine took, as the overplot datagram (schema announcements among them: ``bus_replay``);
+  engine took, as the overplot datagram (schema announcements among them: ``bus.replay``);
   kept in the stream ``OVERPLOT_<STREAM>`` for ``HISTORY_S``.
-- ``overplot.<stream>.control.<action>`` for each of ``ACTIONS``: requests to the engine,
-  answered, never stored (the stream's subjects are one token deep, these are two).
+- ``overplot.<stream>.control.<action>``, one an operator's action (``server/control.py``
+  lists them; the engine refuses one it does not know): requests to the engine, answered,
+  never stored (the stream's subjects are one token deep, these are two).
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ import re
 from overplot.errors import OverplotError
 
 KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status", "raw")
-ACTIONS = ("testpoint", "initialize", "halt", "operator")
 HISTORY_S = 300.0  # how long the stream keeps what was published (``--history-s``)
 DEFAULT_STREAM = "demo"
+STREAM_PREFIX = "OVERPLOT_"  # of every JetStream stream the engines make
 _NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")  # one subject token, and a stream name
 
 
@@ -37,7 +38,7 @@ def check_stream(name: str) -> str:
 
 def stream_name(stream: str) -> str:
     """The JetStream stream of ``stream``: ``OVERPLOT_<STREAM>``."""
-    return "OVERPLOT_" + check_stream(stream).upper().replace("-", "_")
+    return STREAM_PREFIX + check_stream(stream).upper().replace("-", "_")
 
 
 def subject(stream: str, kind: str) -> str:
@@ -70,6 +71,6 @@ def stream_of(subject_name: str) -> str | None:
 
 
 def control_subject(stream: str, action: str) -> str:
-    if action not in ACTIONS and action != "*":
-        raise ValueError(f"unknown action {action!r}; expected one of {ACTIONS}")
+    if action != "*" and not _NAME.match(action):
+        raise ValueError(f"action {action!r} cannot be a subject token")
     return f"overplot.{check_stream(stream)}.control.{action}"

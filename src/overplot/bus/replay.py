@@ -24,10 +24,10 @@ from nats.errors import TimeoutError as NatsTimeout
 from nats.js.api import ConsumerConfig, DeliverPolicy
 from nats.js.errors import NotFoundError
 
+from overplot.bus.link import BusLink
+from overplot.bus.subjects import check_stream, stream_name, subject
 from overplot.channels import Schema
 from overplot.errors import DecodeError, OverplotError
-from overplot.server.bus_link import BusLink
-from overplot.server.bus_subjects import check_stream, stream_name, subject
 from overplot.telemetry.datagram import SchemaAnnouncement, decode_datagram
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.intake import InputReport
