@@ -1,4 +1,5 @@
-"""The demo's model bank, built on first use and cached.
+"""The demo's model bank (or another card file the package ships), built on first use and
+cached.
 
 The cache is ``$XDG_CACHE_HOME/overplot`` (``~/.cache/overplot``) unless given; the folder's
 name carries a hash of the demo cards and overplot's version, so an edited card or a new
@@ -29,17 +30,19 @@ def cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "overplot"
 
 
-def demo_bank(cache_dir: Path | None = None) -> Path:
-    """The folder of the demo's model bank; built when missing (a few tenths of a second)."""
-    text = resources.files("overplot").joinpath(DEMO_CARDS).read_text(encoding="utf-8")
+def demo_bank(cache_dir: Path | None = None, *, cards: str = DEMO_CARDS) -> Path:
+    """The folder of the model bank of ``cards`` (a card file of the package; the demo's by
+    default), named after the file (``demo-bank-<hash>``); built when missing (a few tenths
+    of a second)."""
+    text = resources.files("overplot").joinpath(cards).read_text(encoding="utf-8")
     digest = hashlib.sha256(f"{__version__}\n{text}".encode()).hexdigest()[:12]
     root = cache_dir or cache_root()
-    folder = root / f"demo-bank-{digest}"
+    folder = root / f"{Path(cards).stem}-bank-{digest}"
     if not (folder / "index.json").is_file():
         root.mkdir(parents=True, exist_ok=True)
         building = Path(tempfile.mkdtemp(prefix="demo-bank-", dir=root))
         try:
-            build_bank(parse_cards(text, source=DEMO_CARDS), building)
+            build_bank(parse_cards(text, source=cards), building)
             with contextlib.suppress(OSError):  # another process got there first: use its
                 building.rename(folder)
         finally:

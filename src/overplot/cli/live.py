@@ -35,6 +35,11 @@ def demo(
     port: int = typer.Option(
         8040, help="Port of the web display on 127.0.0.1.", callback=valid_port
     ),
+    aircraft: str = typer.Option(
+        "demo",
+        help="demo (one elevator, a 21-state pitch model) or x29like (canard, flaperon and "
+        "strake flap, 43 states).",
+    ),
 ) -> None:
     """Fly the demonstration aircraft and overplot prediction against flight, live or headless.
 
@@ -43,7 +48,14 @@ def demo(
     the session (its UTC start and test point)."""
     from overplot.cli.demo_run import run_demo
 
-    run_demo(headless=headless, duration_s=duration, out_dir=out, port=port, realtime=realtime)
+    run_demo(
+        headless=headless,
+        duration_s=duration,
+        out_dir=out,
+        port=port,
+        realtime=realtime,
+        aircraft=aircraft,
+    )
 
 
 ModelsOpt = Annotated[

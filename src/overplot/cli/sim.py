@@ -55,7 +55,8 @@ def _condition(
 @app.command()
 def sim(
     aircraft: Annotated[
-        str | None, typer.Option(help="The aircraft to fly: demo (the default) or jsbsim:NAME.")
+        str | None,
+        typer.Option(help="The aircraft to fly: demo (the default), x29like or jsbsim:NAME."),
     ] = None,
     script: Annotated[
         str,
@@ -109,9 +110,8 @@ def sim(
 
     At the script's condition, or --vt/--mach with --alt, or a model bank's --testpoint."""
     from overplot.channels import Schema
-    from overplot.sim.flight import TELEMETRY_CHANNELS
     from overplot.sim.pilot import script as named_script
-    from overplot.sim.run import fly, frame_period_s
+    from overplot.sim.run import aircraft_channels, fly, frame_period_s
     from overplot.sim.sinks import TelemetrySinks, truth_path, write_truth
 
     if out is None and udp is None and ch10_udp is None:
@@ -130,7 +130,7 @@ def sim(
     dt_s = frame_period_s(flown, rate_hz)  # known before a file is opened (an FCS's own rate)
     try:
         sinks = TelemetrySinks(
-            Schema.of(TELEMETRY_CHANNELS),
+            Schema.of(aircraft_channels(flown)),
             frame_rate_hz=1.0 / dt_s,
             out=out,
             udp=udp,

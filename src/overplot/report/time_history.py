@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 
 from matplotlib.figure import Figure
 
-from overplot.channels import PRIMARY_SURFACES
+from overplot.channels import SURFACES
 from overplot.lti.card import SurfaceLimits
 from overplot.report.events import shade_events
 from overplot.report.maneuver import ManeuverRecord
@@ -54,7 +54,9 @@ def draw_channels(fig: Figure, record: ManeuverRecord, channels: Sequence[str]) 
 
 
 def draw_surfaces(fig: Figure, record: ManeuverRecord, limits: Mapping[str, SurfaceLimits]) -> None:
-    surfaces = [s for s in PRIMARY_SURFACES if s in record.rates or s in record.flight]
+    # The aircraft's own surfaces, those the flight or its rates carry (the demo's elevator,
+    # aileron, rudder; the x29like's canard, flap, strake besides), in the channels' order.
+    surfaces = [s for s in SURFACES if s in record.rates or s in record.flight]
     grid = fig.add_gridspec(
         len(surfaces), 2, left=0.07, right=0.98, top=0.92, bottom=0.08, hspace=0.35, wspace=0.2
     )

@@ -10,19 +10,26 @@ paper's post-flight nonlinear simulation flew the same aerodynamic data base.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from overplot.aircraft.model import AircraftModel, TrimPoint
-from overplot.channels import PRIMARY_SURFACES, STANDARD_CHANNELS, SURFACES
-from overplot.errors import AircraftError
+from overplot.channels import STANDARD_CHANNELS, SURFACES
 from overplot.fcs.closed_loop import ClosedLoopAircraft
+from overplot.fcs.demo import DEMO_FCS
 from overplot.fcs.description import FlightControlSystem
 from overplot.fcs.hardware import limits_reached
 
-# The standard channels this aircraft has: all but the surfaces it lacks.
-TELEMETRY_CHANNELS = tuple(
-    c for c in STANDARD_CHANNELS if c not in SURFACES or c in PRIMARY_SURFACES
-)
+
+def telemetry_channels(surfaces: Iterable[str]) -> tuple[str, ...]:
+    """The standard channels of an aircraft with ``surfaces`` (its flight-control system's
+    actuators, ``FlightControlSystem.surfaces``): all but the surfaces it lacks."""
+    has = set(surfaces)
+    return tuple(c for c in STANDARD_CHANNELS if c not in SURFACES or c in has)
+
+
+TELEMETRY_CHANNELS = telemetry_channels(DEMO_FCS.surfaces)
+"""The demo's telemetry (and a JSBSim aircraft's: the same three primary surfaces)."""
 
 
 @dataclass
@@ -58,14 +65,9 @@ class FlightSimulator(ClosedLoopAircraft):
         *,
         substeps: int = 10,
     ) -> None:
-        untelemetered = [s for s in fcs.surfaces if s not in TELEMETRY_CHANNELS]
-        if untelemetered:  # the telemetry's channel set is the demo's, one for every flight
-            raise AircraftError(
-                f"{aircraft.name}: the simulator's telemetry carries {', '.join(PRIMARY_SURFACES)}"
-                f" only, not {', '.join(untelemetered)}; it cannot fly this aircraft yet"
-            )
         super().__init__(aircraft, fcs, trim_point, substeps=substeps)
         self.limits = LimitRecord()
+        self.channels = telemetry_channels(fcs.surfaces)
 
     def after_fine_step(self) -> None:
         for i, surface in enumerate(self.surfaces):
@@ -79,4 +81,4 @@ class FlightSimulator(ClosedLoopAircraft):
         surfaces = {s: self.actuator_state[i][0] for i, s in enumerate(self.surfaces)}
         throttle = float(self.u[self._controls.index("throttle")])
         values = {**y, **surfaces, **pilot, "throttle": throttle}
-        return {c: values[c] for c in TELEMETRY_CHANNELS}
+        return {c: values[c] for c in self.channels}

@@ -16,7 +16,12 @@ from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
 from overplot.errors import AircraftError
 from overplot.fcs.demo import flight_control_system
-from overplot.sim.flight import TELEMETRY_CHANNELS, FlightSimulator, LimitRecord
+from overplot.sim.flight import (
+    TELEMETRY_CHANNELS,
+    FlightSimulator,
+    LimitRecord,
+    telemetry_channels,
+)
 from overplot.sim.measurement import Instrumentation
 from overplot.sim.pilot import Pilot, Script
 
@@ -42,6 +47,14 @@ def frame_period_s(aircraft: str, rate_hz: float | None = None) -> float:
             f"{rate_hz:g} Hz (another rate needs a jsbsim: aircraft)"
         )
     return dt_s
+
+
+def aircraft_channels(aircraft: str) -> tuple[str, ...]:
+    """The telemetry channels of ``aircraft`` as the simulator flies it: a built-in aircraft's
+    surfaces are its flight-control system's, a JSBSim aircraft's the primary three."""
+    if aircraft.startswith("jsbsim:"):
+        return TELEMETRY_CHANNELS
+    return telemetry_channels(flight_control_system(aircraft).surfaces)
 
 
 def level_condition(plan: Script, condition: FlightCondition | None) -> FlightCondition:
@@ -151,7 +164,7 @@ def fly(
         }
     pilot = pilot or Pilot(plan, dt_s=dt_s, seed=seed)
     instruments = Instrumentation(seed=seed + 1, enabled=instrumented)
-    flight = Flight(channels=TELEMETRY_CHANNELS)
+    flight = Flight(channels=aircraft_channels(aircraft))
     frames = round(plan.duration_s / dt_s)
     start = time.monotonic()
     for k in range(frames):

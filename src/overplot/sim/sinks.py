@@ -33,11 +33,18 @@ class _Sender:
 TELEMETRY_SCHEMA = Schema.of(TELEMETRY_CHANNELS)
 
 
-def telemetry_frame(t_s: float, values: Mapping[str, float], *, seq: int | None = None) -> Frame:
-    """One simulator frame as the telemetry carries it: the standard channels, rounded to
-    float32 (the telemetry's own resolution), so that every path carries identical values."""
-    row = np.array([values[c] for c in TELEMETRY_SCHEMA.names], dtype=np.float64)
-    return Frame(t_s, TELEMETRY_SCHEMA, float32_exact(row), seq=seq)
+def telemetry_frame(
+    t_s: float,
+    values: Mapping[str, float],
+    *,
+    schema: Schema = TELEMETRY_SCHEMA,
+    seq: int | None = None,
+) -> Frame:
+    """One simulator frame as the telemetry carries it: the channels of ``schema`` (the
+    demo's by default; a flight's own: ``Schema.of(flight.channels)``), rounded to float32
+    (the telemetry's own resolution), so that every path carries identical values."""
+    row = np.array([values[c] for c in schema.names], dtype=np.float64)
+    return Frame(t_s, schema, float32_exact(row), seq=seq)
 
 
 def host_port(text: str) -> tuple[str, int]:
@@ -72,7 +79,7 @@ class TelemetrySinks:
         self.frames = 0
 
     def send(self, t_s: float, values: Mapping[str, float]) -> None:
-        frame = telemetry_frame(t_s, values, seq=self.frames)
+        frame = telemetry_frame(t_s, values, schema=self.schema, seq=self.frames)
         for writer in self._writers:
             writer.write(frame)
         self.frames += 1
