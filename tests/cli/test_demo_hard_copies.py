@@ -151,3 +151,30 @@ def test_the_hard_copy_carries_the_quick_look(demo: Path) -> None:
     verdict = lateral.split("derivatives the flight says are wrong:")[1].splitlines()[0]
     wrong = verdict.split(";")[0]  # then the poorly determined, if any
     assert {"L_beta", "N_beta", "N_r"} <= {w.strip() for w in wrong.split(",")}
+
+
+# -- demo --aircraft x29like: the three pitch effectors on every hard copy -------------------
+@pytest.fixture(scope="module")
+def x29_demo(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    home = tmp_path_factory.mktemp("home-x29")
+    out = tmp_path_factory.mktemp("demo-x29")
+    run = overplot(
+        "demo", "--aircraft", "x29like", "--headless", "--duration", "30", "--out", str(out),
+        cwd=out, env_home=home,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    return out
+
+
+def test_the_x29like_demo_prints_canard_flap_and_strake_with_their_rates(x29_demo: Path) -> None:
+    pdfs = sorted(x29_demo.glob("*-X29-TP1-600FPS-H10K-maneuver-*.pdf"))
+    assert len(pdfs) == 3  # the doublets, the rap, the lateral maneuvers
+    for pdf in pdfs:
+        surfaces = pdftotext(pdf).split("Surfaces: measured positions and rates")[1]
+        for surface in ("canard_deg", "flap_deg", "strake_deg", "aileron_deg", "rudder_deg"):
+            assert surface in surfaces
+        assert "elevator_deg" not in surfaces  # the x29like has none
+        assert surfaces.count("rate (deg/s)") == 5  # each surface's rate beside its position
+    rap = pdftotext(pdfs[1])
+    assert "rate_saturation" in rap and "rate limit 15 deg/s" in rap  # the canard's
+    assert "canard: the linear model demanded" in rap
