@@ -10,17 +10,24 @@ Steppers alone), the engine without the nonlinear prediction, and iterating the 
 without the engine.
 Targets (issue 6): p99 <= 1 ms; replay >= 200x real time; resident memory after two hours
 within 10 % of its value after ten minutes (issue 14: with a held input and in quiet flight too).
+
+The larger model (issue 20): the same latencies and replay for the x29like (its stick-driven
+pitch model of 43 states, three surfaces) flying the same scripts, against the demo's measured
+in the same run. ``--no-soak`` leaves the two-hour soaks out.
 """
 
 from __future__ import annotations
 
+import sys
 import tempfile
 import time
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from cards import X29LIKE, testpoint_cards
 from overplot.bank.bank import ModelBank
 from overplot.bank.build import build_bank
 from overplot.bank.testpoints import parse_cards
@@ -51,13 +58,14 @@ def rss_mb() -> float:
     return float("nan")
 
 
-def demo_frames() -> tuple[list[Frame], float]:
-    """x29-fig6 then x29-fig7, as one stream of frames (the demo's sequence)."""
+def demo_frames(aircraft: str = "demo") -> tuple[list[Frame], float]:
+    """x29-fig6 then x29-fig7 flown by ``aircraft``, as one stream of frames (the demo's
+    sequence)."""
     schema: Schema | None = None
     frames: list[Frame] = []
     t0 = 0.0
     for name in ("x29-fig6", "x29-fig7"):
-        flight = fly(script(name), seed=1, t_offset_s=t0)
+        flight = fly(script(name), aircraft=aircraft, seed=1, t_offset_s=t0)
         schema = schema or Schema.of(flight.channels)
         frames += [
             Frame(t, schema, np.array([v[c] for c in schema.names])) for t, v in flight.frames
@@ -141,13 +149,11 @@ def live_soak(bank: ModelBank, folder: Path, *, pedal_in: float) -> dict[str, fl
     }
 
 
-def main() -> None:
-    folder = Path(tempfile.mkdtemp(prefix="overplot-bench-"))
-    text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
-    build_bank([p for p in parse_cards(text) if p.name == TESTPOINT], folder / "bank")
-    cards = ModelBank(folder / "bank").cards(TESTPOINT)
-    frames, cycle_s = demo_frames()
-
+def engine_figures(
+    cards: dict[str, Any], frames: list[Frame], cycle_s: float, folder: Path
+) -> dict[str, Any]:
+    """Per-frame latencies (us) with and without the nonlinear prediction, the models' bare
+    Stepper arithmetic, and replay's multiple of real time, of ``cards`` fed ``frames``."""
     # The nonlinear prediction's cost per frame: the whole engine with and without it.
     with_nonlinear = []
     engine = Engine(make_session(cards), keep_all=False)
@@ -190,7 +196,78 @@ def main() -> None:
     for frame in frames:
         frame.as_dict()
     loop_s = time.perf_counter() - start
-    realtime_x = cycle_s / replay_s
+    return {
+        "live": live,
+        "bare": bare_us,
+        "nonlinear": nonlinear_us,
+        "realtime_x": cycle_s / replay_s,
+        "loop_x": cycle_s / loop_s,
+    }
+
+
+def least_disturbed(
+    cards: dict[str, Any], frames: list[Frame], cycle_s: float, folder: Path, repeats: int
+) -> dict[str, float]:
+    """``engine_figures``' percentiles over ``repeats`` runs, each the best of them (the run
+    least disturbed by the machine's other work: a frame preempted costs a 4 ms tick)."""
+    runs = [engine_figures(cards, frames, cycle_s, folder / f"run{i}") for i in range(repeats)]
+    best: dict[str, float] = {}
+    for key in ("live", "nonlinear", "bare"):
+        for q in (50, 99):
+            best[f"{key} p{q}"] = min(float(np.percentile(r[key], q)) for r in runs)
+    best["realtime_x"] = max(r["realtime_x"] for r in runs)
+    return best
+
+
+def larger_model(demo_cards: dict[str, Any], folder: Path, repeats: int = 3) -> None:
+    """The x29like's figures (43-state pitch model) against the demo's, both measured here,
+    the best of ``repeats`` runs each."""
+    cards = testpoint_cards(*X29LIKE)
+    x29 = least_disturbed(cards, *demo_frames("x29like"), folder / "x29like", repeats)
+    demo = least_disturbed(demo_cards, *demo_frames(), folder / "demo", repeats)
+    orders = ", ".join(f"{axis} {c.model.order}" for axis, c in cards.items())
+    print()
+    header(
+        "demo",
+        f"x29like test point {X29LIKE[1]}: {orders} states, against the demo's 21 and 4; "
+        f"best of {repeats} runs each",
+    )
+    labels = {
+        "live": "per-frame latency",
+        "nonlinear": "with the nonlinear prediction",
+        "bare": "models' bare arithmetic",
+    }
+    for key, label in labels.items():
+        for q in (50, 99):
+            name = f"{key} p{q}"
+            row(f"x29like {label} p{q} (us) vs the demo's", x29[name], demo[name], digits=1)
+    row("x29like replay, multiples of real time vs the demo's", x29["realtime_x"],
+        demo["realtime_x"], digits=0, higher_is_better=True)  # fmt: skip
+
+
+def main(soak: bool = True) -> None:
+    folder = Path(tempfile.mkdtemp(prefix="overplot-bench-"))
+    text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
+    build_bank([p for p in parse_cards(text) if p.name == TESTPOINT], folder / "bank")
+    cards = ModelBank(folder / "bank").cards(TESTPOINT)
+    frames, cycle_s = demo_frames()
+    figures = engine_figures(cards, frames, cycle_s, folder)
+    live, bare_us, nonlinear_us = figures["live"], figures["bare"], figures["nonlinear"]
+    realtime_x, loop_x = figures["realtime_x"], figures["loop_x"]
+    if not soak:
+        header(
+            "baseline",
+            f"demo test point {TESTPOINT}: longitudinal 21 states (stick), "
+            f"lateral 4 states (surfaces), 40 Hz, recorder on",
+        )
+        for q in (50, 99):
+            row(f"per-frame latency p{q} (us) vs the models' bare arithmetic",
+                float(np.percentile(live, q)), float(np.percentile(bare_us, q)),
+                digits=1)  # fmt: skip
+        row("replay, multiples of real time vs iterating the frames alone", realtime_x, loop_x,
+            digits=0, higher_is_better=True)  # fmt: skip
+        larger_model(cards, folder)
+        return
 
     # Soak: two simulated hours through the live path, as fast as possible.
     engine = Engine(
@@ -246,7 +323,7 @@ def main() -> None:
     row(
         "replay, multiples of real time vs iterating the frames alone",
         realtime_x,
-        cycle_s / loop_s,
+        loop_x,
         digits=0,
         higher_is_better=True,
     )
@@ -281,7 +358,8 @@ def main() -> None:
             f"paired frames held (maximum maneuver {MAX_MANEUVER_S:g} s)"
         )
     print("targets: p99 <= 1000 us; replay >= 200x real time; RSS change within 10 %")
+    larger_model(cards, folder)
 
 
 if __name__ == "__main__":
-    main()
+    main(soak="--no-soak" not in sys.argv[1:])

@@ -3,6 +3,9 @@
 Each figure stands beside scipy.signal.dlsim and python-control's forced_response measured in
 the same run on the same model, and the table gives the ratios. Run: ``make bench``.
 Targets (issue 2): batch >= 20x faster than dlsim; Stepper p99 <= 20 microseconds per step.
+
+Then the package's own stick-driven pitch models (issue 20): the x29like's 43 states against
+the demo's 21, each with its stick deadband, the demo's measured in the same run.
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ import control
 import numpy as np
 import scipy.signal as sig
 
+from cards import DEMO, X29LIKE, testpoint_cards
+from overplot.lti.card import ModelCard
 from overplot.lti.simulate import Stepper, simulate
 from overplot.lti.statespace import StateSpace
 from table import best_of, header, row
@@ -42,6 +47,35 @@ def step_percentiles_us(step, u: np.ndarray) -> tuple[float, float]:
         step(u[k])
         samples[k] = clock() - start
     return float(np.percentile(samples, 50)) / 1e3, float(np.percentile(samples, 99)) / 1e3
+
+
+def card_figures(card: ModelCard, u: np.ndarray) -> tuple[float, float, float]:
+    """A card's model with its deadbands: Stepper p50 and p99 per step (us), batch of ``u`` (s)."""
+    stepper = Stepper(card.model, deadbands=card.deadbands)
+    for _ in range(2000):  # warm caches
+        stepper.step(u[0])
+    p50, p99 = step_percentiles_us(stepper.step, u[:50_000])
+    return p50, p99, best_of(5, lambda: simulate(card.model, u, deadbands=card.deadbands))
+
+
+def pitch_models(u: np.ndarray) -> None:
+    """The x29like's stick-driven pitch model against the demo's, in the same run."""
+    demo = testpoint_cards(*DEMO)["longitudinal"]
+    x29 = testpoint_cards(*X29LIKE)["longitudinal"]
+    stick = 0.5 * u  # inches, about the deadband's size and past it
+    ours, base = card_figures(x29, stick), card_figures(demo, stick)
+    print()
+    header(
+        f"demo {demo.model.order}",
+        f"stick-driven pitch models: x29like {X29LIKE[1]} ({x29.model.order} states, "
+        f"{len(x29.model.outputs)} outputs) vs demo {DEMO[1]} ({demo.model.order} states, "
+        f"{len(demo.model.outputs)} outputs)",
+    )
+    row("x29like Stepper p50 per step (us) vs the demo's", ours[0], base[0])
+    row("x29like Stepper p99 per step (us) vs the demo's", ours[1], base[1])
+    row("x29like batch, 1 h at 40 Hz (s) vs the demo's", ours[2], base[2], digits=4)
+    print(f"\nx29like batch throughput: {HOUR_FRAMES / ours[2] / 1e6:.1f} M steps/s "
+          f"(demo: {HOUR_FRAMES / base[2] / 1e6:.1f})")  # fmt: skip
 
 
 def main() -> None:
@@ -79,6 +113,7 @@ def main() -> None:
     row("batch, 1 h at 40 Hz (s) vs control.forced_response", batch_s, forced_s, digits=4)
     print(f"\nbatch throughput: {HOUR_FRAMES / batch_s / 1e6:.1f} M steps/s; "
           f"targets: batch >= 20x dlsim, Stepper p99 <= 20 us")  # fmt: skip
+    pitch_models(u)
 
 
 if __name__ == "__main__":
