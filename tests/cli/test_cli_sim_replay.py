@@ -65,6 +65,7 @@ def test_sim_then_replay_finds_the_rate_saturation_at_the_rap(tmp_path: Path, su
         (("sim", "--script", "fig99", "--out", "x.csv"), "no script 'fig99'"),
         (("sim", "--udp", "localhost", "--fast"), "expected HOST:PORT, got 'localhost'"),
         (("replay", "missing.csv", "--models", "bank", "--testpoint", "X"), "no model bank here"),
+        (("demo", "--aircraft", "f16", "--headless"), "the demo flies demo, x29like, not 'f16'"),
     ],
 )
 def test_bad_arguments_get_one_line(tmp_path: Path, args: tuple[str, ...], message: str) -> None:
