@@ -5,16 +5,23 @@ This is what the paper could do only after the flight (its Fig. 8): a prediction
 the aircraft through a rate saturation, which the linear model cannot. It starts from a trim
 of the model at the flight condition captured at initialize, and reports perturbations from
 that start, as the linear model does.
+
+It flies compiled (``fcs.compiled_loop``, about 0.07 ms a frame against 0.5-0.8 ms) where
+the airframe is the F-16 kernel's, as the demo's and x29like's are; ``compiled`` says whether
+it did.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
 from overplot.channels import PILOT_CONTROLS
 from overplot.fcs.closed_loop import ClosedLoopAircraft
+from overplot.fcs.compiled_loop import CompiledClosedLoop, compilable
 from overplot.fcs.demo import FLIGHT_CONTROL_SYSTEMS, flight_control_system
 from overplot.lti.card import ModelCard
 
@@ -33,7 +40,13 @@ class NonlinearPredictor:
         self.condition = dict(condition)
         self._outputs = outputs
         self._loop: ClosedLoopAircraft | None = None
+        self._compiled: CompiledClosedLoop | None = None
         self._start: dict[str, float] = {}
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the closed loop flies compiled (False: in Python, about ten times slower)."""
+        return compilable(self._loop) if self._loop is not None else False
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -50,6 +63,7 @@ class NonlinearPredictor:
         alt = trim.get("alt_ft", self.condition["alt_ft"])
         point = trim_aircraft(self.model, FlightCondition(alt_ft=alt, vt_fps=vt))
         self._loop = ClosedLoopAircraft(self.model, self.fcs, point)
+        self._compiled = CompiledClosedLoop(self._loop) if compilable(self._loop) else None
         self._start = self._read()
 
     def _read(self) -> dict[str, float]:
@@ -64,8 +78,13 @@ class NonlinearPredictor:
         frame instant before the frame is flown (as the telemetry samples)."""
         if self._loop is None:
             raise RuntimeError("the nonlinear prediction is stepped before it was reset")
-        now = self._read()
         start = self._start
+        if self._compiled is not None:
+            loop = self._compiled
+            row = loop.fly(np.array([inputs[name] for name in PILOT_CONTROLS]))[0]
+            now = dict(zip((*loop.output_names, *loop.surfaces), row.tolist(), strict=True))
+            return {c: now[c] - start[c] for c in self._outputs if c in now}
+        now = self._read()
         out = {c: now[c] - start[c] for c in self._outputs if c in now}
         self._loop.advance_frame({name: inputs[name] for name in PILOT_CONTROLS})
         return out
