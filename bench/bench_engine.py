@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from overplot.aircraft.model import FlightCondition
+from overplot.aircraft.registry import make_aircraft, trim_aircraft
 from overplot.bank.bank import ModelBank
 from overplot.bank.build import build_bank
 from overplot.bank.testpoints import parse_cards
@@ -28,6 +30,9 @@ from overplot.channels import Schema
 from overplot.compare.maneuver import MAX_MANEUVER_S, TOO_LONG
 from overplot.compare.replay import Engine, make_session, replay
 from overplot.compare.session import ComparisonSession
+from overplot.fcs.closed_loop import ClosedLoopAircraft
+from overplot.fcs.compiled_loop import CompiledClosedLoop
+from overplot.fcs.demo import flight_control_system
 from overplot.lti.simulate import Stepper
 from overplot.pool import DataPool
 from overplot.record import Recorder
@@ -141,7 +146,30 @@ def live_soak(bank: ModelBank, folder: Path, *, pedal_in: float) -> dict[str, fl
     }
 
 
+def closed_loop_ms(aircraft: str, frames: int = 800) -> tuple[float, float]:
+    """The nonlinear closed loop alone (issue 18): ms a frame compiled, and in Python, over
+    the same 20 s of doublets and a rap from a trim at 600 ft/s and 10,000 ft."""
+    model, fcs = make_aircraft(aircraft), flight_control_system(aircraft)
+    point = trim_aircraft(model, FlightCondition(alt_ft=10000.0, vt_fps=600.0))
+    pilot = np.zeros((frames, 3))
+    pilot[40:60, 0], pilot[60:80, 0], pilot[200:206, 0], pilot[300:320, 1] = 0.5, -0.5, -3, 0.5
+    CompiledClosedLoop(ClosedLoopAircraft(model, fcs, point)).fly(pilot[:2])  # compile, load
+    compiled = CompiledClosedLoop(ClosedLoopAircraft(model, fcs, point))
+    start = time.perf_counter()
+    for frame in pilot:  # a frame a call, as the engine steps it
+        compiled.fly(frame)
+    compiled_ms = (time.perf_counter() - start) / frames * 1e3
+    python = ClosedLoopAircraft(model, fcs, point)
+    start = time.perf_counter()
+    for frame in pilot:
+        python.true_outputs()
+        python.advance_frame({"stick_pitch_in": frame[0], "stick_roll_in": frame[1],
+                              "pedal_in": frame[2]})  # fmt: skip
+    return compiled_ms, (time.perf_counter() - start) / frames * 1e3
+
+
 def main() -> None:
+    loops = {name: closed_loop_ms(name) for name in ("demo", "x29like")}
     folder = Path(tempfile.mkdtemp(prefix="overplot-bench-"))
     text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
     build_bank([p for p in parse_cards(text) if p.name == TESTPOINT], folder / "bank")
@@ -243,6 +271,13 @@ def main() -> None:
         float(np.percentile(live, 99)),
         digits=1,
     )
+    for name, (compiled_ms, python_ms) in loops.items():
+        row(
+            f"nonlinear closed loop ({name}): ms a frame compiled vs Python",
+            compiled_ms,
+            python_ms,
+            digits=3,
+        )
     row(
         "replay, multiples of real time vs iterating the frames alone",
         realtime_x,

@@ -4,13 +4,14 @@ and the textbook prediction interval; weights count as repeated points; a next p
 flagged exactly when its lower 2-sigma bound is below the minimum."""
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from overplot.analysis.card_modes import predicted_modes
+from overplot.analysis.card_modes import fitted_mode, fitted_modes, predicted_modes, script_probes
 from overplot.bank.bank import ModelBank
 from overplot.campaign.trend import PREDICTION_SIGMAS, abscissa, fit_line, mode_trend
 
@@ -87,7 +88,7 @@ def test_a_next_point_is_flagged_when_its_lower_bound_is_below_the_minimum(
     demo_bank: ModelBank,
 ) -> None:
     """Discrepancies on a known line, noisy: the next point's prediction is the card's
-    eigenvalue damping plus the line there, its bound 2 sigma below, flagged by the rule."""
+    fitted damping plus the line there, its bound 2 sigma below, flagged by the rule."""
     rng = np.random.default_rng(3)
     xs = [0.40, 0.45, 0.50, 0.55, 0.60]
     rows = []
@@ -95,7 +96,7 @@ def test_a_next_point_is_flagged_when_its_lower_bound_is_below_the_minimum(
         d = -0.5 * (x - 0.4) + rng.normal(0.0, 0.005)
         rows += _rows(x, f"TP{k}", 0.5 + d, 0.5, k)
     next_cards = {DEMO_TP1: demo_bank.cards(DEMO_TP1)}
-    model = predicted_modes(next_cards[DEMO_TP1])["short_period"]
+    model = fitted_modes(next_cards[DEMO_TP1])["short_period"]
     x0 = abscissa(next_cards[DEMO_TP1], "mach")
     ds = [r["mode_zeta"] - 0.5 for r in rows if r["source"] == "flight"]
     ref = stats.linregress(xs, ds)
@@ -114,7 +115,7 @@ def test_a_next_point_is_flagged_when_its_lower_bound_is_below_the_minimum(
 
 def test_the_dutch_roll_is_flagged_on_zeta_times_wn_too(demo_bank: ModelBank) -> None:
     next_cards = {DEMO_TP1: demo_bank.cards(DEMO_TP1)}
-    model = predicted_modes(next_cards[DEMO_TP1])["dutch_roll"]
+    model = fitted_modes(next_cards[DEMO_TP1])["dutch_roll"]
     product = model.zeta * model.wn_radps  # no flight: the model alone
     for minimum, flagged in ((product + 0.01, True), (product - 0.01, False)):
         [nxt] = mode_trend(
@@ -146,3 +147,45 @@ def test_the_cards_modes_are_their_eigenvalues(demo_bank: ModelBank) -> None:
         lateral = cards["lateral"].model
         s = np.log(np.linalg.eigvals(lateral.A).astype(complex)) / lateral.dt_s
         assert np.min(np.abs(s - complex(-1 / modes["roll"].tau_s, 0.0))) < 1e-9
+
+
+def test_the_next_point_is_the_cards_response_fitted_its_eigenvalues_beside(
+    demo_bank: ModelBank,
+) -> None:
+    """The model at a next point is its card fitted as the flown points are (not its
+    eigenvalues, which read more damping for the stick-driven short period); the eigenvalues
+    are carried beside it."""
+    cards = demo_bank.cards(DEMO_TP1)
+    trend = mode_trend([], "short_period", against="mach", next_cards={DEMO_TP1: cards}, limit=0)
+    [nxt] = trend.next_points
+    eigen = predicted_modes(cards)["short_period"]
+    assert nxt.eigen == eigen and nxt.model == fitted_modes(cards)["short_period"]
+    assert nxt.model_value == nxt.model.zeta and nxt.model.zeta < eigen.zeta - 0.05
+    out = nxt.to_dict()
+    assert out["eigen_zeta"] == eigen.zeta and out["model_zeta"] == nxt.model.zeta
+    assert nxt.group == "10000 ft"  # DEMO-TP1 is at 10,000 ft: its line
+
+
+@pytest.mark.parametrize(("wn", "zeta"), [(3.0, 0.25), (6.0, 0.6)])
+def test_a_second_order_card_fits_to_its_own_frequency_and_damping(
+    demo_bank: ModelBank, wn: float, zeta: float
+) -> None:
+    """A card whose stick drives q through one closed-form second-order system: the fit of
+    its response to the script's doublet gives that system's wn and zeta back."""
+    from overplot.lti.discretize import zoh
+    from overplot.lti.statespace import StateSpace
+
+    card = demo_bank.cards(DEMO_TP1)["longitudinal"]
+    plant = StateSpace(
+        [[0.0, 1.0], [-wn * wn, -2.0 * zeta * wn]], [[0.0], [wn * wn]], [[0.0, 1.0]], [[0.0]],
+        states=("x1", "x2"), inputs=("stick_pitch_in",), outputs=("q_dps",),
+    )  # fmt: skip
+    fitted = fitted_mode(
+        replace(card, model=zoh(plant, card.dt_s), tolerances={}, limits={}, deadbands={}),
+        "short_period",
+        script_probes()["short_period"],
+    )
+    # within the fit's own resolution at 40 Hz (about 1 %), far inside the 0.1-0.2 by which
+    # the eigenvalues and the fit of a stick-driven card differ
+    assert fitted.wn_radps == pytest.approx(wn, rel=0.02)
+    assert fitted.zeta == pytest.approx(zeta, abs=0.01)

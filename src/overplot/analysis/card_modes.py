@@ -9,6 +9,12 @@ perturbation in feet a second weighs as one in radians): the short period in ang
 and pitch rate, the Dutch roll in sideslip and yaw rate, the roll subsidence (a real pole) in
 roll rate. Only natural frequencies within ``modes.WN_RANGE_RADPS`` are considered, which
 leaves out the phugoid and spiral below and the actuators and filters above.
+
+``fitted_mode`` is the other way, the one the trend compares (docs/campaign.md, "The
+trend"): the card's response to a script's input, simulated and fitted by the very second-
+order fit (``quicklook.axis_modes``) the flight and the models are fitted by at the flown
+points; the eigenvalues read up to 0.2 more damping at Mach 0.9 than that fit of the same
+model, which would make the next point look safer than the flown ones.
 """
 
 from __future__ import annotations
@@ -19,8 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from overplot.analysis.modes import WN_RANGE_RADPS
+from overplot.analysis.quicklook import axis_modes
+from overplot.channels import MANEUVER_QUIET_S
 from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
+from overplot.lti.discretize import zoh
+from overplot.lti.simulate import simulate
+from overplot.sim.pilot import Input, demo_sequence
 
 MODE_STATES: dict[str, tuple[str, tuple[str, ...], bool]] = {
     "short_period": ("longitudinal", ("alpha_rad", "q_radps"), True),
@@ -28,6 +39,26 @@ MODE_STATES: dict[str, tuple[str, tuple[str, ...], bool]] = {
     "roll": ("lateral", ("p_radps",), False),
 }
 """Per mode: the card's axis, the states it shows in, and whether it is oscillatory."""
+
+MODE_AXIS = {"short_period": "pitch", "dutch_roll": "dutch_roll", "roll": "roll"}
+"""Per mode: the quick-look axis (``quicklook.AXIS_SIGNALS``) it is fitted on."""
+MODE_CONTROLS = {
+    "short_period": ("stick_pitch_in", "elevator_deg", "flap_deg"),
+    "dutch_roll": ("pedal_in", "rudder_deg"),
+    "roll": ("stick_roll_in", "aileron_deg"),
+}
+"""Per mode: the inputs a card may take it by, the pilot's first (a stick-driven card)."""
+SETTLE_S = 8.0  # of response after the probe ends: the demo's lightest mode rings ~6 s
+
+
+def script_probes() -> dict[str, Input]:
+    """Per mode, the first input the campaign's script (``sim.pilot.demo_sequence``) flies
+    on its pilot control: what the flown maneuvers' models were fitted on."""
+    inputs = demo_sequence(60.0).inputs
+    return {
+        mode: next(i for i in inputs if i.control == controls[0])
+        for mode, controls in MODE_CONTROLS.items()
+    }
 
 
 @dataclass(frozen=True)
@@ -86,6 +117,52 @@ def predicted_modes(cards: Mapping[str, ModelCard]) -> dict[str, CardMode]:
     """Every mode of ``MODE_STATES`` whose axis the test point's cards have."""
     return {
         mode: card_mode(cards[axis], mode)
+        for mode, (axis, _, _) in MODE_STATES.items()
+        if axis in cards
+    }
+
+
+def fitted_mode(card: ModelCard, mode: str, probe: Input) -> CardMode:
+    """The ``mode`` of ``card``'s model as its simulated response to ``probe`` (on the
+    card's pilot control, else on its surface: the model is linear, so the amplitude and a
+    stick's gearing do not change the fit) shows it, fitted as the flown maneuvers are.
+
+    A roll fit gives the real pole: its frequency is ``1 / tau`` and it has no damping ratio
+    (``zeta`` 1, as ``card_mode``'s). A ModelError when the card takes no input of the mode.
+    """
+    model = card.model
+    name = next((c for c in MODE_CONTROLS[mode] if c in model.inputs), None)
+    if name is None:
+        raise ModelError(
+            f"card {card.testpoint!r} {card.axis}: no input {', '.join(MODE_CONTROLS[mode])}"
+        )
+    if model.dt_s is None:
+        model = zoh(model, 1.0 / 40.0)
+    dt = float(model.dt_s or 0.0)
+    lead_s = MANEUVER_QUIET_S  # at rest before the input, as a flown maneuver window starts
+    t = np.arange(0.0, lead_s + probe.duration_s + SETTLE_S, dt)
+    drive = np.array([probe.ideal(probe.start_s + tk - lead_s) for tk in t])
+    u = np.zeros((t.size, len(model.inputs)))
+    u[:, model.input_index(name)] = drive
+    y = simulate(model, u).outputs
+    outputs = {o: y[:, k] for k, o in enumerate(model.outputs)}
+    found = axis_modes(t, {name: drive, **outputs}, {"model": outputs}, axis=MODE_AXIS[mode])
+    fit = found.modes["model"]
+    if mode != "roll":
+        return CardMode(fit.wn_radps, fit.zeta)
+    if not fit.pole_radps:
+        raise ModelError(f"card {card.testpoint!r}: the roll fit found no real pole")
+    return CardMode(fit.pole_radps, 1.0, tau_s=1.0 / fit.pole_radps)
+
+
+def fitted_modes(
+    cards: Mapping[str, ModelCard], probes: Mapping[str, Input] | None = None
+) -> dict[str, CardMode]:
+    """``predicted_modes``'s modes, each as ``fitted_mode`` finds it (``script_probes`` by
+    default)."""
+    use = script_probes() if probes is None else probes
+    return {
+        mode: fitted_mode(cards[axis], mode, use[mode])
         for mode, (axis, _, _) in MODE_STATES.items()
         if axis in cards
     }

@@ -13,9 +13,18 @@ point ``x0`` it predicts ``d(x0)`` with the 2-sigma prediction interval of one n
 the textbook formula (with unit weights: ``s^2 (1 + 1/n + (x0 - xbar)^2 / Sxx)``). With fewer
 than three test points there is no line: the weighted mean discrepancy is carried flat, its
 interval from the test points' spread about it (none from one test point). The flight's
-predicted damping at a next point is the linear model's (its eigenvalues there,
-``analysis.card_modes``) plus ``d(x0)``; it is flagged when its lower 2-sigma bound is below
-the minimum (for the roll mode: the upper bound of its time constant above the maximum).
+predicted damping at a next point is the linear model's plus ``d(x0)``; it is flagged when its
+lower 2-sigma bound is below the minimum (for the roll mode: the upper bound of its time
+constant above the maximum).
+
+Like for like: the linear model at a next point is its card's simulated response to the
+script's input, fitted by the same second-order fit as the flight and the models at the flown
+points (``card_modes.fitted_mode``); the card's eigenvalues are kept beside it (``eigen``),
+not used, since they read up to 0.2 more damping at Mach 0.9 than that fit of the same model.
+
+Points are also told apart by the condition the abscissa does not show (``SECONDARY``: the
+altitude against Mach or dynamic pressure, the Mach against altitude), so that a plot draws
+one line per altitude, not one zigzag through both.
 """
 
 from __future__ import annotations
@@ -28,13 +37,25 @@ from typing import Any
 import numpy as np
 
 from overplot.aircraft.atmosphere import adc_mach_qbar
-from overplot.analysis.card_modes import CardMode, predicted_modes
+from overplot.analysis.card_modes import CardMode, fitted_modes, predicted_modes
 from overplot.campaign.plan import MODES, Campaign
 from overplot.lti.card import ModelCard
 
 QUANTITIES = {"short_period": "zeta", "dutch_roll": "zeta", "roll": "tau_s"}
 """What each mode's requirement is judged on: the damping ratio, or the roll time constant."""
 PREDICTION_SIGMAS = 2.0
+SECONDARY = {"mach": ("alt_ft", 1000.0), "qbar_psf": ("alt_ft", 1000.0), "alt_ft": ("mach", 0.05)}
+"""Per abscissa, the condition that separates the points' lines and the step it is told in."""
+
+
+def secondary_label(against: str, value: float) -> str:
+    """The line a point belongs to: its secondary condition rounded to ``SECONDARY``'s step
+    (``"10000 ft"``, ``"Mach 0.60"``; ``""`` when unknown)."""
+    name, step = SECONDARY[against]
+    if not math.isfinite(value):
+        return ""
+    rounded = round(value / step) * step
+    return f"{rounded:.0f} ft" if name == "alt_ft" else f"Mach {rounded:.2f}"
 
 
 @dataclass(frozen=True)
@@ -84,12 +105,14 @@ class Point:
     n: int
     wn: dict[str, tuple[float, float]]
     value: dict[str, tuple[float, float]]
+    group: str = ""  # its line (``secondary_label``)
 
 
 @dataclass(frozen=True)
 class NextPoint:
-    """A planned next point: the linear model there, the extrapolated discrepancy and the
-    flight's predicted value with its 2-sigma bound, and whether it is flagged."""
+    """A planned next point: the linear model there (fitted as the flown points are; its
+    card's eigenvalues in ``eigen``), the extrapolated discrepancy and the flight's predicted
+    value with its 2-sigma bound, and whether it is flagged."""
 
     testpoint: str
     x: float
@@ -103,10 +126,17 @@ class NextPoint:
     flagged: bool
     flown: int  # the test points the discrepancy was drawn from (0: the model alone)
     why: str = ""  # what the flag is for, with the numbers ("" when clear)
+    eigen: CardMode | None = None  # the card's eigenvalues there
+    group: str = ""  # its line (``secondary_label``)
 
     def to_dict(self) -> dict[str, Any]:
-        out = {k: v for k, v in vars(self).items() if k != "model"}
+        out = {k: v for k, v in vars(self).items() if k not in ("model", "eigen")}
         out["model_wn_radps"], out["model_zeta"] = self.model.wn_radps, self.model.zeta
+        out["model_tau_s"] = self.model.tau_s
+        eigen = self.eigen
+        out["eigen_wn_radps"] = eigen.wn_radps if eigen else None
+        out["eigen_zeta"] = eigen.zeta if eigen else None
+        out["eigen_tau_s"] = eigen.tau_s if eigen else None
         return {
             k: (None if isinstance(v, float) and not math.isfinite(v) else v)
             for k, v in out.items()
@@ -153,7 +183,10 @@ def _points(rows: Sequence[Mapping[str, Any]], mode: str, against: str) -> list[
         d = [m["flight"][quantity] - m["linear"][quantity] for m in maneuvers]
         value["discrepancy"] = _mean_and_error(d)
         x = float(np.mean([m["flight"][against] for m in maneuvers]))
-        points.append(Point(testpoint, x, len(maneuvers), wn, value))
+        other = SECONDARY[against][0]
+        side = float(np.mean([m["flight"].get(other, math.nan) for m in maneuvers]))
+        group = secondary_label(against, side)
+        points.append(Point(testpoint, x, len(maneuvers), wn, value, group))
     return sorted(points, key=lambda p: p.x)
 
 
@@ -164,6 +197,10 @@ def abscissa(cards: Mapping[str, ModelCard], against: str) -> float:
         return condition["alt_ft"]
     mach, qbar = adc_mach_qbar(condition["vt_fps"], condition["alt_ft"])
     return condition.get("mach", mach) if against == "mach" else qbar
+
+
+def _group(cards: Mapping[str, ModelCard], against: str) -> str:
+    return secondary_label(against, abscissa(cards, SECONDARY[against][0]))
 
 
 def mode_trend(
@@ -189,9 +226,10 @@ def mode_trend(
         )
     nexts = []
     for name, cards in next_cards.items():
-        model = predicted_modes(cards).get(mode)
+        model = fitted_modes(cards).get(mode)
         if model is None:
             continue
+        eigen = predicted_modes(cards).get(mode)
         x0 = abscissa(cards, against)
         model_value = model.tau_s if quantity == "tau_s" and model.tau_s else model.zeta
         d, sigma = line.predict(x0) if line else (0.0, math.nan)
@@ -223,6 +261,8 @@ def mode_trend(
                 bool(why),
                 line.n if line else 0,
                 "; ".join(why),
+                eigen,
+                _group(cards, against),
             )
         )
     return ModeTrend(mode, quantity, against, points, line, nexts)
