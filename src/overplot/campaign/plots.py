@@ -3,6 +3,10 @@ constant) against the abscissa; the flight's test points with their error bars (
 error of the mean of the maneuvers there), each model's, the linear model at the planned next
 points and the flight predicted there with its 2-sigma bound, the requirement as a line, a
 flagged next point in red with its numbers. Into one PDF and the same figures as PNGs.
+
+Each model is drawn as one line per secondary condition (``Point.group``: the altitude when
+the abscissa is Mach), so two altitudes give two lines, not one zigzag between them; a
+group's line is told by its marker and labelled with it.
 """
 
 from __future__ import annotations
@@ -34,33 +38,49 @@ def _sources(trend: ModeTrend) -> list[str]:
     return list(dict.fromkeys(s for p in trend.points for s in p.wn if s != "discrepancy"))
 
 
+GROUP_MARKERS = ("o", "^", "v", "D", "P", "X")
+
+
+def groups(trend: ModeTrend) -> list[str]:
+    """The lines of a trend's plot, in the order of their first point."""
+    return list(dict.fromkeys(p.group for p in sorted(trend.points, key=lambda p: p.x)))
+
+
 def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
     key = "wn" if frequency else "value"
+    lines = groups(trend)
     for source in _sources(trend):
-        have = [p for p in trend.points if source in getattr(p, key)]
-        xs = [p.x for p in have]
-        means = [getattr(p, key)[source][0] for p in have]
-        errors = [getattr(p, key)[source][1] for p in have]
         colour = TRACE_COLOURS.get(source, TRACE_COLOURS["other"])
-        if source == "flight":
-            ax.errorbar(
-                xs,
-                means,
-                yerr=[0.0 if math.isnan(e) else e for e in errors],
-                fmt="o",
-                color=colour,
-                capsize=3,
-                label="flight",
+        for k, group in enumerate(lines):
+            have = sorted(
+                (p for p in trend.points if p.group == group and source in getattr(p, key)),
+                key=lambda p: p.x,
             )
-        else:
-            ax.plot(
-                xs,
-                means,
-                "-" if source == "linear" else "--",
-                marker=".",
-                color=colour,
-                label=f"{source} model",
-            )
+            xs = [p.x for p in have]
+            means = [getattr(p, key)[source][0] for p in have]
+            errors = [getattr(p, key)[source][1] for p in have]
+            marker = GROUP_MARKERS[k % len(GROUP_MARKERS)]
+            at = f", {group}" if group and len(lines) > 1 else ""
+            if source == "flight":
+                ax.errorbar(
+                    xs,
+                    means,
+                    yerr=[0.0 if math.isnan(e) else e for e in errors],
+                    fmt=marker,
+                    color=colour,
+                    capsize=3,
+                    label=f"flight{at}",
+                )
+            else:
+                ax.plot(
+                    xs,
+                    means,
+                    "-" if source == "linear" else "--",
+                    marker=marker,
+                    ms=4,
+                    color=colour,
+                    label=f"{source} model{at}",
+                )
     nexts = trend.next_points
     if nexts:
         model = [n.model.wn_radps if frequency else n.model_value for n in nexts]
