@@ -170,14 +170,14 @@ def test_the_next_point_is_the_cards_response_fitted_its_eigenvalues_beside(
 def test_a_second_order_card_fits_to_its_own_frequency_and_damping(
     demo_bank: ModelBank, wn: float, zeta: float
 ) -> None:
-    """A card whose stick drives q through one closed-form second-order system: the fit of
-    its response to the script's doublet gives that system's wn and zeta back."""
+    """A card whose stick drives q through one closed-form second-order system (no zero):
+    the fit of its response to the script's doublet gives that system's wn and zeta back."""
     from overplot.lti.discretize import zoh
     from overplot.lti.statespace import StateSpace
 
     card = demo_bank.cards(DEMO_TP1)["longitudinal"]
     plant = StateSpace(
-        [[0.0, 1.0], [-wn * wn, -2.0 * zeta * wn]], [[0.0], [wn * wn]], [[0.0, 1.0]], [[0.0]],
+        [[0.0, 1.0], [-wn * wn, -2.0 * zeta * wn]], [[0.0], [wn * wn]], [[1.0, 0.0]], [[0.0]],
         states=("x1", "x2"), inputs=("stick_pitch_in",), outputs=("q_dps",),
     )  # fmt: skip
     fitted = fitted_mode(
@@ -185,7 +185,7 @@ def test_a_second_order_card_fits_to_its_own_frequency_and_damping(
         "short_period",
         script_probes()["short_period"],
     )
-    # within the fit's own resolution at 40 Hz (about 1 %), far inside the 0.1-0.2 by which
-    # the eigenvalues and the fit of a stick-driven card differ
-    assert fitted.wn_radps == pytest.approx(wn, rel=0.02)
-    assert fitted.zeta == pytest.approx(zeta, abs=0.01)
+    # within the fit's resolution at 40 Hz (0.2 %), far inside the 0.1-0.2 by which the
+    # eigenvalues and the fit of a stick-driven card differ
+    assert fitted.wn_radps == pytest.approx(wn, rel=5e-3)
+    assert fitted.zeta == pytest.approx(zeta, abs=5e-3)
