@@ -54,6 +54,24 @@ UNITS: dict[str, Unit] = {
     )
 }
 
+# Each quantity's dimension as exponents of (mass, length, time), the SI base units its
+# ``si_factor`` leads to. The angle is dimensionless, as in SI (a rate times a speed is an
+# acceleration, a load factor); the load factor is an acceleration (g = 9.80665 m/s²).
+DIMENSIONS: dict[str, tuple[int, int, int]] = {
+    "angle": (0, 0, 0),
+    "angular rate": (0, 0, -1),
+    "angular acceleration": (0, 0, -2),
+    "load factor": (0, 1, -2),
+    "speed": (0, 1, -1),
+    "acceleration": (0, 1, -2),
+    "length": (0, 1, 0),
+    "pressure": (1, -1, -2),
+    "force": (1, 1, -2),
+    "time": (0, 0, 1),
+    "frequency": (0, 0, -1),
+    "fraction": (0, 0, 0),
+}
+
 # Quantities that are dimensionless by nature and carry no suffix.
 DIMENSIONLESS = frozenset({"mach", "throttle", "xcg", "t"})
 
