@@ -37,6 +37,12 @@ PRIMARY_SURFACES: tuple[str, ...] = ("elevator_deg", "aileron_deg", "rudder_deg"
 SURFACES: tuple[str, ...] = (*PRIMARY_SURFACES, "canard_deg", "flap_deg", "strake_deg")
 
 
+def surface_rate(surface: str) -> str:
+    """The channel of a surface position's rate of change: ``elevator_deg`` -> ``elevator_dps``
+    (the surface-rate panels' channel, the session's display rate of the surface)."""
+    return surface.removesuffix("_deg") + "_dps"
+
+
 def validate_name(name: str) -> Unit | None:
     """Check a channel, state or signal name; return its unit (None when dimensionless).
 

@@ -14,7 +14,8 @@ Routes:
 - ``GET /api/status`` (DESIGN.md, "The server's status"), ``GET /api/session``,
   ``GET /api/testpoints``, ``GET /api/reports``, ``GET /api/operator`` (is my token valid?);
 - ``POST /api/initialize`` (``{"window_s": s}`` optional), ``POST /api/halt``,
-  ``POST /api/testpoint`` (``{"name": "..."}``);
+  ``POST /api/testpoint`` (``{"name": "..."}``), ``POST /api/derived`` (``{"name":
+  "nz_minus_1_g", "expression": "nz_g - 1"}``; without ``expression`` it is removed);
 - ``GET /reports/{name}`` a hard copy (a PDF of the report folder, nothing else);
 - ``WS /ws`` the viewers' stream (see ``messages``);
 - ``GET /api/streams`` the streams this server shows (``display.stream_entry``): one, or of
@@ -173,6 +174,7 @@ def build_app(display: Display | DisplaySet) -> Starlette:
         Route("/api/initialize", initialize, methods=["POST"]),
         Route("/api/halt", halt, methods=["POST"]),
         Route("/api/testpoint", select_testpoint, methods=["POST"]),
+        Route("/api/derived", define_derived, methods=["POST"]),
         Route("/reports/{name}", hard_copy),
         WebSocketRoute("/ws", viewer_socket),
         *PAGE_ROUTES,
@@ -370,3 +372,9 @@ async def halt(request: Request) -> Response:
 
 async def select_testpoint(request: Request) -> Response:
     return await _act(request, "testpoint")
+
+
+async def define_derived(request: Request) -> Response:
+    # the operator's token for now: engineers add panels (issue 19), with the engineer's
+    # token once there is one
+    return await _act(request, "derived")

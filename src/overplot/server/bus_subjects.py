@@ -18,7 +18,7 @@ import re
 from overplot.errors import OverplotError
 
 KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status", "raw")
-ACTIONS = ("testpoint", "initialize", "halt", "operator")
+ACTIONS = ("testpoint", "initialize", "halt", "derived", "operator")
 HISTORY_S = 300.0  # how long the stream keeps what was published (``--history-s``)
 DEFAULT_STREAM = "demo"
 _NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")  # one subject token, and a stream name

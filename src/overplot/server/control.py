@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from overplot.channels import STANDARD_CHANNELS
 from overplot.server import messages
 from overplot.server.live import LiveSession
 from overplot.server.messages import RequestError
@@ -15,8 +16,14 @@ ACTIONS: dict[str, Mapping[str, type]] = {
     "initialize": {"window_s": float},
     "halt": {},
     "testpoint": {"name": str},
+    "derived": {"name": str, "expression": str},
 }
-TITLES = {"initialize": "initialize", "halt": "halt", "testpoint": "select test point"}
+TITLES = {
+    "initialize": "initialize",
+    "halt": "halt",
+    "testpoint": "select test point",
+    "derived": "define a derived channel",
+}
 MAX_WINDOW_S = 5.0
 
 
@@ -46,6 +53,13 @@ def perform(live: LiveSession, action: str, parsed: Mapping[str, Any]) -> dict[s
             raise RequestError("the body needs 'name', the test point to select")
         live.select(parsed["name"])
         return {"testpoint": parsed["name"], "initialized": False}
+    if action == "derived":  # without an expression: remove it
+        if "name" not in parsed:
+            raise RequestError("the body needs 'name', the derived channel's (its unit stated)")
+        live.derived.define(
+            parsed["name"], parsed.get("expression"), {*STANDARD_CHANNELS, *live.channels}
+        )
+        return {"derived": live.derived.listing(), "channels": list(live.channels)}
     raise RequestError(f"unknown action {action!r}; expected one of {tuple(ACTIONS)}", status=404)
 
 

@@ -42,6 +42,7 @@ from overplot.pool import DataPool, Subscription
 from overplot.record import MetaEntry, Recorder
 from overplot.report import from_result
 from overplot.server import messages
+from overplot.server.derived_columns import DerivedColumns
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
 from overplot.server.naming import hard_copy_path, new_session
@@ -137,6 +138,7 @@ class LiveSession:
         self._last: Frame | None = None
         self._channels: tuple[str, ...] = ()
         self._display_trim: dict[str, float] = {}
+        self.derived = DerivedColumns(on_change=self._new_epoch)  # computed here for all
         if testpoint is not None:
             self.select(testpoint)
         else:
@@ -329,7 +331,8 @@ class LiveSession:
         paired = self.engine.session.channels if self.engine is not None else ()
         schema = self._schema.names if self._schema is not None else ()
         extra = [c for c in STANDARD_CHANNELS if c in schema and c not in paired]
-        return (*paired, *extra)
+        rated = self.engine.session.rate_surfaces if self.engine is not None else ()
+        return (*paired, *extra, *self.derived.columns(rated))
 
     def _new_epoch(self) -> None:
         """New columns or a new meaning of the values: the viewers start their traces again."""
@@ -344,12 +347,14 @@ class LiveSession:
     def _send_raw(self, frame: Frame) -> None:
         initialized = bool(self._display_trim)
         row = frame.as_dict()
-        self._send(frame.t_s, self._less_trim(row) if initialized else row, initialized)
+        shown = self._less_trim(row) if initialized else row
+        self._send(frame.t_s, shown | self.derived.row(row, self._display_trim, {}), initialized)
 
     def _send_paired(self, p: PairedFrame, frame: Frame) -> None:
         """``frame`` completed the tick ``p``: the channels without a prediction show the
         measured values at the tick, as the predicted ones do."""
-        self._send(frame.t_s, self._less_trim(p.measured) | p.flight, True, p)
+        computed = self.derived.row(p.measured, self._display_trim, p.rates_dps)
+        self._send(frame.t_s, self._less_trim(p.measured) | p.flight | computed, True, p)
 
     def _less_trim(self, row: Mapping[str, float]) -> dict[str, float]:
         trim = self._display_trim
@@ -381,6 +386,7 @@ class LiveSession:
             testpoints=self.bank.testpoints,
             dt_s=self.engine.session.dt_s if self.engine else self.stats.nominal_period_s,
             trim=self._display_trim,
+            **self.derived.session_fields(),
         )
 
     def status(self) -> dict[str, Any]:

@@ -7,7 +7,10 @@ go to every viewer (a text frame would be re-encoded per connection). The types:
 
 ``session``
     What is being compared: test point, models, channels (name, title, unit, which sources
-    predict it, tolerance), sources, whether and when it was initialized, the trim.
+    predict it, tolerance, the card's ``limits`` drawn on its panel: ``{min, max}``, absolute,
+    a surface's travel on its own column and its rate limit on its rate column), sources,
+    whether and when it was initialized, the trim, and the ``derived`` channels (name,
+    expression) the display computes.
 ``frame``
     One display sample: ``t`` (s, source time of the model tick, or of the telemetry frame
     before initialize), ``src`` (s, source time of the telemetry frame that completed it),
@@ -45,10 +48,11 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from overplot.channels import surface_rate
 from overplot.compare.detectors import Event
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.errors import OverplotError
-from overplot.lti.card import Tolerance
+from overplot.lti.card import SurfaceLimits, Tolerance
 from overplot.server.channel_catalog import TITLES
 from overplot.units import unit_of
 
@@ -94,16 +98,21 @@ def session(
     testpoints: Sequence[str],
     dt_s: float,
     trim: Mapping[str, float],
+    titles: Mapping[str, str] | None = None,
+    derived: Sequence[Mapping[str, str]] = (),
 ) -> dict[str, Any]:
     """The ``session`` message (a dict: ``GET /api/session`` answers it too): what is
-    ``compared`` (None: no test point selected), the display's ``channels`` in order, and the
-    ``trim`` the values are measured from (sent only once initialized)."""
+    ``compared`` (None: no test point selected), the display's ``channels`` in order (the
+    ``titles`` of those that are not standard), the ``trim`` the values are measured from
+    (sent only once initialized) and the ``derived`` channels' definitions."""
     tolerances: dict[str, Tolerance] = {}
+    limits: dict[str, SurfaceLimits] = {}
     predicted: dict[str, list[str]] = {}
     models = []
     if compared is not None:
         for card in compared.cards.values():
             tolerances |= card.tolerances
+            limits |= card.limits
             models.append(
                 {
                     "axis": card.axis,
@@ -115,6 +124,7 @@ def session(
         for predictor in compared.predictors:
             for c in predictor.outputs:
                 predicted.setdefault(c, []).append(predictor.source)
+    drawn = column_limits(limits)
     columns = []
     for c in channels:
         unit = unit_of(c)
@@ -122,10 +132,11 @@ def session(
         columns.append(
             {
                 "name": c,
-                "title": TITLES.get(c, c),
+                "title": TITLES.get(c) or (titles or {}).get(c, c),
                 "unit": unit.label if unit is not None else "",
                 "predicted": list(dict.fromkeys(predicted.get(c, []))),
                 "tolerance": None if tol is None else {"abs": tol.abs, "rel": tol.rel},
+                "limits": drawn.get(c),
             }
         )
     initialized = compared is not None and compared.t_init is not None
@@ -142,7 +153,20 @@ def session(
         "initialized": initialized,
         "t_init": compared.t_init if compared else None,
         "trim": {c: number(v) for c, v in trim.items()} if initialized else {},
+        "derived": [dict(d) for d in derived],
     }
+
+
+def column_limits(limits: Mapping[str, SurfaceLimits]) -> dict[str, dict[str, float]]:
+    """The card's limits by the column they are drawn on: each surface's travel on its own
+    column (``min``, ``max`` in its unit), its rate limit on its rate column (± ``rate_dps``,
+    ``channels.surface_rate``)."""
+    out: dict[str, dict[str, float]] = {}
+    for surface, lim in limits.items():
+        out[surface] = {"min": lim.min, "max": lim.max}
+        if lim.rate_dps is not None and math.isfinite(lim.rate_dps):
+            out[surface_rate(surface)] = {"min": -lim.rate_dps, "max": lim.rate_dps}
+    return out
 
 
 def frame(

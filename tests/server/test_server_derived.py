@@ -1,0 +1,88 @@
+"""Derived channels and the card's limits at the server: ``POST /api/derived`` checks the
+expression and its unit, the channel is computed once for every viewer and sent as a column
+of each frame; the session message carries the card's limits by the column they are drawn on
+(a surface's travel, its rate limit on its rate column ``elevator_dps``)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import pytest
+from websockets.sync.client import connect
+
+from overplot.bank.bank import ModelBank
+
+TESTPOINT = "DEMO-TP1-600FPS-H10K"
+
+
+@pytest.fixture(scope="module")
+def running(start_display: Callable[..., Any]) -> Iterator[Any]:
+    with start_display() as server:
+        yield server
+
+
+def frames_of(running: Any, count: int) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """The session and the next ``count`` frames a new viewer is sent."""
+    url = running.url.replace("http://", "ws://") + "ws"
+    session: dict[str, Any] = {}
+    frames: list[dict[str, Any]] = []
+    with connect(url, open_timeout=5) as ws:
+        while len(frames) < count:
+            message = json.loads(ws.recv(timeout=5))
+            if message["type"] == "session":
+                session, frames = message, []
+            elif message["type"] == "frame" and session:
+                frames.append(message)
+    return session, frames
+
+
+def test_defining_needs_the_token_and_a_right_expression(running: Any) -> None:
+    body = {"name": "nz_minus_1_g", "expression": "nz_g - 1"}
+    assert running.post("/api/derived", body)[0] == 403
+    for wrong, words in (
+        ({"name": "x_g", "expression": "nx_g - 1"}, "unknown channel 'nx_g'"),
+        ({"name": "x_deg", "expression": "alpha_deg + q_dps"}, "cannot add dps to deg"),
+        ({"name": "x_dps", "expression": "nz_g - 1"}, "'x_dps' states its unit as dps"),
+        ({"name": "x_g", "expression": "__import__('os')"}, "is not allowed"),
+    ):
+        code, answer = running.post("/api/derived", wrong, token=running.token)
+        assert code == 400 and words in answer["error"] and "\n" not in answer["error"]
+    assert running.post("/api/derived", {"name": "x_g"}, token=running.token)[0] == 404
+
+
+def test_a_derived_channel_is_a_column_of_every_frame(running: Any) -> None:
+    body = {"name": "nz_minus_1_g", "expression": "nz_g - 1"}
+    code, answer = running.post("/api/derived", body, token=running.token)
+    assert code == 200 and answer["derived"] == [body], answer
+    session, frames = frames_of(running, 40)
+    names = [c["name"] for c in session["channels"]]
+    column = session["channels"][names.index("nz_minus_1_g")]
+    assert column["title"] == "nz_g - 1" and column["unit"] == "g"
+    assert session["derived"] == [body]
+    k, nz = names.index("nz_minus_1_g"), names.index("nz_g")
+    assert not session["initialized"]  # absolute values: nz_g - 1 exactly (5 decimals)
+    for f in frames:
+        assert f["flight"][k] == pytest.approx(f["flight"][nz] - 1.0, abs=2e-5)
+    code, answer = running.post("/api/derived", {"name": "nz_minus_1_g"}, token=running.token)
+    assert code == 200 and answer["derived"] == []
+
+
+def test_the_card_limits_are_on_the_surface_and_rate_columns(
+    running: Any, bank: ModelBank
+) -> None:
+    limits = {}
+    for card in bank.cards(TESTPOINT).values():
+        limits |= card.limits
+    elevator = limits["elevator_deg"]
+    assert elevator.rate_dps is not None
+    session, _ = frames_of(running, 1)
+    columns = {c["name"]: c for c in session["channels"]}
+    assert columns["elevator_deg"]["limits"] == {"min": elevator.min, "max": elevator.max}
+    assert columns["elevator_dps"]["limits"] == {
+        "min": -elevator.rate_dps,
+        "max": elevator.rate_dps,
+    }
+    assert columns["elevator_dps"]["unit"] == "deg/s"
+    assert columns["q_dps"]["limits"] is None
