@@ -69,11 +69,14 @@ class DerivedColumns:
         self._surfaces = surfaces
         return (*rate_columns(surfaces), *self._derived)
 
-    def session_fields(self) -> dict[str, Any]:
+    def session_fields(self, trim: Mapping[str, float]) -> dict[str, Any]:
         """What the session message says of the last ``columns`` (``messages.session``'s
-        ``titles`` and ``derived``): a derived channel is titled by its expression."""
+        ``titles``, ``derived`` and ``trim``): a derived channel is titled by its expression,
+        and its value at the ``trim`` is its trim; a rate has none (it is shown absolute)."""
         titles = rate_columns(self._surfaces) | {n: d.expression for n, d in self._derived.items()}
-        return {"titles": titles, "derived": self.listing()}
+        self.values(trim, trim)  # the derived channels' trim, once
+        derived_trim = self._trim if trim else {}
+        return {"titles": titles, "derived": self.listing(), "trim": {**trim, **derived_trim}}
 
     def row(
         self,

@@ -385,8 +385,7 @@ class LiveSession:
             channels=self._channels,
             testpoints=self.bank.testpoints,
             dt_s=self.engine.session.dt_s if self.engine else self.stats.nominal_period_s,
-            trim=self._display_trim,
-            **self.derived.session_fields(),
+            **self.derived.session_fields(self._display_trim),
         )
 
     def status(self) -> dict[str, Any]:

@@ -112,8 +112,9 @@ export class Controls {
     this.el.halt.disabled = !this.operator || !selected || !this.session.initialized;
   }
 
+  // Post an action; true when the server took it (a refusal's line goes to the messages).
   async post(path, body, done) {
-    if (!this.operator) return;
+    if (!this.operator) return false;
     try {
       const answer = await fetch(this.path(path), {
         method: "POST",
@@ -123,8 +124,10 @@ export class Controls {
       const reply = await answer.json();
       if (!answer.ok) this.messages.show(reply.error ?? `refused (${answer.status})`);
       else this.messages.show(done, true);
+      return answer.ok;
     } catch (err) {
       this.messages.show(`the server did not answer: ${err.message}`);
+      return false;
     }
   }
 

@@ -1,4 +1,5 @@
-// Layouts: which channel each panel shows, the window, the scale mode and the fixed ranges.
+// Layouts: which channel each panel shows, the window, the scale mode, the fixed ranges and
+// the derived channels (name, expression: the server computes them, js/derived.js).
 // Kept per browser (localStorage) and saved to / loaded from a file. A layout from a file is
 // checked field by field; a bad one is refused with a message and the current one stays.
 
@@ -6,6 +7,7 @@ const STORAGE_KEY = "overplot.layout";
 const VERSION = 1;
 export const PANELS = 8;
 export const WINDOWS_S = [5, 10, 20, 30, 60];
+const MAX_EXPRESSION_CHARS = 200;  // the server's (overplot/derived.py), which checks the rest
 
 // The paper's eight parameters: the longitudinal ones in the left column, the
 // lateral-directional ones in the right.
@@ -14,7 +16,7 @@ export const DEFAULT_CHANNELS = [
 ];
 
 export function defaultLayout() {
-  return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scale: "auto", fixed: {} };
+  return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scale: "auto", fixed: {}, derived: [] };
 }
 
 // Check a layout read from storage or a file, its channel names by the server's rule
@@ -41,7 +43,14 @@ export function checkLayout(raw, catalog) {
     }
     fixed[name] = value;
   }
-  return { version: VERSION, panels: [...panels], window_s: raw.window_s, scale: raw.scale, fixed };
+  const derived = raw.derived ?? [];
+  const isDerived = (d) => typeof d === "object" && d !== null && catalog.isName(d.name)
+    && typeof d.expression === "string" && d.expression.length > 0 && d.expression.length <= MAX_EXPRESSION_CHARS;
+  if (!Array.isArray(derived) || !derived.every(isDerived)) {
+    throw new Error("'derived' must be a list of {name, expression}, each name a channel name");
+  }
+  const kept = derived.map(({ name, expression }) => ({ name, expression }));
+  return { version: VERSION, panels: [...panels], window_s: raw.window_s, scale: raw.scale, fixed, derived: kept };
 }
 
 export function loadStored(catalog) {

@@ -17,6 +17,7 @@ import { connect } from "./connection.js";
 import { ChannelCatalog } from "./channels.js";
 import { Palette } from "./palette.js";
 import { StreamSelect, streamPath } from "./stream_select.js";
+import { DerivedForm } from "./derived.js";
 
 const REDRAW_PERIOD_MS = 400;
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
@@ -44,6 +45,10 @@ const panels = [];
 for (let i = 0; i < layouts.PANELS; i++) {
   panels.push(new Panel(i, $("panels"), { palette, catalog, onChannel: chooseChannel, onFixed: chooseFixed }));
 }
+// A derived channel defined here goes on the panel chosen, and into the layout.
+const derivedForm = new DerivedForm({
+  form: $("derived-form"), name: $("derived-name"), expression: $("derived-expression"), panel: $("derived-panel"),
+}, controls, layouts.PANELS, chooseChannel);
 // Told of each message handled and of each drawing: js/bench_probe.js, which the benchmark
 // and the browser tests load (?probe); the page itself keeps no record.
 const watchers = [];
@@ -97,8 +102,10 @@ $("layout-load").addEventListener("change", async (event) => {
   event.target.value = "";
   if (!file) return;
   try {
-    applyLayout(await layouts.loadFromFile(file, catalog));
+    const loaded = await layouts.loadFromFile(file, catalog);
+    applyLayout(loaded);
     messages.show(`layout loaded from ${file.name}`, true);
+    if (store.session) await derivedForm.restore(loaded.derived, store.session.derived ?? []);
   } catch (err) {
     messages.show(`layout not loaded: ${err.message}`);
   }
@@ -137,6 +144,8 @@ function draw() {
 // -- messages ------------------------------------------------------------------------------
 function applySession(session) {
   store.setSession(session);
+  layout.derived = session.derived ?? [];  // the server's are the layout's, to save
+  layouts.store(layout);
   statusBar.setSession(session);
   controls.setSession(session);
   body.classList.toggle("not-initialized", !session.initialized);

@@ -11,6 +11,7 @@ import { aroundZero, fixed, spanning } from "./scales.js";
 import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
 import { Ink } from "./ink.js";
 import { channelLabel, formatValue } from "./format.js";
+import { drawLimits, limitLines, toleranceText, withLimits } from "./limits.js";
 
 const FONT = '"DejaVu Sans", Arial, sans-serif';
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
@@ -147,7 +148,7 @@ export class Panel {
         series,
         hooks: {
           drawClear: [(u) => this.drawUnder(u)],
-          draw: [(u) => { this.drawLabels(u); this.resetInk(u); }],
+          draw: [(u) => { this.drawLabels(u); drawLimits(u, this.limits ?? [], this.palette); this.resetInk(u); }],
           setCursor: [(u) => this.showReadout(u)],
         },
       },
@@ -204,10 +205,12 @@ export class Panel {
         [data[1], ...data.slice(2)], widths, this.catalog.floor(channel.name), this.yRange, channel.tolerance,
       );
     }
+    this.limits = limitLines(channel, store.session);  // in the auto scales, always in sight
+    if (layout.scale !== "fixed") this.yRange = withLimits(this.yRange, this.limits);
     const trim = store.session.trim[channel.name];
-    this.trimText.textContent = initialized
-      ? trim === undefined ? "from trim" : `from trim ${formatValue(trim, channel.unit)} ${channel.unit}`
-      : "absolute";
+    this.trimText.textContent = `${initialized
+      ? trim === undefined ? "absolute" : `from trim ${formatValue(trim, channel.unit)} ${channel.unit}`
+      : "absolute"}  ${toleranceText(channel)}`;
     this.plot.setData(columns, true);
   }
 
