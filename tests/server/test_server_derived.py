@@ -9,6 +9,7 @@ import json
 from collections.abc import Callable, Iterator
 from typing import Any
 
+import numpy as np
 import pytest
 from websockets.sync.client import connect
 
@@ -69,9 +70,7 @@ def test_a_derived_channel_is_a_column_of_every_frame(running: Any) -> None:
     assert code == 200 and answer["derived"] == []
 
 
-def test_the_card_limits_are_on_the_surface_and_rate_columns(
-    running: Any, bank: ModelBank
-) -> None:
+def test_the_card_limits_are_on_the_surface_and_rate_columns(running: Any, bank: ModelBank) -> None:
     limits = {}
     for card in bank.cards(TESTPOINT).values():
         limits |= card.limits
@@ -86,3 +85,31 @@ def test_the_card_limits_are_on_the_surface_and_rate_columns(
     }
     assert columns["elevator_dps"]["unit"] == "deg/s"
     assert columns["q_dps"]["limits"] is None
+
+
+def test_the_rate_column_is_the_surface_position_s_slope(
+    running: Any, wait: Callable[..., None]
+) -> None:
+    """``elevator_dps`` against central differences of ``elevator_deg`` in the same frames,
+    ``rate_delay_s`` earlier (the display rate's delay, ``compare.rates``)."""
+    from overplot.compare.rates import SlopeEstimator
+
+    running.initialize_when_quiet()
+    running.feeder.release()  # the doublets: the elevator moves
+    _, frames = frames_of(running, 1)
+    session, frames = frames_of(running, 160)  # 4 s of paired frames
+    running.feeder.quiet()
+    assert running.post("/api/halt", {}, token=running.token)[0] == 200  # printed before the stop
+    wait(lambda: running.get("/api/reports")[1]["reports"], timeout_s=60, what="the hard copy")
+    names = [c["name"] for c in session["channels"]]
+    e, r = names.index("elevator_deg"), names.index("elevator_dps")
+    t = np.array([f["t"] for f in frames])
+    position = np.array([f["flight"][e] for f in frames], dtype=float)
+    rate = np.array([f["flight"][r] for f in frames], dtype=float)
+    slope = np.gradient(position, t)
+    delay_s = SlopeEstimator(dt_s=session["dt_s"]).delay_s
+    expected = np.interp(t - delay_s, t, slope)
+    inside = t - delay_s > t[0] + 0.1
+    peak = np.max(np.abs(slope[inside]))
+    assert peak > 5.0  # the doublets moved it
+    assert np.sqrt(np.mean((rate[inside] - expected[inside]) ** 2)) < 0.15 * peak
