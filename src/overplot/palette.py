@@ -59,3 +59,4 @@ EVENTS: Mapping[str, Swatch] = MappingProxyType(
 # The line colour of each source and of each event kind (matplotlib takes them as they are).
 TRACE_COLOURS: Mapping[str, str] = MappingProxyType({k: s.colour for k, s in TRACES.items()})
 EVENT_COLOURS: Mapping[str, str] = MappingProxyType({k: s.colour for k, s in EVENTS.items()})
+MARKER_COLOUR = "#5e3c99"  # dark purple: an engineer's marker, a line across every plot

@@ -210,9 +210,12 @@ def test_control_requests_are_checked(
 
 
 def test_the_operator_token_is_checked_by_the_page_s_question(running: Any) -> None:
-    assert running.get("/api/operator")[1] == {"operator": False}
-    assert running.get("/api/operator", token="nope")[1] == {"operator": False}
-    assert running.get("/api/operator", token=running.token)[1] == {"operator": True}
+    nobody = {"operator": False, "engineer": False}
+    assert running.get("/api/operator")[1] == nobody
+    assert running.get("/api/operator", token="nope")[1] == nobody
+    # the operator is an engineer too (markers)
+    everything = {"operator": True, "engineer": True}
+    assert running.get("/api/operator", token=running.token)[1] == everything
 
 
 def test_initialize_and_halt_as_the_operator(running: Any, wait: Callable[..., None]) -> None:

@@ -11,6 +11,7 @@ import typer
 from overplot.cli.app import MaxManeuverOpt, app, fail, positive
 from overplot.cli.live import (
     Ch10UdpOpt,
+    EngineerTokenOpt,
     MapOpt,
     ModelsOpt,
     RecordOpt,
@@ -52,6 +53,7 @@ def engine(
     reports: ReportsOpt = Path("out/reports"),
     record: RecordOpt = None,
     token: TokenOpt = None,
+    engineer_token: EngineerTokenOpt = None,
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
 ) -> None:
     """Run the comparison engine on live telemetry and publish it to the bus.
@@ -83,6 +85,7 @@ def engine(
             replay_path=replay,
             replay_speed=speed,
             operator_token=token,
+            engineer_token=engineer_token,
             report_dir=reports,
             testpoint=testpoint,
             record_dir=record,

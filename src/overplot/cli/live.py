@@ -85,6 +85,13 @@ TokenOpt = Annotated[
     str | None,
     typer.Option(help="The operator token (else $OVERPLOT_OPERATOR_TOKEN, else generated)."),
 ]
+EngineerTokenOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="The engineers' token, for markers (else $OVERPLOT_ENGINEER_TOKEN, else "
+        "generated); the operator's counts too."
+    ),
+]
 
 
 def live_setup(
@@ -118,6 +125,7 @@ def serve(
     reports: ReportsOpt = Path("out/reports"),
     record: RecordOpt = None,
     token: TokenOpt = None,
+    engineer_token: EngineerTokenOpt = None,
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
     bus: Annotated[
         str | None,
@@ -142,7 +150,8 @@ def serve(
     if bus is not None:
         engine_only = {"--udp": udp, "--ch10-udp": ch10_udp, "--replay": replay,
                        "--map": channel_map, "--testpoint": testpoint, "--record": record,
-                       "--token": token, "--models": models}  # fmt: skip
+                       "--token": token, "--engineer-token": engineer_token,
+                       "--models": models}  # fmt: skip
         given = [flag for flag, value in engine_only.items() if value is not None]
         if given:
             fail(f"serve --bus displays an engine's stream: {', '.join(given)} are the engine's")
@@ -172,6 +181,7 @@ def serve(
         replay_path=replay,
         replay_speed=speed,
         operator_token=token,
+        engineer_token=engineer_token,
         report_dir=reports,
         testpoint=testpoint,
         record_dir=record,

@@ -5,7 +5,8 @@
 - ``meta`` — the recording's format and version, its source and test point (first line);
 - ``session`` — a session's test point, frame interval, channels, sources and model cards;
 - ``action`` — an operator action: ``initialize`` (time, window, the trim captured) or
-  ``halt`` (the maneuver it ended, if any);
+  ``halt`` (the maneuver it ended, if any); or an engineer's ``marker`` (a time and a short
+  text);
 - ``event`` — a detector event (kind, channel, start, end, detail);
 - ``new_stream`` — the source's time went back (a restarted sender, the next recording):
   the old stream's last source time and the new one's first; the trim before it is void;
@@ -76,6 +77,24 @@ class HaltEntry:
     """The operator's halt, and the maneuver it ended (None when none was running)."""
 
     maneuver: int | None
+
+
+MAX_MARKER_CHARS = 80
+
+
+@dataclass(frozen=True)
+class MarkerEntry:
+    """An engineer's marker: a moment of source time ``t`` named by a short ``text``."""
+
+    t: float
+    text: str
+
+    def within(self, t_start: float, t_end: float) -> bool:
+        return t_start - PREROLL_S - 1e-9 <= self.t <= t_end + 1e-9
+
+    def to_dict(self) -> dict[str, Any]:
+        """The marker as the page, the metrics and ``identify``'s JSON give it."""
+        return {"t_s": self.t, "text": self.text}
 
 
 @dataclass(frozen=True)
@@ -158,6 +177,7 @@ Entry: TypeAlias = (
     | SessionEntry
     | InitializeEntry
     | HaltEntry
+    | MarkerEntry
     | NewStreamEntry
     | EventEntry
     | ManeuverEntry
@@ -189,6 +209,8 @@ def entry_json(entry: Entry) -> dict[str, Any]:
             return {"type": "action", "action": "initialize", **asdict(entry)}
         case HaltEntry():
             return {"type": "action", "action": "halt", "maneuver": entry.maneuver}
+        case MarkerEntry():
+            return {"type": "action", "action": "marker", **asdict(entry)}
         case NewStreamEntry():
             return {"type": "new_stream", **asdict(entry)}
         case EventEntry():
@@ -235,7 +257,9 @@ def parse_entry(data: object) -> Entry:
             return _build(InitializeEntry, body, "initialize")
         if action == "halt":
             return _build(HaltEntry, body, "halt")
-        raise ValueError(f"action: expected 'initialize' or 'halt', got {action!r}")
+        if action == "marker":
+            return _build(MarkerEntry, body, "marker")
+        raise ValueError(f"action: expected 'initialize', 'halt' or 'marker', got {action!r}")
     if kind == "new_stream":
         return _build(NewStreamEntry, body, "new_stream")
     if kind == "event":

@@ -26,6 +26,7 @@ from overplot.record.log import (
     EventEntry,
     InitializeEntry,
     ManeuverEntry,
+    MarkerEntry,
     MetaEntry,
     SessionEntry,
     parse_entry,
@@ -146,6 +147,12 @@ class Recording:
 
     def events_in(self, maneuver: ManeuverEntry) -> list[EventEntry]:
         return [e for e in self.entries(EventEntry) if e.overlaps(maneuver.t_start, maneuver.t_end)]
+
+    def markers_in(self, maneuver: ManeuverEntry) -> list[MarkerEntry]:
+        """The engineers' markers in the maneuver or its pre-roll, in time order."""
+        markers = self.entries(MarkerEntry)
+        inside = [m for m in markers if m.within(maneuver.t_start, maneuver.t_end)]
+        return sorted(inside, key=lambda m: m.t)
 
     def trim_before(self, maneuver: ManeuverEntry) -> Mapping[str, float] | None:
         """The trim of the last initialize at or before the maneuver's start."""

@@ -14,7 +14,7 @@ from overplot.compare.metrics import NOT_EXCITED
 from overplot.compare.rates import SlopeEstimator
 from overplot.compare.replay import ManeuverResult, event_entry
 from overplot.lti.card import ModelCard, SurfaceLimits
-from overplot.record import EventEntry, Recording, Score
+from overplot.record import EventEntry, MarkerEntry, Recording, Score
 from overplot.record.log import Scores, scores_from_dicts
 
 
@@ -43,6 +43,7 @@ class ManeuverRecord:
     cards: dict[str, ModelCard]  # by axis
     tolerances: dict[str, float] = field(default_factory=dict)  # band per channel
     quick_look: list[str] | None = None  # worked out once, for the hard copy and the page
+    markers: list[MarkerEntry] = field(default_factory=list)  # the engineers', in time order
 
     def __post_init__(self) -> None:
         if not self.tolerances:
@@ -169,4 +170,5 @@ def from_recording(recording: Recording, number: int) -> ManeuverRecord:
         metrics=entry.metrics,
         trim=dict(trim or {}),
         cards=dict(session.cards) if session else {},
+        markers=recording.markers_in(entry),
     )

@@ -3,10 +3,18 @@
 
 from __future__ import annotations
 
-from overplot.palette import EVENT_COLOURS, TRACES
+from overplot.palette import EVENT_COLOURS, MARKER_COLOUR, TRACES
 from overplot.palette import TRACE_COLOURS as COLOURS
 
-__all__ = ["BAND", "COLOURS", "EVENT_COLOURS", "LIMIT_COLOUR", "PAGE_SIZE_IN", "STYLES"]
+__all__ = [
+    "BAND",
+    "COLOURS",
+    "EVENT_COLOURS",
+    "LIMIT_COLOUR",
+    "MARKER_COLOUR",
+    "PAGE_SIZE_IN",
+    "STYLES",
+]
 
 STYLES = {"linear": "-", "nonlinear": "--"}  # dashed: the flight shows through where they agree
 PAGE_SIZE_IN = (11.69, 8.27)  # A4 landscape

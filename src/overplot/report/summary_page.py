@@ -34,7 +34,7 @@ def summary_text(record: ManeuverRecord) -> list[str]:
         lines.append("  " + "   ".join(f"{k} {v:.4g}" for k, v in trim[i : i + 4]))
     lines.append("")
     lines.append("Events")
-    lines += event_lines(record.events)
+    lines += event_lines(record.events, record.markers)
     return lines
 
 

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from overplot.channels import PRIMARY_SURFACES
 from overplot.lti.card import SurfaceLimits
-from overplot.report.events import shade_events
+from overplot.report.events import draw_markers, shade_events
 from overplot.report.maneuver import ManeuverRecord
 from overplot.report.style import BAND, COLOURS, LIMIT_COLOUR
 
@@ -41,6 +41,8 @@ def draw_channels(fig: Figure, record: ManeuverRecord, channels: Sequence[str]) 
             res.axhspan(-band, band, color=BAND.colour, alpha=BAND.fill_alpha, lw=0)
         shade_events(ax, record, channel)
         shade_events(res, record, channel)
+        draw_markers(ax, record)
+        draw_markers(res, record, label=False)
         ax.set_ylabel(f"{channel}\n(Δ from trim)", fontsize=7.5)
         res.set_ylabel("residual", fontsize=7)
         ax.tick_params(labelsize=7, labelbottom=False)
@@ -84,6 +86,7 @@ def draw_surfaces(fig: Figure, record: ManeuverRecord, limits: Mapping[str, Surf
                 rate.axhline(sign * limit.rate_dps, color=LIMIT_COLOUR, ls="--", lw=0.8)
         for ax in (pos, rate):
             shade_events(ax, record, surface)
+            draw_markers(ax, record, label=ax is pos)
             ax.grid(alpha=0.3)
             ax.tick_params(labelsize=7)
         pos.set_ylabel(f"{surface}\nposition (deg)", fontsize=7.5)

@@ -14,7 +14,10 @@ Routes:
 - ``GET /api/status`` (DESIGN.md, "The server's status"), ``GET /api/session``,
   ``GET /api/testpoints``, ``GET /api/reports``, ``GET /api/operator`` (is my token valid?);
 - ``POST /api/initialize`` (``{"window_s": s}`` optional), ``POST /api/halt``,
-  ``POST /api/testpoint`` (``{"name": "..."}``);
+  ``POST /api/testpoint`` (``{"name": "..."}``); ``POST /api/marker`` (``{"t_s": s, "text":
+  "..."}``, ``t_s`` optional: now), which an engineer's token does too (``control.allowed``);
+- ``GET /api/maneuvers`` the session's maneuvers, and ``GET /api/maneuvers/{session}/{n}``
+  one read back from its recording (``history_routes``);
 - ``GET /reports/{name}`` a hard copy (a PDF of the report folder, nothing else);
 - ``WS /ws`` the viewers' stream (see ``messages``);
 - ``GET /api/streams`` the streams this server shows (``display.stream_entry``): one, or of
@@ -43,9 +46,10 @@ from overplot.bank.bank import ModelBank
 from overplot.errors import OverplotError
 from overplot.pool import DataPool
 from overplot.server import messages
-from overplot.server.control import ACTIONS, TITLES, perform, refusal, refused
+from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
 from overplot.server.display import Display, DisplaySet, display_of, stream_entry
 from overplot.server.fanout import Broadcaster
+from overplot.server.history_routes import ROUTES as HISTORY_ROUTES
 from overplot.server.live import LiveOptions, LiveSession
 from overplot.server.messages import RequestError
 from overplot.server.page_routes import ROUTES as PAGE_ROUTES
@@ -82,6 +86,7 @@ def create_app(
     frames: DataPool[Frame],
     operator_token: str,
     report_dir: Path,
+    engineer_token: str = "",
     hard_copies: bool = True,
     status_interval_s: float = 0.25,
     **options: Unpack[LiveOptions],
@@ -100,6 +105,8 @@ def create_app(
         The data pool the telemetry arrives in (the UDP receivers, the simulator, a replay).
     operator_token
         The secret the control actions need (at least 8 characters).
+    engineer_token
+        The engineers' secret (markers; the operator's counts too); "": the operator alone.
     report_dir
         Where the maneuvers' hard copies (``*.pdf``) are; the only folder files are served
         from.
@@ -130,10 +137,11 @@ def create_app(
             f"the display's uPlot files {missing} are not in {STATIC_DIR}: run 'make uplot' "
             "(npm ci, then the copy into the package)"
         )
-    if len(operator_token) < MIN_TOKEN_CHARS:
-        raise DisplayConfigError(
-            f"the operator token must have at least {MIN_TOKEN_CHARS} characters"
-        )
+    for role, secret in (("operator", operator_token), ("engineer", engineer_token)):
+        if len(secret) < MIN_TOKEN_CHARS and (secret or role == "operator"):
+            raise DisplayConfigError(
+                f"the {role} token must have at least {MIN_TOKEN_CHARS} characters"
+            )
     viewers = Broadcaster()
     stats = TelemetryStats()
     live = LiveSession(
@@ -155,6 +163,7 @@ def create_app(
         report_dir=Path(report_dir),
         operator_token=operator_token,
         status_interval_s=status_interval_s,
+        engineer_token=engineer_token,
     )
     return build_app(display)
 
@@ -173,6 +182,8 @@ def build_app(display: Display | DisplaySet) -> Starlette:
         Route("/api/initialize", initialize, methods=["POST"]),
         Route("/api/halt", halt, methods=["POST"]),
         Route("/api/testpoint", select_testpoint, methods=["POST"]),
+        Route("/api/marker", marker, methods=["POST"]),
+        *HISTORY_ROUTES,
         Route("/reports/{name}", hard_copy),
         WebSocketRoute("/ws", viewer_socket),
         *PAGE_ROUTES,
@@ -314,7 +325,9 @@ async def operator(request: Request) -> Response:
     token = request.headers.get(TOKEN_HEADER)
     if display.remote is not None:
         return JSONResponse(await display.remote.request("operator", {}, token))
-    return JSONResponse({"operator": display.is_operator(token)})
+    return JSONResponse(
+        {"operator": display.is_operator(token), "engineer": display.is_engineer(token)}
+    )
 
 
 # -- the operator's actions ---------------------------------------------------------------
@@ -325,7 +338,9 @@ async def _act(request: Request, action: str) -> Response:
     peer = f"{request.client.host}:{request.client.port}" if request.client else "?"
     token = request.headers.get(TOKEN_HEADER)
     title = TITLES[action]
-    if display.remote is None and not display.is_operator(token):
+    if display.remote is None and not allowed(
+        action, token, display.operator_token, display.engineer_token
+    ):
         display.refused_actions += 1
         log.warning("display: refused %s from %s: %s", title, peer, refusal(token))
         raise refused(action, token)
@@ -340,7 +355,7 @@ async def _act(request: Request, action: str) -> Response:
                 log.warning("display: the engine refused %s from %s: %s", title, peer, exc)
             raise
     assert display.live is not None
-    log.info("display: %s by the operator at %s %s", title, peer, parsed or "")
+    log.info("display: %s at %s %s", title, peer, parsed or "")
     return JSONResponse(perform(display.live, action, parsed))
 
 
@@ -370,3 +385,7 @@ async def halt(request: Request) -> Response:
 
 async def select_testpoint(request: Request) -> Response:
     return await _act(request, "testpoint")
+
+
+async def marker(request: Request) -> Response:
+    return await _act(request, "marker")

@@ -53,7 +53,8 @@ log = logging.getLogger(__name__)
 REQUEST_TIMEOUT_S = 5.0
 RETRY_S = 1.0  # while the engine has not made its stream yet
 STATUS_INTERVAL_S = 0.25  # how often a display pushes the status to its viewers
-LATEST = ("session", "events", "status")  # taken first: the stream may hold them from long ago
+# taken first: the stream may hold them from long ago
+LATEST = ("session", "events", "markers", "status")
 
 
 class BusFollower:

@@ -38,13 +38,14 @@ from overplot.pool import DataPool, Subscription
 from overplot.server import messages
 from overplot.server.bus_link import BusLink
 from overplot.server.bus_subjects import control_subject, stream_name, subject, subjects
-from overplot.server.control import ACTIONS, TITLES, perform, refusal, refused
-from overplot.server.display import is_operator
+from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
+from overplot.server.display import is_engineer, is_operator
 from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveOptions, LiveSession
 from overplot.server.messages import RequestError
-from overplot.server.run import open_receivers, play_file, resolve_operator_token
+from overplot.server.run import open_receivers, play_file
 from overplot.server.telemetry_stats import TelemetryStats
+from overplot.server.tokens import ENGINEER_TOKEN_ENV, resolve_operator_token
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.datagram_sender import AnnouncingEncoder
 from overplot.telemetry.frame import Frame
@@ -109,7 +110,9 @@ async def publish_raw(frames: Subscription[Frame], publisher: BusPublisher) -> N
             publisher.publish("raw", datagram)
 
 
-def answer(live: LiveSession, action: str, data: bytes, operator_token: str) -> bytes:
+def answer(
+    live: LiveSession, action: str, data: bytes, operator_token: str, engineer_token: str = ""
+) -> bytes:
     """The answer to a control request ``data`` (``{"token": ..., "body": {...}}``):
     ``{"status": 200, "body": ...}`` or ``{"status": code, "error": "<one line>"}``."""
     try:
@@ -120,16 +123,21 @@ def answer(live: LiveSession, action: str, data: bytes, operator_token: str) -> 
         if token is not None and not isinstance(token, str):
             raise RequestError("the token must be a string")
         if action == "operator":
-            body: dict[str, Any] = {"operator": is_operator(token, operator_token)}
+            body: dict[str, Any] = {
+                "operator": is_operator(token, operator_token),
+                "engineer": is_engineer(token, operator_token, engineer_token),
+            }
             return messages.encode({"status": 200, "body": body})
         if action not in ACTIONS:
             raise RequestError(f"unknown action {action!r}", status=404)
-        if not is_operator(token, operator_token):
-            log.warning("engine: refused %s over the bus: %s", TITLES[action], refusal(token))
+        if not allowed(action, token, operator_token, engineer_token):
+            log.warning(
+                "engine: refused %s over the bus: %s", TITLES[action], refusal(token, action)
+            )
             raise refused(action, token)
         raw = json.dumps(request.get("body", {})).encode()
         parsed = messages.body(raw, "application/json", allowed=ACTIONS[action])
-        log.info("engine: %s by the operator over the bus %s", TITLES[action], parsed or "")
+        log.info("engine: %s over the bus %s", TITLES[action], parsed or "")
         return messages.encode({"status": 200, "body": perform(live, action, parsed)})
     except json.JSONDecodeError:
         return messages.encode({"status": 400, "error": "a control request is JSON"})
@@ -165,6 +173,7 @@ async def run_engine(
     replay_path: Path | None = None,
     replay_speed: float = 1.0,
     operator_token: str | None = None,
+    engineer_token: str | None = None,
     report_dir: Path | None = None,
     announce: Callable[[str], None] = print,
     **options: Unpack[LiveOptions],
@@ -177,6 +186,7 @@ async def run_engine(
         When the bus does not answer at start.
     """
     token, origin = resolve_operator_token(operator_token)
+    engineer = resolve_operator_token(engineer_token, ENGINEER_TOKEN_ENV)
     frames = None if replay_path is None else open_frames(replay_path, channel_map)
     link = BusLink(url, name=f"overplot-engine-{stream}", announce=announce)
     client = await link.connect()
@@ -196,7 +206,9 @@ async def run_engine(
     )  # fmt: skip
 
     async def control(msg: Msg) -> None:
-        await msg.respond(answer(live, msg.subject.rsplit(".", 1)[-1], msg.data, token))
+        await msg.respond(
+            answer(live, msg.subject.rsplit(".", 1)[-1], msg.data, token, engineer[0])
+        )
 
     async def every(period_s: float, do: Callable[[], None]) -> None:
         while True:
@@ -223,9 +235,10 @@ async def run_engine(
              f"kept {history_s:g} s)")  # fmt: skip
     for name, receiver in receivers.items():
         announce("telemetry {}: listening on {}:{}".format(name, *receiver.local_address))
-    announce(
-        f"operator token: {token}" if origin == "generated" else f"operator token: from {origin}"
-    )
+    for role, (secret, where) in {"operator": (token, origin), "engineer": engineer}.items():
+        announce(
+            f"{role} token: {secret}" if where == "generated" else f"{role} token: from {where}"
+        )
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for signum in (signal.SIGINT, signal.SIGTERM):

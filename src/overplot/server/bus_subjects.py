@@ -3,7 +3,8 @@ subjects one a kind of viewer message, and the engine's control requests.
 
 - ``overplot.<stream>.<kind>`` for each of ``KINDS``: the viewer messages the engine's
   ``ViewerFeed`` emits (``session``, ``frames`` before a model tick, ``paired`` with one,
-  ``events``, ``hardcopies`` the quick look of a printed maneuver), ``maneuvers`` (reserved),
+  ``events``, ``hardcopies`` the quick look of a printed maneuver, ``markers`` the engineers'
+  markers), ``maneuvers`` (reserved),
   ``status`` the engine's half of ``/api/status``, and ``raw`` every telemetry frame the
   engine took, as the overplot datagram (schema announcements among them: ``bus_replay``);
   kept in the stream ``OVERPLOT_<STREAM>`` for ``HISTORY_S``.
@@ -17,8 +18,18 @@ import re
 
 from overplot.errors import OverplotError
 
-KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status", "raw")
-ACTIONS = ("testpoint", "initialize", "halt", "operator")
+KINDS = (
+    "session",
+    "frames",
+    "paired",
+    "events",
+    "maneuvers",
+    "hardcopies",
+    "markers",
+    "status",
+    "raw",
+)
+ACTIONS = ("testpoint", "initialize", "halt", "marker", "operator")
 HISTORY_S = 300.0  # how long the stream keeps what was published (``--history-s``)
 DEFAULT_STREAM = "demo"
 _NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")  # one subject token, and a stream name

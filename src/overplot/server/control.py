@@ -1,6 +1,7 @@
 """The operator's actions on the live session, one place for both ways they arrive: the HTTP
 routes of ``app`` and the bus's control requests (``bus_engine``). ``ACTIONS`` gives each
-action's body fields; ``perform`` does it and returns the answer's body."""
+action's body fields; ``allowed`` who may do it (the operator; a marker, any engineer);
+``perform`` does it and returns the answer's body."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from overplot.server import messages
+from overplot.server.display import is_engineer, is_operator
 from overplot.server.live import LiveSession
 from overplot.server.messages import RequestError
 
@@ -15,8 +17,15 @@ ACTIONS: dict[str, Mapping[str, type]] = {
     "initialize": {"window_s": float},
     "halt": {},
     "testpoint": {"name": str},
+    "marker": {"t_s": float, "text": str},
 }
-TITLES = {"initialize": "initialize", "halt": "halt", "testpoint": "select test point"}
+TITLES = {
+    "initialize": "initialize",
+    "halt": "halt",
+    "testpoint": "select test point",
+    "marker": "drop a marker",
+}
+ENGINEER_ACTIONS = frozenset({"marker"})  # the others are the operator's alone
 MAX_WINDOW_S = 5.0
 
 
@@ -41,6 +50,10 @@ def perform(live: LiveSession, action: str, parsed: Mapping[str, Any]) -> dict[s
         }
     if action == "halt":
         return {"halted": live.halt()}
+    if action == "marker":
+        if "text" not in parsed:
+            raise RequestError("the body needs 'text', the marker's words")
+        return {"marker": live.marker(parsed.get("t_s"), parsed["text"]).to_dict()}
     if action == "testpoint":
         if "name" not in parsed:
             raise RequestError("the body needs 'name', the test point to select")
@@ -49,12 +62,28 @@ def perform(live: LiveSession, action: str, parsed: Mapping[str, Any]) -> dict[s
     raise RequestError(f"unknown action {action!r}; expected one of {tuple(ACTIONS)}", status=404)
 
 
-def refusal(token: str | None) -> str:
-    """Why a token was not the operator's, in the refusal's words."""
-    return "no operator token" if token is None else "a wrong operator token"
+def allowed(action: str, token: str | None, operator_token: str, engineer_token: str) -> bool:
+    """Whether ``token`` may do ``action``: the one rule, over HTTP and over the bus."""
+    if action in ENGINEER_ACTIONS:
+        return is_engineer(token, operator_token, engineer_token)
+    return is_operator(token, operator_token)
+
+
+def _role(action: str) -> str:
+    return "engineer" if action in ENGINEER_ACTIONS else "operator"
+
+
+def refusal(token: str | None, action: str = "") -> str:
+    """Why a token was not the operator's (or, for ``action``, an engineer's), in the
+    refusal's words."""
+    role = _role(action)
+    return f"no {role} token" if token is None else f"a wrong {role} token"
 
 
 def refused(action: str, token: str | None) -> RequestError:
-    """The refusal (403) of ``action`` asked without the operator's ``token``."""
-    why = refusal(token)
-    return RequestError(f"{TITLES[action]} needs the operator token ({why} was given)", status=403)
+    """The refusal (403) of ``action`` asked without the operator's (or an engineer's)
+    ``token``."""
+    why = refusal(token, action)
+    return RequestError(
+        f"{TITLES[action]} needs the {_role(action)} token ({why} was given)", status=403
+    )

@@ -83,10 +83,17 @@ def stream_entry(display: Display) -> dict[str, Any]:
 
 
 def is_operator(token: str | None, operator_token: str) -> bool:
-    """The one rule for the operator's actions, over HTTP and over the bus."""
+    """The one rule for the operator's actions, over HTTP and over the bus (and, with the
+    engineer's token, for the engineers': ``is_engineer``)."""
     if token is None or not operator_token:  # no token set: nobody is the operator
         return False
     return hmac.compare_digest(token.encode(), operator_token.encode())
+
+
+def is_engineer(token: str | None, operator_token: str, engineer_token: str) -> bool:
+    """The engineer's role (markers): the engineer's token, or the operator's, who is an
+    engineer too; each checked by ``is_operator``'s rule."""
+    return is_operator(token, engineer_token) or is_operator(token, operator_token)
 
 
 @dataclass
@@ -105,6 +112,7 @@ class Display:
     report_dir: Path
     operator_token: str
     status_interval_s: float
+    engineer_token: str = ""  # "": only the operator is an engineer
     bad_messages: int = 0
     refused_actions: int = 0
     _tasks: list[asyncio.Task[None]] = field(default_factory=list)
@@ -127,6 +135,9 @@ class Display:
 
     def is_operator(self, token: str | None) -> bool:
         return is_operator(token, self.operator_token)
+
+    def is_engineer(self, token: str | None) -> bool:
+        return is_engineer(token, self.operator_token, self.engineer_token)
 
 
 def display_of(connection: HTTPConnection) -> Display:

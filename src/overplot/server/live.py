@@ -39,10 +39,12 @@ from overplot.compare.replay import Engine, ManeuverResult, TrimWatcher, wants_i
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
 from overplot.pool import DataPool, Subscription
-from overplot.record import MetaEntry, Recorder
+from overplot.record import MarkerEntry, MetaEntry, Recorder
 from overplot.report import from_result
 from overplot.server import messages
 from overplot.server.fanout import Broadcaster
+from overplot.server.maneuver_history import ManeuverHistory
+from overplot.server.markers import Markers
 from overplot.server.messages import RequestError
 from overplot.server.naming import hard_copy_path, new_session
 from overplot.server.printer import Printed, Printer
@@ -137,6 +139,8 @@ class LiveSession:
         self._last: Frame | None = None
         self._channels: tuple[str, ...] = ()
         self._display_trim: dict[str, float] = {}
+        self.markers = Markers(self.feed)
+        self.maneuvers = ManeuverHistory(record_dir)
         if testpoint is not None:
             self.select(testpoint)
         else:
@@ -148,8 +152,7 @@ class LiveSession:
         return self._channels
 
     @property
-    def display_trim(self) -> dict[str, float]:
-        """What the values sent are measured from (empty before initialize)."""
+    def display_trim(self) -> dict[str, float]:  # what the values sent are measured from
         return self._display_trim
 
     @property
@@ -158,8 +161,7 @@ class LiveSession:
         return self._printer.jobs
 
     @property
-    def subscription_lost(self) -> int:
-        """Frames the display's pool subscription lost because the engine fell behind."""
+    def subscription_lost(self) -> int:  # frames lost because the engine fell behind
         return self._subscription.lost
 
     # -- the loop ------------------------------------------------------------------------
@@ -236,12 +238,11 @@ class LiveSession:
         loop, so that the session may go on changing while the PDF is drawn)."""
         if result.paired:
             record = from_result(result)
-            path = (
-                None
-                if self.report_dir is None
-                else hard_copy_path(self.report_dir, self.session_name, record.number)
-            )
-            self._printer.submit(record, path)  # its quick look goes out once printed
+            record.markers = self.markers.within(record.t_start, record.t_end)
+            folder = self.report_dir
+            path = folder and hard_copy_path(folder, self.session_name, record.number)
+            job = self._printer.submit(record, path)  # its quick look goes out once printed
+            self.maneuvers.add(self.session_name, record, job)
         if self._on_maneuver is not None:
             self._on_maneuver(result)
 
@@ -278,6 +279,7 @@ class LiveSession:
                 if old.t_s <= last.t_s:
                     self.engine.feed(old)
         self.feed.forget_events()
+        self.markers.clear()
         self._display_trim = {}
         self._new_epoch()
         log.info("display: test point %s selected", name)
@@ -318,6 +320,11 @@ class LiveSession:
         current = engine.session.maneuvers.current
         engine.halt()
         return None if current is None else current.number
+
+    def marker(self, t_s: float | None, text: str) -> MarkerEntry:
+        """An engineer's marker at ``t_s`` (None: now): ``markers.Markers.drop``."""
+        now = self._last.t_s if self._last is not None else None
+        return self.markers.drop(now if t_s is None else t_s, text, self._engine().recorder)
 
     def _engine(self) -> Engine:
         if self.engine is None:

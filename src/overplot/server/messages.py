@@ -23,6 +23,9 @@ go to every viewer (a text frame would be re-encoded per connection). The types:
     ``maneuver`` (its number), ``lines`` and ``verdicts`` (per compared channel: ``channel``,
     ``source``, ``verdict``, ``tic`` (null where not excited), ``noise_rms``): the quick look
     of a maneuver that ended, once the printer has worked it out.
+``markers``
+    ``markers``: the engineers' markers of the session (``t_s``, ``text``), in the order
+    dropped.
 ``status``
     The body of ``GET /api/status``.
 ``pong`` / ``error``
@@ -35,7 +38,8 @@ of its acknowledgements (see ``fanout``); one that never does is sent everything
 else is refused with an ``error`` and the connection stays open.
 
 Each message is built here, by the function of its name (``session``, ``frame``, ``events``,
-``quicklook``, ``status``, ``pong``, ``error``; ``history`` from frames already encoded).
+``quicklook``, ``markers``, ``status``, ``pong``, ``error``; ``history`` from frames already
+encoded).
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ from overplot.compare.detectors import Event
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.errors import OverplotError
 from overplot.lti.card import Tolerance
+from overplot.record.log import MarkerEntry
 from overplot.server.channel_catalog import TITLES
 from overplot.units import unit_of
 
@@ -115,19 +120,6 @@ def session(
         for predictor in compared.predictors:
             for c in predictor.outputs:
                 predicted.setdefault(c, []).append(predictor.source)
-    columns = []
-    for c in channels:
-        unit = unit_of(c)
-        tol = tolerances.get(c)
-        columns.append(
-            {
-                "name": c,
-                "title": TITLES.get(c, c),
-                "unit": unit.label if unit is not None else "",
-                "predicted": list(dict.fromkeys(predicted.get(c, []))),
-                "tolerance": None if tol is None else {"abs": tol.abs, "rel": tol.rel},
-            }
-        )
     initialized = compared is not None and compared.t_init is not None
     return {
         "type": "session",
@@ -138,11 +130,33 @@ def session(
         "models": models,
         "sources": list(compared.sources) if compared else [],
         "dt_s": dt_s,
-        "channels": columns,
+        "channels": columns(channels, tolerances, predicted),
         "initialized": initialized,
         "t_init": compared.t_init if compared else None,
         "trim": {c: number(v) for c, v in trim.items()} if initialized else {},
     }
+
+
+def columns(
+    channels: Sequence[str],
+    tolerances: Mapping[str, Tolerance],
+    predicted: Mapping[str, Sequence[str]],
+) -> list[dict[str, Any]]:
+    """The ``session`` message's ``channels``: name, title, unit, sources, tolerance."""
+    out = []
+    for c in channels:
+        unit = unit_of(c)
+        tol = tolerances.get(c)
+        out.append(
+            {
+                "name": c,
+                "title": TITLES.get(c, c),
+                "unit": unit.label if unit is not None else "",
+                "predicted": list(dict.fromkeys(predicted.get(c, []))),
+                "tolerance": None if tol is None else {"abs": tol.abs, "rel": tol.rel},
+            }
+        )
+    return out
 
 
 def frame(
@@ -157,20 +171,44 @@ def frame(
     time, maneuver, bridging, each source's predictions and the tolerance bands (half-widths);
     without one (a telemetry frame at ``src_s``) ``pred`` and ``w`` are empty."""
     return encode(
-        {
-            "type": "frame",
-            "t": round(src_s if tick is None else tick.t_s, 6),
-            "src": round(src_s, 6),
-            "init": initialized,
-            "m": 0 if tick is None else tick.maneuver,
-            "b": False if tick is None else tick.bridged,
-            "flight": values(flight, channels),
-            "pred": {}
+        frame_object(
+            t_s=src_s if tick is None else tick.t_s,
+            src_s=src_s,
+            initialized=initialized,
+            maneuver=0 if tick is None else tick.maneuver,
+            bridged=False if tick is None else tick.bridged,
+            flight=values(flight, channels),
+            pred={}
             if tick is None
             else {s: values(v, channels) for s, v in tick.predicted.items()},
-            "w": [] if tick is None else values(tick.bands, channels),
-        }
+            w=[] if tick is None else values(tick.bands, channels),
+        )
     )
+
+
+def frame_object(
+    *,
+    t_s: float,
+    src_s: float,
+    initialized: bool,
+    maneuver: int,
+    bridged: bool,
+    flight: list[float | None],
+    pred: Mapping[str, list[float | None]],
+    w: list[float | None],
+) -> dict[str, Any]:
+    """The one form of a ``frame`` message (live, and read back from a recording)."""
+    return {
+        "type": "frame",
+        "t": round(t_s, 6),
+        "src": round(src_s, 6),
+        "init": initialized,
+        "m": maneuver,
+        "b": bridged,
+        "flight": flight,
+        "pred": dict(pred),
+        "w": w,
+    }
 
 
 def events(shown: Sequence[Event]) -> bytes:
@@ -206,6 +244,11 @@ def quicklook(
             "verdicts": [dict(v) for v in verdicts],
         }
     )
+
+
+def markers(shown: Sequence[MarkerEntry]) -> bytes:
+    """The ``markers`` message of the markers ``shown``."""
+    return encode({"type": "markers", "markers": [m.to_dict() for m in shown]})
 
 
 def status(body: Mapping[str, Any]) -> bytes:

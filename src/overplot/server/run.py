@@ -6,7 +6,8 @@ telemetry into the data pool, all in one event loop.
 - ``DisplayServer`` does the same inside a running event loop (``await start()``,
   ``await stop()``); ``ServerThread`` runs one in a thread of its own, for tests, benchmarks
   and a demo whose main thread flies the simulator.
-- ``resolve_operator_token`` and ``demo_bank`` give the defaults of the command line.
+- ``resolve_operator_token`` (of ``tokens``) and ``demo_bank`` give the defaults of the command
+  line.
 
 Besides the UDP receivers, a file (``--replay``: CSV, Parquet, MATLAB, Chapter 10, through
 ``sources.open_frames`` with its channel map) may be the telemetry: played into the same pool
@@ -19,8 +20,6 @@ from __future__ import annotations
 
 import asyncio
 import logging
-import os
-import secrets
 import socket
 import threading
 from collections import Counter
@@ -41,6 +40,11 @@ from overplot.server.app import create_app
 from overplot.server.display import Display
 from overplot.server.live import LiveOptions
 from overplot.server.telemetry_stats import Source, TelemetryStats
+from overplot.server.tokens import (
+    ENGINEER_TOKEN_ENV,
+    announce_tokens,
+    resolve_operator_token,
+)
 from overplot.telemetry.ch10_decoder import Ch10Decoder
 from overplot.telemetry.ch10_udp import Ch10UdpStream
 from overplot.telemetry.channel_map import ChannelMap
@@ -52,19 +56,7 @@ from overplot.telemetry.sources import FileFrames, open_frames
 
 log = logging.getLogger(__name__)
 
-TOKEN_ENV = "OVERPLOT_OPERATOR_TOKEN"
 SEND_BUFFER_BYTES = 64 * 1024  # per connection (the kernel doubles it): about 2 s of frames
-
-
-def resolve_operator_token(given: str | None = None) -> tuple[str, str]:
-    """The operator token and where it came from: ``given`` (a flag), else the environment
-    variable ``OVERPLOT_OPERATOR_TOKEN``, else a new random one (``"generated"``)."""
-    if given:
-        return given, "flag"
-    from_env = os.environ.get(TOKEN_ENV)
-    if from_env:
-        return from_env, TOKEN_ENV
-    return secrets.token_urlsafe(12), "generated"
 
 
 def demo_bank(cache_dir: Path | None = None) -> ModelBank:
@@ -280,6 +272,7 @@ def serve(
     replay_path: Path | None = None,
     replay_speed: float = 1.0,
     operator_token: str | None = None,
+    engineer_token: str | None = None,
     report_dir: Path = Path("out/reports"),
     hard_copies: bool = True,
     announce: Callable[[str], None] = print,
@@ -289,7 +282,8 @@ def serve(
     """Serve the display until Ctrl-C (or until ``stop`` is set): what ``overplot serve``
     runs. ``frames`` is the data pool to display (a new one when None, fed by the UDP
     receivers and the file ``replay_path``, with ``channel_map``); ``operator_token`` None
-    takes ``OVERPLOT_OPERATOR_TOKEN`` or makes one. ``announce`` gets the lines to show the
+    takes ``OVERPLOT_OPERATOR_TOKEN`` or makes one (``engineer_token`` the same with
+    ``OVERPLOT_ENGINEER_TOKEN``). ``announce`` gets the lines to show the
     user (the URL; the token if generated; the replay's end). The other options are
     ``create_app``'s (and, through it, the live session's).
 
@@ -299,10 +293,12 @@ def serve(
         When the port is taken (one line naming it).
     """
     token, origin = resolve_operator_token(operator_token)
+    engineer = resolve_operator_token(engineer_token, ENGINEER_TOKEN_ENV)
     app = create_app(
         bank=bank,
         frames=frames if frames is not None else DataPool(),
         operator_token=token,
+        engineer_token=engineer[0],
         report_dir=report_dir,
         hard_copies=hard_copies,
         **options,
@@ -326,10 +322,7 @@ def serve(
             announce("telemetry {}: listening on {}:{}".format(name, *server.udp_address(name)))
         if replay_path is not None:
             announce(f"telemetry replay: {replay_path} at {replay_speed:g}x")
-        if origin == "generated":
-            announce(f"operator: {server.url}?token={token} (token {token})")
-        else:
-            announce(f"operator token: from {origin}")
+        announce_tokens(announce, server.url, {"operator": (token, origin), "engineer": engineer})
         if stop is not None:
             while not stop.is_set() and server.running:
                 await asyncio.sleep(0.1)

@@ -20,7 +20,7 @@ MAX_EVENTS_SENT = 200
 class FeedSink(Protocol):
     """Somewhere else the feed's messages go, as encoded (the bus: ``bus_engine``); ``kind``
     is a ``bus_subjects.KINDS``: ``session``, ``frames``, ``paired``, ``events``,
-    ``hardcopies``."""
+    ``hardcopies``, ``markers``."""
 
     def publish(self, kind: str, data: bytes) -> None: ...
 
@@ -58,6 +58,11 @@ class ViewerFeed:
         self.viewers.state("quicklook", data)
         self._publish("hardcopies", data)
 
+    def markers(self, data: bytes) -> None:
+        """The ``markers`` message: every marker of the session so far."""
+        self.viewers.state("markers", data)
+        self._publish("markers", data)
+
     def refresh(self) -> None:
         """The session and events messages again, to the sinks alone (a bus keeps them for a
         while only; ``receive`` knows them for the same)."""
@@ -77,6 +82,8 @@ class ViewerFeed:
             self._events(data)
         elif kind == "hardcopies":
             self.quicklook(data)
+        elif kind == "markers":
+            self.markers(data)
 
     def _session(self, data: bytes) -> None:
         self._ring.clear()
