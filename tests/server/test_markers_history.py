@@ -46,6 +46,8 @@ def marked(
         assert code == 200
         server.feeder.quiet()  # no more maneuvers
         yield server, body["marker"]["t_s"]
+        printed = lambda: all(r["report"] for r in server.get("/api/maneuvers")[1]["maneuvers"])  # noqa: E731
+        wait(printed, timeout_s=120.0, what="every hard copy printed")  # the server stops after
 
 
 def test_only_an_engineer_or_the_operator_drops_a_marker(marked: tuple[Any, float]) -> None:
@@ -89,7 +91,7 @@ def test_the_history_lists_the_maneuver_and_serves_its_frames(marked: tuple[Any,
     recording = read_recording(folder)
     entry = recording.maneuver(1)
     assert row["number"] == 1 and row["session"] == folder.name
-    assert row["t_start_s"] == pytest.approx(entry.t_start) and row["halted_by"] == "halt"
+    assert row["t_start_s"] == pytest.approx(entry.t_start) and row["halted_by"] == entry.halted_by
     linear = entry.metrics["linear"]
     assert {v["channel"]: v["verdict"] for v in row["verdicts"]} == {
         c: s.verdict for c, s in linear.items() if c in {v["channel"] for v in row["verdicts"]}
