@@ -342,7 +342,7 @@ async def _act(request: Request, action: str) -> Response:
         action, token, display.operator_token, display.engineer_token
     ):
         display.refused_actions += 1
-        log.warning("display: refused %s from %s: %s", title, peer, refusal(token))
+        log.warning("display: refused %s from %s: %s", title, peer, refusal(token, action))
         raise refused(action, token)
     data = await _read_body(request)
     parsed = messages.body(data, request.headers.get("content-type"), allowed=ACTIONS[action])

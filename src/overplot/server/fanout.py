@@ -29,7 +29,7 @@ import asyncio
 from collections import deque
 from collections.abc import Iterator
 
-STATE_KINDS = ("session", "history", "events", "status", "quicklook")
+STATE_KINDS = ("session", "history", "events", "markers", "status", "quicklook")
 MAX_REPLIES = 16
 ACK_WINDOW = 8  # frames (0.2 s at 40 Hz) a viewer may have unacknowledged
 

@@ -14,7 +14,7 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 from starlette.routing import Route
 
-from overplot.palette import EVENTS, TRACES, Swatch
+from overplot.palette import EVENTS, MARKER_COLOUR, TRACES, Swatch
 from overplot.server import channel_catalog
 
 
@@ -31,12 +31,13 @@ def palette_css(
 ) -> str:
     """The palette as CSS custom properties of ``:root``: ``--<source>`` (a trace's line),
     ``--<source>-fill`` (its tolerance band), ``--<source>-text`` (its words), and the same
-    three of each event kind as ``--ev-<kind>...``."""
+    three of each event kind as ``--ev-<kind>...``; ``--marker`` an engineer's marker."""
     lines = ["/* The trace and event colours, from overplot/palette.py. */", ":root {"]
     for source, swatch in traces.items():
         lines += _properties(f"--{source}", swatch)
     for kind, swatch in events.items():
         lines += _properties(f"--ev-{kind}", swatch)
+    lines.append(f"  --marker: {MARKER_COLOUR};")  # an engineer's marker
     return "\n".join([*lines, "}", ""])
 
 

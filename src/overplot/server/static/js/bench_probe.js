@@ -61,7 +61,7 @@ export function attach(display) {
   }
 
   window.overplot = {
-    stats, store: display.store, panels: display.panels, ping, layout: display.layout,
+    stats, store: display.store, panels: display.panels, replay: display.replay, ping, layout: display.layout,
     send: (text) => display.link.send(text),
   };
 }

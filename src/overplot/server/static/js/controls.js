@@ -67,18 +67,22 @@ export class Controls {
 
   async check(token, said) {
     if (!token) {
+      this.setEngineer(false);
       this.setOperator(false);
       return;
     }
     try {
       const answer = await fetch(this.path("/api/operator"), { headers: { "X-Operator-Token": token } });
-      const ok = answer.ok && (await answer.json()).operator === true;
-      if (ok) {
+      const reply = answer.ok ? await answer.json() : {};
+      const ok = reply.operator === true;
+      const engineer = ok || reply.engineer === true;  // the operator is an engineer too
+      this.setEngineer(engineer);
+      if (engineer) {
         this.token = token;
         sessionStorage.setItem(TOKEN_KEY, token);
       } else {
         sessionStorage.removeItem(TOKEN_KEY);
-        if (said) this.messages.show("that is not the operator token: watching only");
+        if (said) this.messages.show("that is not an operator's or engineer's token: watching only");
       }
       this.setOperator(ok);
     } catch (err) {
@@ -86,11 +90,18 @@ export class Controls {
     }
   }
 
+  // An engineer drops markers (js/markers.js); the body's class "engineer" shows the form.
+  setEngineer(engineer) {
+    this.engineer = engineer;
+    this.el.body.classList.toggle("engineer", engineer);
+    if (engineer && !this.operator) this.el.role.textContent = "Engineer";
+  }
+
   setOperator(operator) {
     this.operator = operator;
     const role = this.el.role;
     this.el.body.classList.toggle("operator", operator);
-    role.textContent = operator ? "Operator" : "Watching";
+    role.textContent = operator ? "Operator" : this.engineer ? "Engineer" : "Watching";
     role.classList.toggle("operator", operator);
     role.title = operator ? "You may initialize, halt and select the test point" : "Controls need the operator token";
     this.refreshButtons();

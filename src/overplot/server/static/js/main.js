@@ -17,6 +17,9 @@ import { connect } from "./connection.js";
 import { ChannelCatalog } from "./channels.js";
 import { Palette } from "./palette.js";
 import { StreamSelect, streamPath } from "./stream_select.js";
+import { ManeuverHistory } from "./history.js";
+import { ReplayView } from "./replay.js";
+import { MarkerForm } from "./markers.js";
 
 const REDRAW_PERIOD_MS = 400;
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
@@ -44,6 +47,30 @@ const panels = [];
 for (let i = 0; i < layouts.PANELS; i++) {
   panels.push(new Panel(i, $("panels"), { palette, catalog, onChannel: chooseChannel, onFixed: chooseFixed }));
 }
+// A maneuver of the history, drawn from its recording beside the live view.
+const replay = new ReplayView({
+  box: $("replay"), title: $("replay-title"), panels: $("replay-panels"), close: $("replay-close"),
+}, { palette, catalog }, layouts.PANELS, body);
+const drawReplay = () => { if (store.session) replay.draw(panelChannels(), layout, store.markers); };
+const history = new ManeuverHistory($("maneuver-list"), streamPath, async (row) => {
+  try {
+    await replay.open(row, streamPath);
+    drawReplay();
+  } catch (err) {
+    messages.show(`maneuver ${row.number} not opened: ${err.message}`);
+  }
+});
+// The time under the charts' cursor, for a marker dropped "at the cursor".
+let cursorT = null;
+for (const box of [$("panels"), $("replay-panels")]) {
+  box.addEventListener("mousemove", (event) => {
+    const panel = [...panels, ...replay.panels].find((p) => p.root.contains(event.target));
+    const t = panel ? panel.timeAt(event.clientX) : null;
+    if (t !== null) cursorT = t;
+  });
+}
+new MarkerForm({ form: $("marker-form"), text: $("marker-text"), where: $("marker-where") },
+  controls, messages, streamPath, () => cursorT);
 // Told of each message handled and of each drawing: js/bench_probe.js, which the benchmark
 // and the browser tests load (?probe); the page itself keeps no record.
 const watchers = [];
@@ -57,6 +84,7 @@ function applyLayout(next) {
   $("scale").value = layout.scale;
   body.classList.toggle("fixed-scale", layout.scale === "fixed");
   configurePanels();
+  drawReplay();
   scheduleDraw();
 }
 
@@ -194,6 +222,12 @@ function onMessage(message) {
     case "status":
       statusBar.setStatus(message);
       break;
+    case "markers":
+      store.markers = message.markers;
+      for (const panel of panels) panel.mustRedraw = true;
+      drawReplay();
+      scheduleDraw();
+      break;
     case "quicklook":
       $("quicklook-title").textContent = `Maneuver ${message.maneuver}, quick look`;
       showVerdicts(message.verdicts ?? []);
@@ -230,7 +264,9 @@ new StreamSelect({ select: $("stream"), label: $("stream-choice") }, () => {
 applyLayout(layout);
 
 // What a watcher sees of the page; ``watch`` adds one ({message(message, taken), drew()}).
-const display = { store, panels, link, layout: () => layout, watch: (watcher) => watchers.push(watcher) };
+const display = {
+  store, panels, link, replay, history, layout: () => layout, watch: (watcher) => watchers.push(watcher),
+};
 if (new URLSearchParams(location.search).has("probe")) {
   import("./bench_probe.js").then(({ attach }) => attach(display));
 }

@@ -11,6 +11,7 @@ import { aroundZero, fixed, spanning } from "./scales.js";
 import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
 import { Ink } from "./ink.js";
 import { channelLabel, formatValue } from "./format.js";
+import { drawMarkers } from "./markers.js";
 
 const FONT = '"DejaVu Sans", Arial, sans-serif';
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
@@ -147,7 +148,11 @@ export class Panel {
         series,
         hooks: {
           drawClear: [(u) => this.drawUnder(u)],
-          draw: [(u) => { this.drawLabels(u); this.resetInk(u); }],
+          draw: [(u) => {
+            this.drawLabels(u);
+            drawMarkers(u, this.store.markers, this.xRange, this.palette.swatch("--marker")?.colour, px(u), FONT);
+            this.resetInk(u);
+          }],
           setCursor: [(u) => this.showReadout(u)],
         },
       },
@@ -156,6 +161,14 @@ export class Panel {
     );
     this.pen = new Ink(this.plot.over);
     this.inkedUntil = null;
+  }
+
+  // The source time at the page's ``clientX`` on this chart (null off its plotting area).
+  timeAt(clientX) {
+    const u = this.plot;
+    if (!u) return null;
+    const left = clientX - u.over.getBoundingClientRect().left;
+    return left < 0 || left > u.over.clientWidth ? null : u.posToVal(left, "x");
   }
 
   size() {

@@ -10,6 +10,7 @@ export class Store {
   constructor() {
     this.session = null;
     this.events = [];
+    this.markers = [];  // the engineers' ({t_s, text}), kept across new epochs
     this.clear();
   }
 

@@ -1,0 +1,60 @@
+// A maneuver read back from the recording (GET /api/maneuvers/{session}/{n}), drawn beside
+// the live view with the same panels: its own store and charts, filled once from the
+// "session" and "history" the route gives in the live wire format; the live view goes on.
+
+import { Store } from "./store.js";
+import { Panel } from "./panel.js";
+
+const ROOM_S = 1.0;  // past the maneuver's end: the charts end where a live one's pen would
+
+// ``elements``: the ``box`` shown while a maneuver is open, its ``title``, ``panels`` (their
+// parent) and ``close`` button; ``options``, the live panels' (palette, catalog); ``count``
+// the panels; ``body`` gets the class "replaying" while one is open.
+export class ReplayView {
+  constructor(elements, options, count, body) {
+    this.el = elements;
+    this.body = body;
+    this.store = new Store();
+    this.panels = [];
+    for (let i = 0; i < count; i++) {
+      this.panels.push(new Panel(i, elements.panels, { ...options, onChannel: () => {}, onFixed: () => {} }));
+    }
+    this.row = null;
+    elements.close.addEventListener("click", () => this.close());
+  }
+
+  async open(row, path) {
+    const answer = await fetch(path(row.frames));
+    const view = await answer.json();
+    if (!answer.ok) throw new Error(view.error ?? `refused (${answer.status})`);
+    this.row = row;
+    this.store.setSession(view.session);
+    for (const frame of view.history.frames) this.store.add(frame);
+    this.store.markers = [];
+    this.el.title.textContent = `Maneuver ${row.number}, ${row.testpoint} (recorded)`;
+    this.el.box.hidden = false;
+    this.body.classList.add("replaying");
+  }
+
+  close() {
+    this.row = null;
+    this.el.box.hidden = true;
+    this.body.classList.remove("replaying");
+  }
+
+  // Draw the maneuver whole in the live view's channels (where the recording has them).
+  draw(channels, layout, markers) {
+    if (!this.row || !this.store.session) return;
+    this.store.markers = markers;
+    const names = this.store.session.channels.map((c) => c.name);
+    const t = this.store.t;
+    const span = t.length ? t[t.length - 1] - t[0] + ROOM_S : layout.window_s;
+    const whole = { ...layout, window_s: span };
+    this.panels.forEach((panel, i) => {
+      const name = names.includes(channels[i]) ? channels[i] : names[i % names.length];
+      panel.configure(this.store, name);
+      panel.resize();
+      panel.update(whole);
+    });
+  }
+}
