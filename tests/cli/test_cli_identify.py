@@ -152,3 +152,26 @@ def test_the_short_period_from_a_flight_file(
         entry = estimates[name]
         assert entry["value"] == pytest.approx(entry["initial"], rel=0.06), name
     assert data["moved"] in ([], ["M_q"])
+
+
+def test_the_markers_inside_the_maneuvers_identified_are_in_the_json(
+    recording: Path, tmp_path: Path
+) -> None:
+    import shutil
+
+    from overplot.record import MarkerEntry
+    from overplot.record.log import entry_json
+
+    marked = tmp_path / "marked"
+    shutil.copytree(recording, marked)
+    first = read_recording(marked).maneuver(1)
+    inside = MarkerEntry(t=(first.t_start + first.t_end) / 2, text="in maneuver 1")
+    after = MarkerEntry(t=first.t_end + 0.5 * (read_recording(marked).maneuver(2).t_start
+                                               - first.t_end), text="between")  # fmt: skip
+    with (marked / "log.jsonl").open("a", encoding="utf-8") as log:
+        for marker in (inside, after):
+            log.write(json.dumps(entry_json(marker)) + "\n")
+    data = identify_json(str(marked), "--maneuver", "1", cwd=tmp_path)
+    assert data["markers"] == [
+        {"recording": str(marked), "maneuver": 1, "t_s": inside.t, "text": inside.text}
+    ]

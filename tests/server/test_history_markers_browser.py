@@ -7,7 +7,6 @@ and maneuver 1 opened while maneuver 2 runs is drawn while the live frames still
 from __future__ import annotations
 
 import subprocess
-import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -81,11 +80,12 @@ def test_markers_reach_every_page_and_a_maneuver_reopens_beside_the_live_view(
                               text=True, check=True).stdout  # fmt: skip
         assert TEXT in text
 
-        time.sleep(1.5)  # trimmed again before the next
+        wait(lambda: running.status()["maneuver"]["state"] == "armed", timeout_s=20.0,
+             what="armed again")  # fmt: skip
         running.feeder.release()
         wait(lambda: running.status()["maneuver"]["number"] == 2
-             and running.status()["maneuver"]["state"] == "active", timeout_s=15.0,
-             what="maneuver 2")  # fmt: skip
+             and running.status()["maneuver"]["state"] == "active", timeout_s=30.0,
+             what=f"maneuver 2 ({running.status()['maneuver']})")  # fmt: skip
         row = viewer.locator('#maneuver-list li[data-number="1"]')
         row.wait_for(timeout=5000)
         badges = row.evaluate(

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -93,8 +93,10 @@ def identify(
     labels: list[tuple[Path, list[int]]] = []
     # Where the maneuvers were flown: the card's model is rebuilt there (airframe).
     flown: dict[str, list[np.ndarray]] = {}
+    markers: list[dict[str, Any]] = []  # the engineers', in the maneuvers identified
     for recording in recordings:
         found, chosen, maneuvers, numbers = source.maneuvers(recording, maneuver, chosen)
+        markers += source.markers
         for c, values in source.flown.items():
             flown.setdefault(c, []).append(values)
         if card is not None and found.testpoint != card.testpoint:
@@ -125,7 +127,9 @@ def identify(
         result.card.save(out)
     if as_json:
         typer.echo(
-            result.estimate.to_json(check=None if validation is None else validation.to_dict())
+            result.estimate.to_json(
+                check=None if validation is None else validation.to_dict(), markers=markers
+            )
         )
         return
     typer.echo(f"{card.testpoint}, {chosen} axis, {_maneuvers(labels)}:")
@@ -155,11 +159,14 @@ class _Source:
         )  # fmt: skip
         # The last maneuvers' measured speed and altitude (airframe.FLOWN_CHANNELS).
         self.flown: dict[str, np.ndarray] = {}
+        # The last recording's markers in its maneuvers (a flight file has none).
+        self.markers: list[dict[str, Any]] = []
 
     def maneuvers(
         self, path: Path, spec: str, chosen: str | None
     ) -> tuple[ModelCard, str, list[Record], list[int]]:
         """The card, the axis, the maneuvers' records and their numbers."""
+        self.markers = []
         if path.is_dir():
             return self._recording(path, spec, chosen)
         return self._flight_data(path, spec, chosen)
@@ -192,6 +199,11 @@ class _Source:
             chosen = chosen or axes[numbers[0]]
             found = cards[chosen]
             self.flown = flown_samples(rec, numbers)
+            self.markers = [
+                {"recording": str(path), "maneuver": n, **m.to_dict()}
+                for n in numbers
+                for m in rec.markers_in(rec.maneuver(n))
+            ]
             return found, chosen, [maneuver_record(rec, n, found) for n in numbers], numbers
         except KeyError as exc:
             fail(str(exc.args[0]))
