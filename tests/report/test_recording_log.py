@@ -108,7 +108,7 @@ def test_a_torn_last_line_is_left_out(tmp_path: Path, score: Callable[..., Score
             '{"type": "event", "kind": "stale", "t_start": 1.0, "t_end": null}',
             "'channel' is missing",
         ),
-        ('{"type": "action", "action": "wave"}', "'initialize' or 'halt'"),
+        ('{"type": "action", "action": "wave"}', "'initialize', 'halt' or 'marker'"),
         (
             '{"type": "maneuver", "number": "one", "t_start": 1, "t_end": 2, "halted_by": "",'
             ' "metrics": {}}',

@@ -55,6 +55,7 @@ def test_the_served_css_has_the_palettes_colours(running: Any) -> None:
     properties = dict(PROPERTY.findall(css))
     swatches = {f"--{k}": s for k, s in palette.TRACES.items()}
     swatches |= {f"--ev-{k}": s for k, s in palette.EVENTS.items()}
+    assert properties.pop("--marker") == palette.MARKER_COLOUR  # a marker's line, no swatch
     assert len(properties) == 3 * len(swatches)
     for prefix, swatch in swatches.items():
         assert properties[prefix] == swatch.colour
