@@ -3,7 +3,8 @@ subjects one a kind of viewer message, and the engine's control requests.
 
 - ``overplot.<stream>.<kind>`` for each of ``KINDS``: the viewer messages the engine's
   ``ViewerFeed`` emits (``session``, ``frames`` before a model tick, ``paired`` with one,
-  ``events``, ``hardcopies`` the quick look of a printed maneuver), ``maneuvers`` (reserved),
+  ``events``, ``hardcopies`` the quick look of a printed maneuver, ``markers`` the engineers'
+  markers), ``maneuvers`` (reserved),
   ``status`` the engine's half of ``/api/status``, and ``raw`` every telemetry frame the
   engine took, as the overplot datagram (schema announcements among them: ``bus.replay``);
   kept in the stream ``OVERPLOT_<STREAM>`` for ``HISTORY_S``.
@@ -18,7 +19,17 @@ import re
 
 from overplot.errors import OverplotError
 
-KINDS = ("session", "frames", "paired", "events", "maneuvers", "hardcopies", "status", "raw")
+KINDS = (
+    "session",
+    "frames",
+    "paired",
+    "events",
+    "maneuvers",
+    "hardcopies",
+    "markers",
+    "status",
+    "raw",
+)
 HISTORY_S = 300.0  # how long the stream keeps what was published (``--history-s``)
 DEFAULT_STREAM = "demo"
 STREAM_PREFIX = "OVERPLOT_"  # of every JetStream stream the engines make
