@@ -147,11 +147,7 @@ class Detection:
         """What ``source`` asks of ``surface`` (a demand of ``kind``), made when first asked."""
         watch = self._demands.get((kind, surface, source))
         if watch is None:
-            lim = self.limits[surface]
-            rate = kind == "demanded_rate" and lim.rate_dps is not None
-            lo, hi = (-lim.rate_dps, lim.rate_dps) if rate and lim.rate_dps else (lim.min, lim.max)
-            watch = DemandWatch(kind, surface, source, lo=lo, hi=hi,
-                                unit="deg/s" if rate else "deg", dt_s=self.dt_s)  # fmt: skip
+            watch = demand_watch(kind, surface, source, self.limits[surface], self.dt_s)
             self._demands[(kind, surface, source)] = watch
         return watch
 
@@ -215,6 +211,17 @@ class Detection:
             self._closed(closed, ("demanded_travel", surface), delivered, events)
         for divergence_detector in self._divergence.values():
             divergence_detector.finish()
+
+
+def demand_watch(
+    kind: str, surface: str, source: str, lim: SurfaceLimits, dt_s: float
+) -> DemandWatch:
+    """What ``source`` asks of ``surface``: its rate against the rate limit either way
+    (``demanded_rate``), or its position against the travel (``demanded_travel``)."""
+    rate = kind == "demanded_rate" and lim.rate_dps is not None
+    lo, hi = (-lim.rate_dps, lim.rate_dps) if rate and lim.rate_dps else (lim.min, lim.max)
+    unit = "deg/s" if rate else "deg"
+    return DemandWatch(kind, surface, source, lo=lo, hi=hi, unit=unit, dt_s=dt_s)
 
 
 def _keep(found: list[Event | None], events: list[Event]) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from overplot.compare.noise import widened
 from overplot.lti.card import SurfaceLimits, Tolerance
@@ -99,9 +100,10 @@ def position_limit(surface: str, limits: SurfaceLimits, *, dt_s: float) -> SpanD
     )
 
 
-def on_position_limit(position: float, limits: SurfaceLimits) -> bool:
-    return (
-        position >= limits.max - POSITION_MARGIN_DEG or position <= limits.min + POSITION_MARGIN_DEG
+def on_position_limit(position: Any, limits: SurfaceLimits) -> Any:
+    """Whether a surface sits on its travel (a position, or an array of them)."""
+    return (position >= limits.max - POSITION_MARGIN_DEG) | (
+        position <= limits.min + POSITION_MARGIN_DEG
     )
 
 

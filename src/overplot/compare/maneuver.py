@@ -13,8 +13,15 @@ import enum
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any, overload
+
+import numpy as np
+from numpy.typing import NDArray
 
 from overplot.channels import MANEUVER_QUIET_S
+from overplot.lti.statespace import FloatArray
+
+BoolArray = NDArray[np.bool_]
 
 # What counts as an input: beyond the stick deadband with margin, or a surface moved.
 DEFAULT_THRESHOLDS = {
@@ -48,6 +55,34 @@ ENDINGS = {
 }
 CUT_SHORT = frozenset({INITIALIZE, TOO_LONG, LOST, END_OF_DATA, NEW_STREAM})
 """The endings that leave a maneuver unfinished: its scores cover only what was flown."""
+
+
+@overload
+def too_long(elapsed_s: float, max_s: float) -> bool: ...
+@overload
+def too_long(elapsed_s: FloatArray, max_s: float) -> BoolArray: ...
+def too_long(elapsed_s: float | FloatArray, max_s: float) -> bool | BoolArray:
+    """Whether a maneuver ``elapsed_s`` after its start has lasted its maximum length (a
+    number, or an array of them: the live tracker and the batch path judge alike)."""
+    return elapsed_s >= max_s - 1e-9
+
+
+@overload
+def gone_quiet(since_input_s: float, quiet_s: float) -> bool: ...
+@overload
+def gone_quiet(since_input_s: FloatArray, quiet_s: float) -> BoolArray: ...
+def gone_quiet(since_input_s: float | FloatArray, quiet_s: float) -> bool | BoolArray:
+    """Whether the inputs have been quiet long enough, ``since_input_s`` after the last."""
+    return since_input_s >= quiet_s
+
+
+def any_moving(inputs: Mapping[str, Any], thresholds: Mapping[str, float]) -> Any:
+    """Whether any input (minus trim; a number, or an array over a flight's ticks) is
+    beyond its threshold: what starts a maneuver and keeps it going."""
+    moving: Any = False
+    for name, value in inputs.items():
+        moving = moving | (abs(value) > thresholds.get(name, float("inf")))
+    return moving
 
 
 def describe_ending(halted_by: str) -> str:
@@ -138,7 +173,7 @@ class ManeuverTracker:
         self, t_s: float, inputs: Mapping[str, float]
     ) -> tuple[Maneuver | None, Maneuver | None]:
         """Inputs minus trim at ``t_s``; returns (started, finished) maneuvers, if any."""
-        moving = any(abs(v) > self.thresholds.get(k, float("inf")) for k, v in inputs.items())
+        moving = bool(any_moving(inputs, self.thresholds))
         if moving:
             self._last_input_t = t_s
         else:
@@ -149,9 +184,9 @@ class ManeuverTracker:
             self.state = ManeuverState.ACTIVE
             return self.current, None
         if self.state is ManeuverState.ACTIVE and self.current is not None:
-            if t_s - self.current.t_start >= self.max_s - 1e-9:
+            if too_long(t_s - self.current.t_start, self.max_s):
                 self._held = moving
                 return None, self._halt(t_s, TOO_LONG)
-            if t_s - self._last_input_t >= self.quiet_s:
+            if gone_quiet(t_s - self._last_input_t, self.quiet_s):
                 return None, self._halt(t_s, QUIET)
         return None, None

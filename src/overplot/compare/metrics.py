@@ -125,11 +125,11 @@ def tolerance_band(tolerance: Tolerance | None, measured: FloatArray) -> float:
 
 def longest_run(flags: NDArray[np.bool_]) -> int:
     """The length of the longest run of True."""
-    best = run = 0
-    for flag in flags.tolist():
-        run = run + 1 if flag else 0
-        best = max(best, run)
-    return best
+    f = np.asarray(flags, dtype=bool).reshape(-1)
+    if not f.any():
+        return 0
+    edges = np.flatnonzero(np.diff(np.concatenate(([False], f, [False])).astype(np.int8)))
+    return int(np.max(edges[1::2] - edges[::2]))
 
 
 def agreement(

@@ -72,6 +72,18 @@ def wants_initialize(session: ComparisonSession) -> bool:
     )
 
 
+def at_trim(values: Mapping[str, Any]) -> Any:
+    """Whether the aircraft sits at trim in ``values`` (a frame's numbers, or arrays of a
+    flight's: the live watcher and the batch path judge alike): body rates under
+    ``QUIET_RATE_DPS`` and the pilot's controls under ``QUIET_STICK_IN``."""
+    quiet: Any = True
+    for name in RATES:
+        quiet = quiet & (abs(values.get(name, 0.0)) < QUIET_RATE_DPS)
+    for name in PILOT_CONTROLS:
+        quiet = quiet & (abs(values.get(name, 0.0)) < QUIET_STICK_IN)
+    return quiet
+
+
 class TrimWatcher:
     """Tells when the aircraft is trimmed, as the engineer on console would judge it: body
     rates under ``QUIET_RATE_DPS`` and the pilot's controls centred for ``quiet_s``."""
@@ -81,11 +93,7 @@ class TrimWatcher:
         self._since: float | None = None
 
     def update(self, frame: Frame) -> bool:
-        values = frame.as_dict()
-        quiet = all(abs(values.get(r, 0.0)) < QUIET_RATE_DPS for r in RATES) and all(
-            abs(values.get(s, 0.0)) < QUIET_STICK_IN for s in PILOT_CONTROLS
-        )
-        if not quiet:
+        if not at_trim(frame.as_dict()):
             self._since = None
             return False
         if self._since is None or frame.t_s < self._since:  # a new stream's time

@@ -14,6 +14,7 @@ from overplot.compare.maneuver import Maneuver
 from overplot.compare.metrics import Agreement, agreement
 from overplot.compare.session import PairedFrame
 from overplot.lti.card import Tolerance
+from overplot.lti.statespace import FloatArray
 
 
 def score(
@@ -26,17 +27,38 @@ def score(
     hold_s: float = DIVERGENCE_HOLD_S,
 ) -> dict[str, dict[str, Agreement]]:
     """``{source: {channel: Agreement}}`` over the given paired frames."""
-    out: dict[str, dict[str, Agreement]] = {}
     nan = float("nan")
-    for source in sources:
+    flight = {c: np.array([p.flight.get(c, nan) for p in paired]) for c in channels}
+    predicted = {
+        s: {c: np.array([p.predicted.get(s, {}).get(c, nan) for p in paired]) for c in channels}
+        for s in sources
+    }
+    return score_arrays(flight, predicted, tolerances=tolerances, dt_s=dt_s, hold_s=hold_s)
+
+
+def score_arrays(
+    flight: Mapping[str, FloatArray],
+    predicted: Mapping[str, Mapping[str, FloatArray]],
+    *,
+    tolerances: Mapping[str, Tolerance],
+    dt_s: float,
+    hold_s: float = DIVERGENCE_HOLD_S,
+) -> dict[str, dict[str, Agreement]]:
+    """``score`` of a span given as arrays: per channel the flight (measured minus trim),
+    per source and channel the prediction, NaN where there was none (what ``score`` and the
+    batch path, ``compare.batch``, both judge)."""
+    out: dict[str, dict[str, Agreement]] = {}
+    for source, per in predicted.items():
         per_channel = {}
-        for channel in channels:
-            measured = np.array([p.flight.get(channel, nan) for p in paired])
-            predicted = np.array([p.predicted.get(source, {}).get(channel, nan) for p in paired])
-            if not np.any(np.isfinite(predicted)):
+        for channel, prediction in per.items():
+            if not np.any(np.isfinite(prediction)):
                 continue
             per_channel[channel] = agreement(
-                measured, predicted, dt_s=dt_s, tolerance=tolerances.get(channel), hold_s=hold_s
+                flight[channel],
+                prediction,
+                dt_s=dt_s,
+                tolerance=tolerances.get(channel),
+                hold_s=hold_s,
             )
         out[source] = per_channel
     return out
@@ -93,13 +115,39 @@ def metrics_document(
     ``sources`` (every prediction) and ``maneuvers`` (each one scored on its own, with what
     ended it, ``halted_by``, and whether that cut it short, ``cut_short``: lost, too long,
     halted by an initialize or by the end of the data)."""
-    whole = score(paired, channels=channels, sources=sources, tolerances=tolerances, dt_s=dt_s)
+
+    def scores(span: Sequence[PairedFrame]) -> dict[str, dict[str, Agreement]]:
+        return score(span, channels=channels, sources=sources, tolerances=tolerances, dt_s=dt_s)
+
+    return document(
+        testpoint=testpoint,
+        init_t=init_t,
+        initializations=initializations,
+        frames=len(paired),
+        events=events,
+        whole=scores(paired),
+        maneuvers=[(m, scores(in_maneuver(paired, m.number))) for m in maneuvers],
+    )
+
+
+def document(
+    *,
+    testpoint: str,
+    init_t: float | None,
+    initializations: Sequence[float],
+    frames: int,
+    events: Sequence[Event],
+    whole: Mapping[str, Mapping[str, Agreement]],
+    maneuvers: Sequence[tuple[Maneuver, Mapping[str, Mapping[str, Agreement]]]],
+) -> dict[str, Any]:
+    """The ``--metrics-json`` object from its scores: the whole run's and each maneuver's
+    (``metrics_document``'s, the live path's, and the batch path's one format)."""
     primary = whole.get("linear", next(iter(whole.values()), {}))
     return {
         "testpoint": testpoint,
         "init_t": init_t,
         "initializations": list(initializations),
-        "frames": len(paired),
+        "frames": frames,
         "channels": {c: _brief(a) for c, a in primary.items()},
         "events": [e.to_dict() for e in events],
         "sources": {s: {c: _brief(a) for c, a in per.items()} for s, per in whole.items()},
@@ -110,17 +158,8 @@ def metrics_document(
                 "t_end": m.t_end,
                 "halted_by": m.halted_by,
                 "cut_short": m.cut_short,
-                "sources": {
-                    s: {c: _brief(a) for c, a in per.items()}
-                    for s, per in score(
-                        in_maneuver(paired, m.number),
-                        channels=channels,
-                        sources=sources,
-                        tolerances=tolerances,
-                        dt_s=dt_s,
-                    ).items()
-                },
+                "sources": {s: {c: _brief(a) for c, a in per.items()} for s, per in scored.items()},
             }
-            for m in maneuvers
+            for m, scored in maneuvers
         ],
     }

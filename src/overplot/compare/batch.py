@@ -1,0 +1,376 @@
+"""The batch path: a whole flight at once, with the live path's results (``compare.replay``,
+the reference: the same predictions to rounding, events, maneuvers, metrics and verdicts).
+
+What the live engine decides frame by frame is found per initialize from arrays, with the
+same rules (``replay.at_trim`` for the trim, ``maneuver.any_moving``, ``too_long`` and
+``gone_quiet`` for a maneuver's start and end); each segment's linear predictions are one
+lifted batch simulation (``lti.simulate``); the detectors (``compare.batch_events``) are the
+live ones, fed only the ticks where their conditions can change; the metrics are the live
+ones' over arrays (``scoring.score_arrays``).
+
+A flight the batch path does not cover (frames out of order or repeated, a new stream, a gap
+the live session would bridge or be lost in, more than one schema, a model input the flight
+lacks) raises ``NotBatchableError`` with the reason: run it on the live path.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
+from overplot.compare.batch_events import SegmentTicks, segment_events
+from overplot.compare.detection import surface_noise
+from overplot.compare.detectors import Event
+from overplot.compare.maneuver import (
+    DEFAULT_THRESHOLDS,
+    END_OF_DATA,
+    MAX_MANEUVER_S,
+    QUIET,
+    TOO_LONG,
+    Maneuver,
+    any_moving,
+    gone_quiet,
+    too_long,
+)
+from overplot.compare.noise import noise_rms
+from overplot.compare.replay import TrimWatcher, at_trim
+from overplot.compare.scoring import document, score_arrays
+from overplot.compare.session import ComparisonSession
+from overplot.lti.card import ModelCard
+from overplot.lti.simulate import simulate
+from overplot.lti.statespace import FloatArray
+from overplot.telemetry.frame import Frame
+
+INIT_WINDOW_S = 0.5  # replay's initialize: the mean over the half second up to the frame
+FIRST_TICKS = 4096  # a segment's first look ahead (doubled until its end is found)
+
+
+class NotBatchableError(Exception):
+    """The flight has what only the live path handles (the message says what)."""
+
+
+@dataclass(frozen=True)
+class FlightArrays:
+    """A flight's frames as arrays: times (frames,), values (frames, channels)."""
+
+    t_s: FloatArray
+    names: tuple[str, ...]
+    values: FloatArray
+
+    @classmethod
+    def of(cls, frames: Iterable[Frame]) -> FlightArrays:
+        kept = list(frames)
+        if not kept:
+            raise NotBatchableError("no frames")
+        schema = kept[0].schema
+        if any(f.schema is not schema and f.schema.names != schema.names for f in kept):
+            raise NotBatchableError("more than one schema")
+        t = np.array([f.t_s for f in kept], dtype=np.float64)
+        return cls(t, tuple(schema.names), np.vstack([f.values for f in kept]).astype(float))
+
+    def columns(self) -> dict[str, FloatArray]:
+        return {n: self.values[:, i] for i, n in enumerate(self.names)}
+
+
+@dataclass
+class BatchRun:
+    """What the batch path leaves: the metrics document (``replay --metrics-json``'s), the
+    events and maneuvers, and every tick's arrays (for plots and the modes' fits)."""
+
+    metrics: dict[str, Any]
+    events: list[Event]
+    maneuvers: list[Maneuver]
+    initializations: list[float]
+    t_s: FloatArray
+    number: np.ndarray[Any, np.dtype[np.int64]]
+    flight: dict[str, FloatArray]  # measured minus trim
+    measured: dict[str, FloatArray]  # absolute, at the ticks
+    predicted: dict[str, dict[str, FloatArray]] = field(default_factory=dict)
+
+
+def check_batchable(flight: FlightArrays, dt_s: float, lost_after_s: float) -> None:
+    """Refuse what the live session would judge otherwise than a plain stream."""
+    steps = np.diff(flight.t_s)
+    if steps.size and not np.all(steps > 0):
+        raise NotBatchableError("frames repeated, out of order or a new stream")
+    if steps.size and float(np.max(steps)) > min(1.5 * dt_s, lost_after_s):
+        raise NotBatchableError("a gap in the data (bridged or lost, live)")
+
+
+def batch_replay(
+    frames: Iterable[Frame] | FlightArrays,
+    cards: Mapping[str, ModelCard],
+    *,
+    max_maneuver_s: float = MAX_MANEUVER_S,
+) -> BatchRun:
+    """``replay(frames, cards, nonlinear=False)``'s results, computed over arrays."""
+    flight = frames if isinstance(frames, FlightArrays) else FlightArrays.of(frames)
+    session = ComparisonSession(cards, max_maneuver_s=max_maneuver_s)
+    dt = session.dt_s
+    check_batchable(flight, dt, session.lost_after_s)
+    wanted = {*session.channels, *PILOT_CONTROLS, *SURFACES}
+    for card in cards.values():
+        missing = [i for i in card.model.inputs if i not in flight.names]
+        if missing:
+            raise NotBatchableError(f"no channel {', '.join(missing)} for the {card.axis} model")
+        wanted |= set(card.model.inputs)
+    columns = flight.columns()
+    t = flight.t_s
+    trimmed = _trimmed(t, at_trim(columns), TrimWatcher().quiet_s)
+    history = session.history.maxlen or 2
+    segments: list[_Segment] = []
+    count = 0
+    k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
+    while k0 >= 0:
+        span = np.arange(max(0, k0 - history + 1), k0 + 1)
+        span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
+        trim_names = [n for n in flight.names if n in wanted]
+        trim = {n: float(np.nanmean(columns[n][span])) for n in trim_names}
+        noise = {n: noise_rms(columns[n][span]) for n in trim_names}
+        segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
+        segment.noise = noise
+        segment.surface_noise = surface_noise(
+            [Frame(float(t[j]), _schema(flight), flight.values[j]) for j in span],
+            session.rate_surfaces,
+        )
+        count += len(segment.maneuvers)
+        segments.append(segment)
+        k0 = segment.next_init
+    return _assemble(session, cards, flight, segments)
+
+
+def _schema(flight: FlightArrays) -> Schema:
+    return Schema.of(list(flight.names))
+
+
+def _trimmed(t: FloatArray, quiet: Any, quiet_s: float) -> np.ndarray[Any, np.dtype[np.bool_]]:
+    """``TrimWatcher.update`` of every frame: quiet since a run's first quiet frame."""
+    q = np.broadcast_to(np.asarray(quiet, dtype=bool), t.shape)
+    starts = q & ~np.concatenate(([False], q[:-1]))
+    first = np.maximum.accumulate(np.where(starts, np.arange(t.size), 0))
+    return q & (t - t[first] >= quiet_s)
+
+
+@dataclass
+class _Segment:
+    """One initialize to the next: its ticks, trim, maneuvers (start, end tick indices)."""
+
+    t_init: float
+    ticks: FloatArray
+    measured: dict[str, FloatArray]
+    trim: dict[str, float]
+    maneuvers: list[Maneuver]
+    spans: list[tuple[int, int]]  # each maneuver's first tick and its ending tick (excluded)
+    next_init: int  # the frame of the next initialize (-1: none)
+    noise: dict[str, float] = field(default_factory=dict)
+    surface_noise: dict[str, Any] = field(default_factory=dict)
+
+
+def _at_ticks(
+    flight: FlightArrays, t_init: float, dt: float, first: int, n: int
+) -> tuple[FloatArray, FloatArray]:
+    """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
+    frames after it, and the channels there as the session interpolates them."""
+    t = flight.t_s
+    ticks = np.round(t_init + np.arange(n) * dt, 9)
+    ticks = ticks[ticks <= t[-1] + 1e-9]
+    j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
+    exact = np.abs(t[j] - ticks) < 1e-9
+    w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
+    v = flight.values
+    values = np.where(exact[:, None], v[j], v[j - 1] + w * (v[j] - v[j - 1]))
+    return ticks, values
+
+
+def _decide(
+    session: ComparisonSession,
+    flight: FlightArrays,
+    columns: Mapping[str, FloatArray],
+    trimmed: np.ndarray[Any, np.dtype[np.bool_]],
+    k0: int,
+    trim: Mapping[str, float],
+    count: int,
+    max_s: float,
+) -> _Segment:
+    """The maneuvers of one initialize and the frame of the next, as the engine decides."""
+    t, dt = flight.t_s, session.dt_s
+    t_init = float(t[k0])
+    if k0 == len(t) - 1:  # initialized on the last frame: no tick follows
+        empty = {c: np.zeros(0) for c in flight.names}
+        return _Segment(t_init, np.zeros(0), empty, dict(trim), [], [], -1)
+    quiet_s = session.maneuvers.quiet_s
+    n = FIRST_TICKS
+    while True:
+        ticks, values = _at_ticks(flight, t_init, dt, k0, n)
+        measured = {c: values[:, i] for i, c in enumerate(flight.names)}
+        delta = {c: measured[c] - trim[c] for c in trim}
+        triggers = PILOT_CONTROLS if any(k in delta for k in PILOT_CONTROLS) else SURFACES
+        moving = np.broadcast_to(
+            np.asarray(any_moving({k: delta[k] for k in triggers if k in delta},
+                                  DEFAULT_THRESHOLDS), dtype=bool), ticks.shape)  # fmt: skip
+        spans, reasons = _maneuver_spans(ticks, moving, quiet_s, max_s)
+        # the last tick each frame after the initialize processed
+        frames = np.arange(k0 + 1, len(t))
+        last = np.searchsorted(ticks, t[frames] + 1e-9, side="right") - 1
+        inside = np.zeros(ticks.size + 1, dtype=np.int64)
+        for s, e in spans:
+            inside[s] += 1
+            inside[min(e, ticks.size)] -= 1
+        busy = np.cumsum(inside)[np.maximum(last, 0)] > 0
+        ended = last >= spans[0][1] if spans else np.zeros(last.size, dtype=bool)
+        whole = ticks.size < n  # the ticks reach the end of the data
+        ok = trimmed[frames] & ended & ~busy & ((last < ticks.size - 1) | whole)
+        if ok.any() or whole:
+            break
+        n *= 2
+    next_init = int(frames[np.argmax(ok)]) if np.any(ok) else -1
+    end = int(last[np.argmax(ok)]) + 1 if np.any(ok) else ticks.size
+    maneuvers: list[Maneuver] = []
+    kept: list[tuple[int, int]] = []
+    for (s, e), why in zip(spans, reasons, strict=True):
+        if s >= end:
+            break
+        number = count + len(maneuvers) + 1
+        if e < end:
+            maneuvers.append(Maneuver(number, float(ticks[s]), float(ticks[e]), why))
+        else:  # open at the end of the data
+            maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
+        kept.append((s, min(e, end)))
+    cut = {c: a[:end] for c, a in measured.items()}
+    return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
+
+
+def _maneuver_spans(
+    ticks: FloatArray, moving: np.ndarray[Any, np.dtype[np.bool_]], quiet_s: float, max_s: float
+) -> tuple[list[tuple[int, int]], list[str]]:
+    """``ManeuverTracker.update`` over a segment's ticks, armed from the first: each
+    maneuver's start and ending tick (``ticks.size`` and beyond: still open), and why."""
+    size = ticks.size
+    last_input = np.maximum.accumulate(np.where(moving, np.arange(size), -1))
+    spans: list[tuple[int, int]] = []
+    reasons: list[str] = []
+    pos, held = 0, False
+    while pos < size:
+        if held:  # closed as too long with the input held: wait for the controls to centre
+            free = np.flatnonzero(~moving[pos:])
+            if not free.size:
+                break
+            pos += int(free[0]) + 1
+            held = False
+        starts = np.flatnonzero(moving[pos:])
+        if not starts.size:
+            break
+        s = pos + int(starts[0])
+        stop = min(size, s + 2 + math.ceil(max_s / (ticks[1] - ticks[0] if size > 1 else 1)))
+        after = np.arange(s + 1, stop)
+        long = too_long(ticks[after] - ticks[s], max_s)
+        quiet = gone_quiet(ticks[after] - ticks[last_input[after]], quiet_s)
+        hit = np.flatnonzero(long | quiet)
+        if not hit.size:
+            spans.append((s, size + 1))
+            reasons.append(END_OF_DATA)
+            break
+        e = int(after[hit[0]])
+        spans.append((s, e))
+        reasons.append(TOO_LONG if long[hit[0]] else QUIET)
+        held = bool(long[hit[0]] and moving[e])
+        pos = e + 1
+    return spans, reasons
+
+
+def _assemble(
+    session: ComparisonSession,
+    cards: Mapping[str, ModelCard],
+    flight: FlightArrays,
+    segments: list[_Segment],
+) -> BatchRun:
+    """Predictions, events and metrics of every segment, put together as the live run's."""
+    nan = math.nan
+    channels, sources = session.channels, session.sources
+    flight_channels = session.flight_channels
+    parts_t, parts_n = [], []
+    parts_flight: dict[str, list[FloatArray]] = {c: [] for c in flight_channels}
+    parts_measured: dict[str, list[FloatArray]] = {c: [] for c in flight.names}
+    parts_pred: dict[str, dict[str, list[FloatArray]]] = {
+        s: {c: [] for c in channels} for s in sources
+    }
+    events: list[Event] = []
+    maneuvers: list[Maneuver] = []
+    for seg in segments:
+        size = seg.ticks.size
+        delta = {c: seg.measured[c] - seg.trim[c] for c in seg.trim}
+        predicted: dict[str, dict[str, FloatArray]] = {}
+        for card in cards.values():
+            u = np.column_stack([delta[i] for i in card.model.inputs]) if size else np.zeros(
+                (0, len(card.model.inputs)))  # fmt: skip
+            y = simulate(card.model, u, deadbands=card.deadbands).outputs
+            out = predicted.setdefault("linear", {})
+            out.update({c: y[:, i] for i, c in enumerate(card.model.outputs)})
+        number = np.zeros(size, dtype=np.int64)
+        for m, (s, e) in zip(seg.maneuvers, seg.spans, strict=True):
+            number[s:e] = m.number
+        events += segment_events(
+            session,
+            SegmentTicks(seg.ticks, seg.measured, delta, predicted, seg.trim, seg.spans),
+            seg.noise,
+            seg.surface_noise,
+        )
+        maneuvers += seg.maneuvers
+        parts_t.append(seg.ticks)
+        parts_n.append(number)
+        for c in flight_channels:
+            parts_flight[c].append(delta.get(c, np.full(size, nan)))
+        for c in flight.names:
+            parts_measured[c].append(seg.measured[c])
+        for source in sources:
+            for c in channels:
+                got = predicted.get(source, {})
+                parts_pred[source][c].append(got.get(c, np.full(size, nan)))
+    cat = _concatenate
+    run = BatchRun(
+        metrics={},
+        events=events,
+        maneuvers=maneuvers,
+        initializations=[seg.t_init for seg in segments],
+        t_s=cat(parts_t),
+        number=np.concatenate(parts_n) if parts_n else np.zeros(0, dtype=np.int64),
+        flight={c: cat(v) for c, v in parts_flight.items()},
+        measured={c: cat(v) for c, v in parts_measured.items()},
+        predicted={s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()},
+    )
+    run.metrics = batch_metrics(session, run)
+    return run
+
+
+def _concatenate(parts: list[FloatArray]) -> FloatArray:
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
+    """The metrics document of a batch run (``scoring.document``, the live one's format)."""
+    tolerances = {c: t for card in session.cards.values() for c, t in card.tolerances.items()}
+    nan = np.full(run.t_s.size, math.nan)
+    flight = {c: run.flight.get(c, nan) for c in session.channels}
+
+    def scores(mask: Any) -> dict[str, Any]:
+        return score_arrays(
+            {c: v[mask] for c, v in flight.items()},
+            {s: {c: v[mask] for c, v in per.items()} for s, per in run.predicted.items()},
+            tolerances=tolerances,
+            dt_s=session.dt_s,
+        )
+
+    return document(
+        testpoint=session.testpoint,
+        init_t=run.initializations[-1] if run.initializations else None,
+        initializations=run.initializations,
+        frames=int(run.t_s.size),
+        events=run.events,
+        whole=scores(slice(None)),
+        maneuvers=[(m, scores(run.number == m.number)) for m in run.maneuvers],
+    )
