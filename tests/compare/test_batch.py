@@ -120,3 +120,19 @@ def test_a_flight_with_a_gap_is_left_to_the_live_path(demo_cards: dict[str, Mode
     frames = frames_of("x29-fig6", 3)
     with pytest.raises(NotBatchableError, match="gap"):
         batch_replay(frames[:200] + frames[260:], demo_cards)
+
+
+def test_the_nonlinear_prediction_is_the_live_predictors_on_the_same_ticks(
+    demo_cards: dict[str, ModelCard],
+) -> None:
+    frames = frames_of("x29-fig6", 3)
+    live = replay(frames, demo_cards)
+    batch = batch_replay(frames, demo_cards, nonlinear=True)
+    assert "nonlinear" in live.session.sources
+    for channel in live.session.channels:
+        ours = np.array([p.predicted["nonlinear"].get(channel, np.nan) for p in live.paired])
+        np.testing.assert_allclose(batch.predicted["nonlinear"][channel], ours, atol=1e-9)
+    assert [(e.kind, e.channel, e.t_start, e.t_end) for e in live.session.events] == [
+        (e.kind, e.channel, e.t_start, e.t_end) for e in batch.events
+    ]
+    _same(live.metrics, batch.metrics)

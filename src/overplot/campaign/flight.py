@@ -25,12 +25,15 @@ from overplot.bank.bank import ModelBank
 from overplot.campaign.identified import identified_columns
 from overplot.campaign.plan import ABSCISSAE, Flight
 from overplot.channels import PILOT_CONTROLS, Schema
+from overplot.compare.batch import BatchRun, NotBatchableError, batch_replay
 from overplot.compare.file_run import check_channels, run_flight_file
 from overplot.compare.replay import ManeuverResult, replay
 from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
-from overplot.record import read_recording
+from overplot.record import PREROLL_S, read_recording
+from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.sources import open_frames
 
 METRIC_FIELDS = ("tic", "rms", "max_abs", "within_tolerance", "noise_rms", "excited", "verdict")
 """The metrics JSON's fields a campaign row carries, per channel and model source."""
@@ -65,32 +68,58 @@ class ManeuverModes:
 
 
 def maneuver_modes(result: ManeuverResult) -> ManeuverModes:
-    """The mode a maneuver excited, fitted on the flight and on each model's prediction."""
+    """The mode a maneuver excited, fitted on the flight and on each model's prediction (its
+    frames, with their pre-roll, from the live path)."""
     own = [p for p in result.paired if p.maneuver == result.maneuver.number]
     condition = {
         c: float(np.nanmean([p.measured.get(c, np.nan) for p in own])) if own else np.nan
         for c in ABSCISSAE
     }
     frames = result.paired
-    moved = {
-        c: float(np.ptp([p.flight.get(c, 0.0) for p in frames]))
-        for c in MODE_OF_CONTROL
-        if frames and c in frames[0].flight
+    t = np.array([p.t_s for p in frames])
+    flight = (
+        {c: np.array([p.flight.get(c, np.nan) for p in frames]) for c in frames[0].flight}
+        if frames
+        else {}
+    )
+    predicted = {
+        s: {
+            c: np.array([p.predicted.get(s, {}).get(c, np.nan) for p in frames])
+            for c in result.session.channels
+        }
+        for s in result.session.sources
     }
+    return modes_of(t, flight, predicted, condition)
+
+
+def batch_modes(run: BatchRun, index: int) -> ManeuverModes:
+    """``maneuver_modes`` of a batch run's maneuver ``index``: the same frames (the
+    maneuver's ticks and the live engine's pre-roll before them) from the run's arrays."""
+    a, b = run.spans[index]
+    start = max(0, a - round(PREROLL_S / run.dt_s))
+    condition = {
+        c: float(np.nanmean(run.measured[c][a:b])) if c in run.measured and b > a else np.nan
+        for c in ABSCISSAE
+    }
+    flight = {c: v[start:b] for c, v in run.flight.items() if c in run.measured}
+    predicted = {s: {c: v[start:b] for c, v in per.items()} for s, per in run.predicted.items()}
+    return modes_of(run.t_s[start:b], flight, predicted, condition)
+
+
+def modes_of(
+    t: np.ndarray,
+    flight: Mapping[str, np.ndarray],
+    predicted: Mapping[str, Mapping[str, np.ndarray]],
+    condition: dict[str, float],
+) -> ManeuverModes:
+    """The mode the controls moved most excited, fitted on the flight and each source."""
+    moved = {c: float(np.ptp(flight[c])) for c in MODE_OF_CONTROL if c in flight and flight[c].size}
     pilot = {c: v for c, v in moved.items() if c in PILOT_CONTROLS and v > 0}
     pool = pilot or {c: v for c, v in moved.items() if v > 0}
     if not pool:
         return ManeuverModes(None, None, {}, condition, "no control moved")
     mode = MODE_OF_CONTROL[max(pool, key=lambda c: pool[c])]
-    t = np.array([p.t_s for p in frames])
-    flight = {c: np.array([p.flight.get(c, np.nan) for p in frames]) for c in frames[0].flight}
-    sources = result.session.sources
-    responses: dict[str, Mapping[str, np.ndarray]] = {"flight": flight}
-    for s in sources:
-        responses[s] = {
-            c: np.array([p.predicted.get(s, {}).get(c, np.nan) for p in frames])
-            for c in result.session.channels
-        }
+    responses: dict[str, Mapping[str, np.ndarray]] = {"flight": flight, **predicted}
     try:
         found = axis_modes(t, flight, responses, axis=QUICKLOOK_AXIS[mode])
     except (ModelError, ValueError, np.linalg.LinAlgError) as exc:
@@ -114,27 +143,60 @@ def recording_frames(folder: Path) -> Iterator[Frame]:
         yield Frame(float(t_s), schema, row.copy())
 
 
-def _run(flight: Flight, cards: Mapping[str, ModelCard]) -> tuple[dict[str, Any], dict[int, Any]]:
+def _run(
+    flight: Flight, cards: Mapping[str, ModelCard], *, live: bool, nonlinear: bool
+) -> tuple[dict[str, Any], dict[int, Any]]:
     """The flight through the engine at one test point's cards: the metrics document, and
-    per maneuver its modes (worked out as each ends, its frames let go)."""
-    modes: dict[int, ManeuverModes] = {}
+    per maneuver its modes. The batch path (``compare.batch``) by default; the live path
+    (``live``, the reference; and any flight the batch path leaves to it)."""
+    if not live:
+        try:
+            return _batch(flight, cards, nonlinear=nonlinear)
+        except NotBatchableError:
+            pass  # what only the live path handles: it runs there
+    found: dict[int, ManeuverModes] = {}
 
     def on_maneuver(result: ManeuverResult) -> None:
-        modes[result.maneuver.number] = maneuver_modes(result)
+        found[result.maneuver.number] = maneuver_modes(result)
 
     if flight.path.is_dir():
         frames = list(recording_frames(flight.path))
         check_channels(str(flight.path), frames[0].schema if frames else None, cards)
-        metrics = replay(frames, cards, on_maneuver=on_maneuver).metrics
+        run = replay(frames, cards, nonlinear=nonlinear, on_maneuver=on_maneuver)
+        return run.metrics, found
+    _, metrics = run_flight_file(
+        flight.path, cards, channel_map=flight.channel_map, on_maneuver=on_maneuver,
+        nonlinear=nonlinear,
+    )  # fmt: skip
+    return metrics, found
+
+
+def _batch(
+    flight: Flight, cards: Mapping[str, ModelCard], *, nonlinear: bool
+) -> tuple[dict[str, Any], dict[int, Any]]:
+    """``_run`` on the batch path: the same checks of the flight first, as ``run_frames``."""
+    extra: dict[str, Any] = {}
+    if flight.path.is_dir():
+        frames = list(recording_frames(flight.path))
+        check_channels(str(flight.path), frames[0].schema if frames else None, cards)
     else:
-        _, metrics = run_flight_file(
-            flight.path, cards, channel_map=flight.channel_map, on_maneuver=on_maneuver
+        opened = open_frames(
+            flight.path, ChannelMap.load(flight.channel_map) if flight.channel_map else None
         )
-    return metrics, modes
+        opened.check()
+        check_channels(str(flight.path), opened.schema(), cards)
+        frames, extra = list(opened), {"input": opened.input.to_dict()}
+    run = batch_replay(frames, cards, nonlinear=nonlinear)
+    modes = {m.number: batch_modes(run, i) for i, m in enumerate(run.maneuvers)}
+    return {**run.metrics, **extra}, modes
 
 
-def flight_rows(flight: Flight, bank: Path, *, identify: bool = False) -> list[dict[str, Any]]:
-    """Every row of one flight (one flight in memory: what a campaign's task does)."""
+def flight_rows(
+    flight: Flight, bank: Path, *, identify: bool = False, live: bool = False,
+    nonlinear: bool = True,
+) -> list[dict[str, Any]]:  # fmt: skip
+    """Every row of one flight (one flight in memory: what a campaign's task does); on the
+    batch path unless ``live``; with the nonlinear prediction unless not ``nonlinear``."""
     models = ModelBank(bank)
     rows: list[dict[str, Any]] = []
     for testpoint in dict.fromkeys([flight.testpoint, *flight.maneuver_testpoints.values()]):
@@ -142,7 +204,7 @@ def flight_rows(flight: Flight, bank: Path, *, identify: bool = False) -> list[d
             cards = models.cards(testpoint)
         except KeyError as exc:
             raise ModelError(f"flight {flight.name}: {exc.args[0]}") from None
-        metrics, modes = _run(flight, cards)
+        metrics, modes = _run(flight, cards, live=live, nonlinear=nonlinear)
         numbers = [
             m["number"]
             for m in metrics["maneuvers"]

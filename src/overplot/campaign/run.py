@@ -38,11 +38,14 @@ def run_flights(
     bank: Path,
     *,
     identify: bool = False,
+    live: bool = False,
+    nonlinear: bool = True,
     scheduler: str | None = None,
     workers: int | None = None,
     on_done: Callable[[str], None] | None = None,
 ) -> list[dict[str, Any]]:
-    """Every flight's rows, in the campaign's order, run on Dask; ``on_done`` is told each
+    """Every flight's rows, in the campaign's order, run on Dask (on the batch path unless
+    ``live``; ``nonlinear``: with the nonlinear prediction); ``on_done`` is told each
     flight's name as it completes (in the order they complete)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -61,7 +64,13 @@ def run_flights(
     try:
         futures = {
             client.submit(
-                flight_rows, flight, bank, identify=identify, key=f"flight-{k}-{flight.name}"
+                flight_rows,
+                flight,
+                bank,
+                identify=identify,
+                live=live,
+                nonlinear=nonlinear,
+                key=f"flight-{k}-{flight.name}",
             ): flight.name
             for k, flight in enumerate(campaign.flights)
         }

@@ -37,6 +37,20 @@ def campaign(
         str | None,
         typer.Option(help="The trend's abscissa: mach, qbar_psf or alt_ft (default: the file's)."),
     ] = None,
+    live: Annotated[
+        bool,
+        typer.Option(
+            "--live",
+            help="Run each flight on the live path (the reference) instead of the batch path.",
+        ),
+    ] = False,
+    nonlinear: Annotated[
+        bool,
+        typer.Option(
+            "--nonlinear/--no-nonlinear",
+            help="With the nonlinear prediction, where the aircraft has one (the slow part).",
+        ),
+    ] = True,
     as_json: JsonOpt = False,
 ) -> None:
     """Run every flight of a campaign through the engine (on Dask), and the trend to the next
@@ -69,6 +83,8 @@ def campaign(
             plan,
             bank,
             identify=identify,
+            live=live,
+            nonlinear=nonlinear,
             scheduler=scheduler,
             workers=workers,
             on_done=lambda _name: progress.advance(task),

@@ -16,7 +16,7 @@ lacks) raises ``NotBatchableError`` with the reason: run it on the live path.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,11 +38,13 @@ from overplot.compare.maneuver import (
     too_long,
 )
 from overplot.compare.noise import noise_rms
+from overplot.compare.nonlinear import nonlinear_predictors
+from overplot.compare.predictors import Predictor
 from overplot.compare.replay import TrimWatcher, at_trim
 from overplot.compare.scoring import document, score_arrays
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
-from overplot.lti.simulate import simulate
+from overplot.lti.simulate import simulate_segments
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.frame import Frame
 
@@ -91,6 +93,8 @@ class BatchRun:
     flight: dict[str, FloatArray]  # measured minus trim
     measured: dict[str, FloatArray]  # absolute, at the ticks
     predicted: dict[str, dict[str, FloatArray]] = field(default_factory=dict)
+    spans: list[tuple[int, int]] = field(default_factory=list)  # each maneuver's ticks
+    dt_s: float = 0.0
 
 
 def check_batchable(flight: FlightArrays, dt_s: float, lost_after_s: float) -> None:
@@ -107,10 +111,14 @@ def batch_replay(
     cards: Mapping[str, ModelCard],
     *,
     max_maneuver_s: float = MAX_MANEUVER_S,
+    nonlinear: bool = False,
 ) -> BatchRun:
-    """``replay(frames, cards, nonlinear=False)``'s results, computed over arrays."""
+    """``replay(frames, cards, nonlinear=nonlinear)``'s results, computed over arrays; the
+    nonlinear prediction (where the aircraft has one) is the live predictor's, stepped over
+    the ticks (it has no batch form)."""
     flight = frames if isinstance(frames, FlightArrays) else FlightArrays.of(frames)
-    session = ComparisonSession(cards, max_maneuver_s=max_maneuver_s)
+    stepped = nonlinear_predictors(cards) if nonlinear else []
+    session = ComparisonSession(cards, predictors=stepped, max_maneuver_s=max_maneuver_s)
     dt = session.dt_s
     check_batchable(flight, dt, session.lost_after_s)
     wanted = {*session.channels, *PILOT_CONTROLS, *SURFACES}
@@ -119,6 +127,10 @@ def batch_replay(
         if missing:
             raise NotBatchableError(f"no channel {', '.join(missing)} for the {card.axis} model")
         wanted |= set(card.model.inputs)
+    for predictor in stepped:
+        if missing := [i for i in predictor.inputs if i not in flight.names]:
+            raise NotBatchableError(f"no channel {', '.join(missing)} for the {predictor.source}")
+        wanted |= set(predictor.inputs)
     columns = flight.columns()
     t = flight.t_s
     trimmed = _trimmed(t, at_trim(columns), TrimWatcher().quiet_s)
@@ -141,7 +153,7 @@ def batch_replay(
         count += len(segment.maneuvers)
         segments.append(segment)
         k0 = segment.next_init
-    return _assemble(session, cards, flight, segments)
+    return _assemble(session, cards, stepped, flight, segments)
 
 
 def _schema(flight: FlightArrays) -> Schema:
@@ -286,6 +298,7 @@ def _maneuver_spans(
 def _assemble(
     session: ComparisonSession,
     cards: Mapping[str, ModelCard],
+    stepped: Sequence[Predictor],
     flight: FlightArrays,
     segments: list[_Segment],
 ) -> BatchRun:
@@ -301,16 +314,26 @@ def _assemble(
     }
     events: list[Event] = []
     maneuvers: list[Maneuver] = []
-    for seg in segments:
+    spans: list[tuple[int, int]] = []
+    offset = 0
+    deltas = [{c: seg.measured[c] - seg.trim[c] for c in seg.trim} for seg in segments]
+    outputs = {  # every segment of a card in one lifted run
+        axis: simulate_segments(
+            card.model,
+            [np.column_stack([d[i] for i in card.model.inputs]) for d in deltas],
+            deadbands=card.deadbands,
+        )
+        for axis, card in cards.items()
+    }
+    for index, (seg, delta) in enumerate(zip(segments, deltas, strict=True)):
         size = seg.ticks.size
-        delta = {c: seg.measured[c] - seg.trim[c] for c in seg.trim}
         predicted: dict[str, dict[str, FloatArray]] = {}
-        for card in cards.values():
-            u = np.column_stack([delta[i] for i in card.model.inputs]) if size else np.zeros(
-                (0, len(card.model.inputs)))  # fmt: skip
-            y = simulate(card.model, u, deadbands=card.deadbands).outputs
+        for axis, card in cards.items():
+            y = outputs[axis][index]
             out = predicted.setdefault("linear", {})
             out.update({c: y[:, i] for i, c in enumerate(card.model.outputs)})
+        for predictor in stepped:
+            predicted.setdefault(predictor.source, {}).update(_stepped(predictor, seg, delta))
         number = np.zeros(size, dtype=np.int64)
         for m, (s, e) in zip(seg.maneuvers, seg.spans, strict=True):
             number[s:e] = m.number
@@ -321,6 +344,8 @@ def _assemble(
             seg.surface_noise,
         )
         maneuvers += seg.maneuvers
+        spans += [(offset + s, offset + e) for s, e in seg.spans]
+        offset += size
         parts_t.append(seg.ticks)
         parts_n.append(number)
         for c in flight_channels:
@@ -342,9 +367,24 @@ def _assemble(
         flight={c: cat(v) for c, v in parts_flight.items()},
         measured={c: cat(v) for c, v in parts_measured.items()},
         predicted={s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()},
+        spans=spans,
+        dt_s=session.dt_s,
     )
     run.metrics = batch_metrics(session, run)
     return run
+
+
+def _stepped(
+    predictor: Predictor, seg: _Segment, delta: Mapping[str, FloatArray]
+) -> dict[str, FloatArray]:
+    """A predictor with no batch form, stepped over a segment's ticks as the session does."""
+    predictor.reset(seg.trim)
+    columns = [delta[name].tolist() for name in predictor.inputs]
+    rows = [
+        predictor.step(dict(zip(predictor.inputs, values, strict=True)))
+        for values in zip(*columns, strict=True)
+    ]
+    return {c: np.array([r[c] for r in rows], dtype=float) for c in predictor.outputs}
 
 
 def _concatenate(parts: list[FloatArray]) -> FloatArray:
@@ -372,5 +412,7 @@ def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
         frames=int(run.t_s.size),
         events=run.events,
         whole=scores(slice(None)),
-        maneuvers=[(m, scores(run.number == m.number)) for m in run.maneuvers],
+        maneuvers=[
+            (m, scores(slice(a, b))) for m, (a, b) in zip(run.maneuvers, run.spans, strict=True)
+        ],
     )

@@ -36,6 +36,7 @@ def run_frames(
     record: Path | None = None,
     max_maneuver_s: float = MAX_MANEUVER_S,
     on_maneuver: Callable[[ManeuverResult], None] | None = None,
+    nonlinear: bool = True,
 ) -> tuple[EngineRun, dict[str, Any]]:
     """The engine's run over a flight's frames (from ``source``, a file or the bus), and the
     metrics document with the reader's ``input`` (what it rejected); ``record``, the folder
@@ -53,6 +54,7 @@ def run_frames(
         recorder=recorder,
         max_maneuver_s=max_maneuver_s,
         on_maneuver=on_maneuver,
+        nonlinear=nonlinear,
     )
     return run, {**run.metrics, "input": frames.input.to_dict()}
 

@@ -103,14 +103,22 @@ def best_lag_s(
         return 0.0
     n = len(m)
     max_lag = min(round(max_lag_s / dt_s), n - 1)
-    lags = range(-max_lag, max_lag + 1)
+    lags = np.arange(-max_lag, max_lag + 1)
     # Lag k pairs flight sample i + k with prediction sample i; the correlation coefficient of
-    # the overlap, so that a short overlap is not penalized for having fewer terms.
-    scores = []
-    for k in lags:
-        a, b = (m[k:], p[: n - k]) if k >= 0 else (m[: n + k], p[-k:])
-        norm = float(np.linalg.norm(a) * np.linalg.norm(b))
-        scores.append(float(np.dot(a, b)) / norm if norm > 0 else -np.inf)
+    # the overlap, so that a short overlap is not penalized for having fewer terms. All lags
+    # at once: the prediction's shifted copies (zero-padded) against the flight.
+    padded = np.concatenate((np.zeros(max_lag), p, np.zeros(max_lag)))
+    shifted = np.lib.stride_tricks.sliding_window_view(padded, n)[::-1]  # row j: lag j - max
+    dots = shifted @ m
+    m2 = np.concatenate(([0.0], np.cumsum(m**2)))  # prefix sums of squares
+    p2 = np.concatenate(([0.0], np.cumsum(p**2)))
+    ahead = lags >= 0  # flight m[k:], prediction p[:n-k]; behind: m[:n+k], p[-k:]
+    k = np.abs(lags)
+    m_norm = np.sqrt(np.where(ahead, m2[n] - m2[k], m2[n - k]))
+    p_norm = np.sqrt(np.where(ahead, p2[n - k], p2[n] - p2[k]))
+    norm = m_norm * p_norm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scores = np.where(norm > 0, dots / np.where(norm > 0, norm, 1.0), -np.inf)
     return float(lags[int(np.argmax(scores))] * dt_s)
 
 

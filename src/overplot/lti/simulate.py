@@ -10,7 +10,7 @@ rounding; the stepper does one frame per call (the 40 Hz loop), the batch a whol
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -119,7 +119,7 @@ def simulate(
         inputs[:, index] = deadband(inputs[:, index], half_width)
     state = _initial_state(model, x0)
     frames = inputs.shape[0]
-    A, B, C, D = model.A, model.B, model.C, model.D
+    A, B = model.A, model.B
     n, m, p = model.order, len(model.inputs), len(model.outputs)
     if frames == 0:
         return BatchResponse(np.zeros((0, p)), state)
@@ -129,7 +129,31 @@ def simulate(
     padded = np.zeros((blocks * L, m))
     padded[:frames] = inputs
     u_blocks = padded.reshape(blocks, L * m)  # row b: u[bL], u[bL+1], ... concatenated
+    observe, toeplitz_2d, reach, A_L = _lifted(model, L)
 
+    forced = u_blocks @ reach.T  # (blocks, n)
+    starts = np.empty((blocks + 1, n))
+    starts[0] = state
+    for b in range(blocks):
+        starts[b + 1] = A_L @ starts[b] + forced[b]
+
+    outputs = starts[:blocks] @ observe.T + u_blocks @ toeplitz_2d.T
+    outputs = outputs.reshape(blocks * L, p)[:frames]
+
+    # The padded tail fed zeros past the last frame; step the final state honestly.
+    tail = frames - (blocks - 1) * L
+    final = starts[blocks - 1]
+    for k in range(tail):
+        final = A @ final + B @ inputs[(blocks - 1) * L + k]
+    return BatchResponse(np.ascontiguousarray(outputs), final)
+
+
+def _lifted(model: StateSpace, L: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The lifted system of blocks of ``L`` frames: the block-start state to the block's
+    outputs (rows ``C A^j``), the block's inputs to its outputs (block-Toeplitz of the Markov
+    parameters), its inputs to the next block's start (``A^(L-1-i) B``), and ``A^L``."""
+    A, B, C, D = model.A, model.B, model.C, model.D
+    n, m, p = model.order, len(model.inputs), len(model.outputs)
     # powers[j] = A^j, j = 0..L
     powers = np.empty((L + 1, n, n))
     powers[0] = np.eye(n)
@@ -145,20 +169,51 @@ def simulate(
     toeplitz_2d = toeplitz.reshape(L * p, L * m)
     # Input to block-end state: sum_i A^(L-1-i) B u[bL+i]
     reach = (powers[L - 1 :: -1] @ B).transpose(1, 0, 2).reshape(n, L * m)
+    return observe, toeplitz_2d, reach, powers[L]
 
-    forced = u_blocks @ reach.T  # (blocks, n)
-    starts = np.empty((blocks + 1, n))
-    starts[0] = state
-    A_L = powers[L]
-    for b in range(blocks):
-        starts[b + 1] = A_L @ starts[b] + forced[b]
 
-    outputs = starts[:blocks] @ observe.T + u_blocks @ toeplitz_2d.T
-    outputs = outputs.reshape(blocks * L, p)[:frames]
-
-    # The padded tail fed zeros past the last frame; step the final state honestly.
-    tail = frames - (blocks - 1) * L
-    final = starts[blocks - 1]
-    for k in range(tail):
-        final = A @ final + B @ inputs[(blocks - 1) * L + k]
-    return BatchResponse(np.ascontiguousarray(outputs), final)
+def simulate_segments(
+    model: StateSpace,
+    segments: Sequence[ArrayLike],
+    *,
+    deadbands: Mapping[str, float] | None = None,
+    block_frames: int = 64,
+) -> list[FloatArray]:
+    """``simulate`` of each input history in ``segments`` from a zero state (each an
+    initialize of the engine), all in one lifted run: each segment is padded to whole blocks
+    and the block-start state is zero at its first block. The outputs, per segment."""
+    _require_discrete(model)
+    m, p = len(model.inputs), len(model.outputs)
+    L = block_frames
+    parts, first, sizes = [], [], []
+    at = 0
+    for u in segments:
+        inputs = np.array(u, dtype=np.float64).reshape(-1, m)
+        blocks = -(-inputs.shape[0] // L)
+        padded = np.zeros((blocks * L, m))
+        padded[: inputs.shape[0]] = inputs
+        parts.append(padded)
+        first.append(at)
+        sizes.append(inputs.shape[0])
+        at += blocks
+    if not at:
+        return [np.zeros((0, p)) for _ in sizes]
+    allu = np.concatenate(parts)
+    for index, half_width in _deadband_plan(model, deadbands):
+        allu[:, index] = deadband(allu[:, index], half_width)
+    u_blocks = allu.reshape(at, L * m)
+    observe, toeplitz_2d, reach, A_L = _lifted(model, L)
+    forced = u_blocks @ reach.T
+    starts = np.zeros((at, model.order))
+    restart = np.zeros(at, dtype=bool)
+    restart[[f for f, s in zip(first, sizes, strict=True) if s]] = True
+    state = np.zeros(model.order)
+    for b in range(at):
+        if restart[b]:
+            state = np.zeros(model.order)
+        starts[b] = state
+        state = A_L @ state + forced[b]
+    outputs = (starts @ observe.T + u_blocks @ toeplitz_2d.T).reshape(at * L, p)
+    return [
+        np.ascontiguousarray(outputs[f * L : f * L + s]) for f, s in zip(first, sizes, strict=True)
+    ]
