@@ -24,18 +24,15 @@ import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
 from overplot.compare.batch_events import SegmentTicks, segment_events
+from overplot.compare.batch_rules import maneuver_spans, trimmed_frames
 from overplot.compare.detection import surface_noise
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
     DEFAULT_THRESHOLDS,
     END_OF_DATA,
     MAX_MANEUVER_S,
-    QUIET,
-    TOO_LONG,
     Maneuver,
     any_moving,
-    gone_quiet,
-    too_long,
 )
 from overplot.compare.noise import noise_rms
 from overplot.compare.nonlinear import nonlinear_predictors
@@ -133,7 +130,7 @@ def batch_replay(
         wanted |= set(predictor.inputs)
     columns = flight.columns()
     t = flight.t_s
-    trimmed = _trimmed(t, at_trim(columns), TrimWatcher().quiet_s)
+    trimmed = trimmed_frames(t, at_trim(columns), TrimWatcher().quiet_s)
     history = session.history.maxlen or 2
     segments: list[_Segment] = []
     count = 0
@@ -158,14 +155,6 @@ def batch_replay(
 
 def _schema(flight: FlightArrays) -> Schema:
     return Schema.of(list(flight.names))
-
-
-def _trimmed(t: FloatArray, quiet: Any, quiet_s: float) -> np.ndarray[Any, np.dtype[np.bool_]]:
-    """``TrimWatcher.update`` of every frame: quiet since a run's first quiet frame."""
-    q = np.broadcast_to(np.asarray(quiet, dtype=bool), t.shape)
-    starts = q & ~np.concatenate(([False], q[:-1]))
-    first = np.maximum.accumulate(np.where(starts, np.arange(t.size), 0))
-    return q & (t - t[first] >= quiet_s)
 
 
 @dataclass
@@ -225,9 +214,10 @@ def _decide(
         moving = np.broadcast_to(
             np.asarray(any_moving({k: delta[k] for k in triggers if k in delta},
                                   DEFAULT_THRESHOLDS), dtype=bool), ticks.shape)  # fmt: skip
-        spans, reasons = _maneuver_spans(ticks, moving, quiet_s, max_s)
+        spans, reasons = maneuver_spans(ticks, moving, quiet_s, max_s)
         # the last tick each frame after the initialize processed
-        frames = np.arange(k0 + 1, len(t))
+        reach = int(np.searchsorted(t, ticks[-1] + 1e-9, side="right")) + 1 if ticks.size else 0
+        frames = np.arange(k0 + 1, min(len(t), max(reach, k0 + 1)))
         last = np.searchsorted(ticks, t[frames] + 1e-9, side="right") - 1
         inside = np.zeros(ticks.size + 1, dtype=np.int64)
         for s, e in spans:
@@ -255,44 +245,6 @@ def _decide(
         kept.append((s, min(e, end)))
     cut = {c: a[:end] for c, a in measured.items()}
     return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
-
-
-def _maneuver_spans(
-    ticks: FloatArray, moving: np.ndarray[Any, np.dtype[np.bool_]], quiet_s: float, max_s: float
-) -> tuple[list[tuple[int, int]], list[str]]:
-    """``ManeuverTracker.update`` over a segment's ticks, armed from the first: each
-    maneuver's start and ending tick (``ticks.size`` and beyond: still open), and why."""
-    size = ticks.size
-    last_input = np.maximum.accumulate(np.where(moving, np.arange(size), -1))
-    spans: list[tuple[int, int]] = []
-    reasons: list[str] = []
-    pos, held = 0, False
-    while pos < size:
-        if held:  # closed as too long with the input held: wait for the controls to centre
-            free = np.flatnonzero(~moving[pos:])
-            if not free.size:
-                break
-            pos += int(free[0]) + 1
-            held = False
-        starts = np.flatnonzero(moving[pos:])
-        if not starts.size:
-            break
-        s = pos + int(starts[0])
-        stop = min(size, s + 2 + math.ceil(max_s / (ticks[1] - ticks[0] if size > 1 else 1)))
-        after = np.arange(s + 1, stop)
-        long = too_long(ticks[after] - ticks[s], max_s)
-        quiet = gone_quiet(ticks[after] - ticks[last_input[after]], quiet_s)
-        hit = np.flatnonzero(long | quiet)
-        if not hit.size:
-            spans.append((s, size + 1))
-            reasons.append(END_OF_DATA)
-            break
-        e = int(after[hit[0]])
-        spans.append((s, e))
-        reasons.append(TOO_LONG if long[hit[0]] else QUIET)
-        held = bool(long[hit[0]] and moving[e])
-        pos = e + 1
-    return spans, reasons
 
 
 def _assemble(
