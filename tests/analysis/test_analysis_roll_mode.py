@@ -25,3 +25,25 @@ def test_the_fits_real_pole_is_the_roll_mode(tau_s: float) -> None:
     assert 1.0 / mode.pole_radps == pytest.approx(tau_s, rel=0.02)
     assert mode.wn_radps == pytest.approx(wn, rel=0.02)
     assert mode.zeta == pytest.approx(zeta, abs=0.02)
+
+
+def test_a_roll_mode_slower_than_the_fits_range_is_no_estimate() -> None:
+    """A time constant of 100 s over a 12 s window: the fit's pole runs to its lower edge
+    (0.05 rad/s, 20 s), and says so, rather than reporting the edge as the roll mode."""
+    t = np.arange(0.0, 12.0, 0.025)
+    u = np.where((t >= 1.0) & (t < 2.0), 5.0, 0.0) - np.where((t >= 2.0) & (t < 3.0), 5.0, 0.0)
+    slow = signal.lti([-2.0], [100.0, 1.0])
+    dutch = signal.lti([0.6, 0.0], [1.0, 2.0 * 0.12 * 2.8, 2.8**2])
+    p = signal.lsim(slow, u, t)[1] + signal.lsim(dutch, u, t)[1]
+    mode = axis_modes(t, {"aileron_deg": u}, {"flight": {"p_dps": p}}, axis="roll").modes["flight"]
+    assert "pole" in mode.at_bound
+
+
+def test_a_fit_inside_its_range_is_not_at_a_bound() -> None:
+    t = np.arange(0.0, 12.0, 0.025)
+    u = np.where((t >= 1.0) & (t < 2.0), 5.0, 0.0) - np.where((t >= 2.0) & (t < 3.0), 5.0, 0.0)
+    roll = signal.lti([-20.0], [0.6, 1.0])
+    dutch = signal.lti([0.6, 0.0], [1.0, 2.0 * 0.12 * 2.8, 2.8**2])
+    p = signal.lsim(roll, u, t)[1] + signal.lsim(dutch, u, t)[1]
+    mode = axis_modes(t, {"aileron_deg": u}, {"flight": {"p_dps": p}}, axis="roll").modes["flight"]
+    assert mode.at_bound == ()

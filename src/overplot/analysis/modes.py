@@ -57,7 +57,8 @@ class ModeEstimate:
     ``rms`` is the fit's residual rms in the trace's unit (0 for a log decrement);
     ``overshoots`` the peaks the log decrement used (0 for a fit); ``pole_radps`` the fit's
     real pole where it had one (a roll-rate response: the roll mode, time constant ``1 /
-    pole_radps``).
+    pole_radps``); ``at_bound`` the fit's parameters (``wn``, ``zeta``, ``pole``) that ended
+    on the edge of their search range: there the number is the range's, not the response's.
     """
 
     wn_radps: float
@@ -67,6 +68,7 @@ class ModeEstimate:
     rms: float
     overshoots: int
     pole_radps: float | None = None
+    at_bound: tuple[str, ...] = ()
 
     @property
     def wd_radps(self) -> float:
@@ -226,6 +228,9 @@ def fit_second_order(
     solution = least_squares(residual, start, bounds=(lower, upper), x_scale=1.0)
     wn, zeta, pole = unpack(solution.x)
     final = residual(solution.x)
+    edge = 1e-6 * (np.asarray(upper) - np.asarray(lower))
+    pinned = (solution.x <= np.asarray(lower) + edge) | (solution.x >= np.asarray(upper) - edge)
+    at_bound = tuple(name for name, hit in zip(("wn", "zeta", "pole"), pinned) if hit)
     return ModeEstimate(
         wn_radps=wn,
         zeta=zeta,
@@ -234,6 +239,7 @@ def fit_second_order(
         rms=float(np.sqrt(np.mean(final**2))),
         overshoots=0,
         pole_radps=pole,
+        at_bound=at_bound,
     )
 
 

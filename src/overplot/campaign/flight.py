@@ -126,6 +126,8 @@ def modes_of(
         return ManeuverModes(mode, None, {}, condition, str(exc))
     fits: dict[str, tuple[float, float | None, float | None, float]] = {}
     for source, m in found.modes.items():
+        if m.at_bound:  # the fit ran to the edge of its range: no estimate of this mode
+            continue
         if mode != "roll":
             fits[source] = (m.wn_radps, m.zeta, None, m.quality)
         elif m.pole_radps:  # a real pole: its frequency is its magnitude, it has no zeta
