@@ -201,3 +201,22 @@ def test_axis_modes_refuses_what_it_cannot_pick() -> None:
     with pytest.raises(ModelError, match="no channel in every source"):
         axis_modes(T, {"rudder_deg": DOUBLET}, {"a": {"beta_deg": DOUBLET}, "b": {"q_dps": DOUBLET}},
                    axis="dutch_roll")  # fmt: skip
+
+
+def test_the_fits_uncertainty_is_the_scatter_of_its_estimates_over_noise_seeds() -> None:
+    # An independent check of the covariance: the spread of wn and zeta over 40 noisy flights
+    # of one system is what each fit says its own standard deviation is.
+    clean = second_order(2.8, 0.2)
+    rng = np.random.default_rng(11)
+    fits = [
+        fit_second_order(T, DOUBLET, clean + rng.normal(0.0, 0.05 * clean.std(), clean.size))
+        for _ in range(40)
+    ]
+    wn_sigmas = [f.wn_sigma_radps for f in fits]
+    zeta_sigmas = [f.zeta_sigma for f in fits]
+    assert all(s is not None and s > 0 for s in wn_sigmas + zeta_sigmas)
+    scatter_wn = float(np.std([f.wn_radps for f in fits], ddof=1))
+    scatter_zeta = float(np.std([f.zeta for f in fits], ddof=1))
+    # 40 samples: the scatter's own standard error is about 11 %.
+    assert float(np.mean(wn_sigmas)) == pytest.approx(scatter_wn, rel=0.3)  # type: ignore[arg-type]
+    assert float(np.mean(zeta_sigmas)) == pytest.approx(scatter_zeta, rel=0.3)  # type: ignore[arg-type]

@@ -57,7 +57,8 @@ class ModeEstimate:
     ``rms`` is the fit's residual rms in the trace's unit (0 for a log decrement);
     ``overshoots`` the peaks the log decrement used (0 for a fit); ``pole_radps`` the fit's
     real pole where it had one (a roll-rate response: the roll mode, time constant ``1 /
-    pole_radps``).
+    pole_radps``). ``wn_sigma_radps`` and ``zeta_sigma`` are the fit's standard deviations
+    (``fit_sigmas``; None for a log decrement).
     """
 
     wn_radps: float
@@ -67,6 +68,8 @@ class ModeEstimate:
     rms: float
     overshoots: int
     pole_radps: float | None = None
+    wn_sigma_radps: float | None = None
+    zeta_sigma: float | None = None
 
     @property
     def wd_radps(self) -> float:
@@ -226,6 +229,8 @@ def fit_second_order(
     solution = least_squares(residual, start, bounds=(lower, upper), x_scale=1.0)
     wn, zeta, pole = unpack(solution.x)
     final = residual(solution.x)
+    columns = _design(inputs, wn, zeta, pole, dt, initial_condition).shape[1]
+    wn_sigma, zeta_sigma = fit_sigmas(solution.jac, final, wn, linear_parameters=columns)
     return ModeEstimate(
         wn_radps=wn,
         zeta=zeta,
@@ -234,7 +239,30 @@ def fit_second_order(
         rms=float(np.sqrt(np.mean(final**2))),
         overshoots=0,
         pole_radps=pole,
+        wn_sigma_radps=wn_sigma,
+        zeta_sigma=zeta_sigma,
     )
+
+
+def fit_sigmas(
+    jacobian: FloatArray, residual: FloatArray, wn_radps: float, *, linear_parameters: int
+) -> tuple[float | None, float | None]:
+    """The standard deviations of ``wn`` and ``zeta`` from the fit's covariance,
+    ``s^2 (J^T J)^-1`` with ``J`` the Jacobian of the projected residual in ``(ln wn, zeta[,
+    ln pole])``: for variable projection this is the nonlinear parameters' block of the whole
+    fit's covariance (Golub & Pereyra), and ``s^2`` counts every parameter, the linear ones
+    too. White residuals assumed: a quick look's uncertainty, not a Cramer-Rao bound
+    corrected for colour (None when the Jacobian is singular)."""
+    free = residual.size - jacobian.shape[1] - linear_parameters
+    if free <= 0:
+        return None, None
+    s2 = float(np.sum(residual**2)) / free
+    try:
+        covariance = s2 * np.linalg.inv(jacobian.T @ jacobian)
+    except np.linalg.LinAlgError:
+        return None, None
+    ln_wn_sigma, zeta_sigma = np.sqrt(np.clip(np.diag(covariance)[:2], 0.0, None))
+    return wn_radps * float(ln_wn_sigma), float(zeta_sigma)  # d wn = wn d(ln wn)
 
 
 def _noise_sigma(trace: FloatArray) -> float:
