@@ -11,7 +11,7 @@ import pytest
 
 from overplot.bank.bank import ModelBank
 from overplot.compare.replay import Engine, ManeuverResult, make_session
-from overplot.report import ManeuverRecord, from_result, quick_look_lines, verdicts
+from overplot.report import ManeuverRecord, from_result, quick_look, quick_look_lines, verdicts
 from overplot.server.printer import Printer, print_maneuver
 from overplot.telemetry.frame import Frame
 
@@ -43,7 +43,9 @@ def test_the_quick_look_is_the_maneuver_s(record: ManeuverRecord, tmp_path: Path
         "maneuver": record.number,
         "lines": quick_look_lines(record),
         "verdicts": verdicts(record),
+        **json.loads(json.dumps(quick_look(record).as_message())),  # the data the page draws
     }
+    assert {m["source"] for m in message["modes"]} == {"flight", *record.predicted}
     # Every compared channel has its verdict on the linear prediction, as its score says.
     assert [v["channel"] for v in message["verdicts"]] == record.compared
     for v in message["verdicts"]:

@@ -16,6 +16,7 @@ from overplot.compare.replay import ManeuverResult, event_entry
 from overplot.lti.card import ModelCard, SurfaceLimits
 from overplot.record import EventEntry, Recording, Score
 from overplot.record.log import Scores, scores_from_dicts
+from overplot.report.quick_look import QuickLook
 
 
 @dataclass
@@ -42,7 +43,7 @@ class ManeuverRecord:
     trim: dict[str, float]
     cards: dict[str, ModelCard]  # by axis
     tolerances: dict[str, float] = field(default_factory=dict)  # band per channel
-    quick_look: list[str] | None = None  # worked out once, for the hard copy and the page
+    quick_look: QuickLook | None = None  # worked out once, for the hard copy and the page
 
     def __post_init__(self) -> None:
         if not self.tolerances:
@@ -67,7 +68,8 @@ class ManeuverRecord:
 
 def verdicts(record: ManeuverRecord) -> list[dict[str, Any]]:
     """Each compared channel's verdict on the primary prediction (the linear one, as the
-    metrics JSON's ``channels``), with its U (None where not excited) and noise: what the
+    metrics JSON's ``channels``), whether it was excited, its U (None where not excited) and
+    its noise: what the
     page's quick look shows beside the hard copy's table."""
     source = "linear" if "linear" in record.metrics else next(iter(record.metrics), None)
     rows = []
@@ -81,6 +83,7 @@ def verdicts(record: ManeuverRecord) -> list[dict[str, Any]]:
                 "channel": channel,
                 "source": source,
                 "verdict": m.verdict or None,
+                "excited": m.excited,
                 "tic": m.tic if judged else None,
                 "noise_rms": m.noise_rms if math.isfinite(m.noise_rms) else None,
             }

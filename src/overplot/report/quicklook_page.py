@@ -2,6 +2,9 @@
 the models predicted, and, for a lateral-directional maneuver of a surface-driven card, the
 derivatives an output-error fit says are wrong (Klein & Morelli's method, ``analysis``).
 
+``quick_look`` works the record out once (``report.quick_look.QuickLook``, kept on the
+maneuver record for the page's message and the hard copy); ``draw_quick_look`` draws the
+page: the modes on the s-plane, the derivatives against the card, and the table of both.
 Its own module so that a failed fit costs the page a line, never the hard copy.
 """
 
@@ -14,7 +17,15 @@ from overplot.analysis.identify import identify_card
 from overplot.analysis.quicklook import axis_modes
 from overplot.analysis.records import record_from_channels
 from overplot.errors import OverplotError
-from overplot.report.maneuver import ManeuverRecord
+from overplot.report.maneuver import ManeuverRecord, verdicts
+from overplot.report.quick_look import DerivativeRow, ModeRow, QuickLook
+from overplot.report.quicklook_plots import (
+    derivative_bars,
+    derivative_table,
+    modes_table,
+    s_plane,
+    verdict_table,
+)
 
 
 def maneuver_axis(record: ManeuverRecord) -> str:
@@ -36,36 +47,32 @@ def maneuver_axis(record: ManeuverRecord) -> str:
     )
 
 
-def quick_look_lines(record: ManeuverRecord) -> list[str]:
-    """The page's text: modes per source, then the identification (the text is kept on the
-    record, the fit being worth doing once)."""
+def quick_look(record: ManeuverRecord) -> QuickLook:
+    """The maneuver's quick look, worked out once (the fit being worth doing once) and kept
+    on the record for the hard copy and the page."""
     if record.quick_look is None:
         record.quick_look = _work_out(record)
-    lines: list[str] = record.quick_look
-    return lines
+    return record.quick_look
 
 
-def _work_out(record: ManeuverRecord) -> list[str]:
-    axis = maneuver_axis(record)
-    lines = [f"Quick look: {axis.replace('_', ' ')} mode (a second-order fit over the maneuver)"]
+def quick_look_lines(record: ManeuverRecord) -> list[str]:
+    """The quick look as text: modes per source, then the identification."""
+    return quick_look(record).lines()
+
+
+def _work_out(record: ManeuverRecord) -> QuickLook:
+    look = QuickLook(axis=maneuver_axis(record))
     responses = {"flight": record.flight, **record.predicted}
     try:
-        modes = axis_modes(record.t, record.flight, responses, axis=axis)
-        lines.append(f"  input {modes.input}, response {modes.channel}")
-        for source, mode in modes.modes.items():
-            lines.append(
-                f"  {source:<10} wn {mode.wn_radps:6.3f} rad/s   zeta {mode.zeta:6.3f}   "
-                f"({mode.method}, fit quality {mode.quality:.3f})"
-            )
+        modes = axis_modes(record.t, record.flight, responses, axis=look.axis)
+        look.input, look.channel = modes.input, modes.channel
+        look.modes = [ModeRow.of(source, mode) for source, mode in modes.modes.items()]
     except (OverplotError, ValueError, np.linalg.LinAlgError) as exc:
-        lines.append(f"  no estimate: {exc}")
-    lines.append("")
+        look.modes_note = str(exc)
     card = record.cards.get("lateral")
-    if axis != "dutch_roll" or card is None:
-        lines.append(
-            "Identification: run for a lateral-directional maneuver of a surface-driven card"
-        )
-        return lines
+    if look.axis != "dutch_roll" or card is None:
+        look.identification_note = "run for a lateral-directional maneuver of a surface-driven card"
+        return look
     try:
         zeros = dict.fromkeys(record.flight, 0.0)  # the traces are already minus trim
         maneuver = record_from_channels(
@@ -78,24 +85,32 @@ def _work_out(record: ManeuverRecord) -> list[str]:
         )
         result = identify_card(card, [maneuver])
     except (OverplotError, ValueError, KeyError, np.linalg.LinAlgError) as exc:
-        lines.append(f"Identification: not possible here ({exc})")
-        return lines
+        look.identification_note = f"not possible here: {exc}"
+        return look
     estimate = result.estimate
-    lines.append(
-        "Identification (output error; Cramer-Rao bounds corrected for coloured residuals)"
-    )
-    lines.append(f"  {'derivative':<10} {'model':>11} {'estimate':>11} {'2-sigma':>9}  moved")
     moved = set(estimate.moved())
-    for name in estimate.names:
-        lines.append(
-            f"  {name:<10} {estimate.initial[name]:>11.5g} {estimate.values[name]:>11.5g} "
-            f"{estimate.bound_2sigma(name):>9.2g}  {'<< wrong' if name in moved else ''}"
-        )
-    lines.append("  " + estimate.verdict())  # no verdict at all from a fit that did not converge
-    return lines
+    look.identified = True
+    look.identification_note = "output error; Cramer-Rao bounds corrected for coloured residuals"
+    look.derivatives = [
+        DerivativeRow(name, estimate.initial[name], estimate.values[name],
+                      estimate.bound_2sigma(name), name in moved)
+        for name in estimate.names
+    ]  # fmt: skip
+    look.identification_verdict = estimate.verdict()  # none from a fit that did not converge
+    return look
 
 
 def draw_quick_look(fig: Figure, record: ManeuverRecord) -> None:
-    fig.text(
-        0.03, 0.93, "\n".join(quick_look_lines(record)), fontsize=8.5, va="top", family="monospace"
-    )
+    """The page: the s-plane and the derivative bars side by side, the tables under them."""
+    look = quick_look(record)
+    fig.text(0.04, 0.925, f"Quick look: {look.axis.replace('_', ' ')} mode (maneuver "
+             f"{record.number}, a second-order fit over the maneuver)", fontsize=11,
+             weight="bold")  # fmt: skip
+    s_plane(fig.add_axes((0.07, 0.55, 0.38, 0.32)), look)
+    derivative_bars(fig.add_axes((0.58, 0.55, 0.38, 0.32)), look)
+    if look.identified:
+        fig.text(0.04, 0.475, f"Identification ({look.identification_note}): "
+                 f"{look.identification_verdict}", fontsize=8.5)  # fmt: skip
+    modes_table(fig.add_axes((0.04, 0.30, 0.44, 0.14)), look)
+    verdict_table(fig.add_axes((0.04, 0.04, 0.44, 0.22)), verdicts(record))
+    derivative_table(fig.add_axes((0.54, 0.04, 0.42, 0.40)), look)

@@ -20,9 +20,16 @@ go to every viewer (a text frame would be re-encoded per connection). The types:
 ``events``
     ``events``: the detector events of the session (kind, channel, t_start, t_end, detail).
 ``quicklook``
-    ``maneuver`` (its number), ``lines`` and ``verdicts`` (per compared channel: ``channel``,
-    ``source``, ``verdict``, ``tic`` (null where not excited), ``noise_rms``): the quick look
-    of a maneuver that ended, once the printer has worked it out.
+    ``maneuver`` (its number), ``lines`` (the text), ``verdicts`` (per compared channel:
+    ``channel``, ``source``, ``verdict``, ``excited``, ``tic`` (null where not excited),
+    ``noise_rms``), and what the pictures are drawn from (``report.quick_look.QuickLook``):
+    ``axis``, ``input``, ``channel``, ``modes`` (per source: ``source``, ``wn_radps``,
+    ``zeta``, ``wn_sigma_radps``, ``zeta_sigma``, ``method``, ``quality``, the upper pole
+    ``re_radps``, ``im_radps`` with ``re_sigma_radps``, ``im_sigma_radps``, and
+    ``roll_pole_radps``; sigmas null where the method gives none), ``modes_note`` (why there
+    are none) and ``identification`` (``identified``, ``note``, ``derivatives``: ``name``,
+    ``card``, ``estimate``, ``bound_2sigma``, ``moved``; ``verdict``): the quick look of a
+    maneuver that ended, once the printer has worked it out.
 ``status``
     The body of ``GET /api/status``.
 ``pong`` / ``error``
@@ -193,19 +200,35 @@ def events(shown: Sequence[Event]) -> bytes:
 
 
 def quicklook(
-    maneuver: int, lines: Sequence[str], verdicts: Sequence[Mapping[str, Any]] = ()
+    maneuver: int,
+    lines: Sequence[str],
+    verdicts: Sequence[Mapping[str, Any]] = (),
+    found: Mapping[str, Any] | None = None,
 ) -> bytes:
-    """The ``quicklook`` message of maneuver number ``maneuver``: its text ``lines`` and the
-    channels' ``verdicts`` (``report.maneuver.verdicts``: channel, source, verdict, tic,
-    noise_rms)."""
+    """The ``quicklook`` message of maneuver number ``maneuver``: its text ``lines``, the
+    channels' ``verdicts`` (``report.maneuver.verdicts``) and the modes and identification
+    ``found`` (``report.quick_look.QuickLook.as_message``); non-finite numbers are null."""
     return encode(
         {
             "type": "quicklook",
             "maneuver": maneuver,
             "lines": list(lines),
             "verdicts": [dict(v) for v in verdicts],
+            **_finite(dict(found or {})),
         }
     )
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with every non-finite float made null (JSON has no NaN); not rounded, a
+    derivative's bound may be far below ``DECIMALS``."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
 
 
 def status(body: Mapping[str, Any]) -> bytes:

@@ -17,7 +17,7 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
-from overplot.report import ManeuverRecord, quick_look_lines, verdicts, write_hard_copy
+from overplot.report import ManeuverRecord, quick_look, verdicts, write_hard_copy
 from overplot.server import messages
 
 log = logging.getLogger(__name__)
@@ -66,7 +66,8 @@ def _started() -> None:
 def print_maneuver(record: ManeuverRecord, path: Path | None) -> Printed:
     """The maneuver's quick look (the encoded message for the viewers) and, with a ``path``,
     its hard copy, under that name or the next free one (returned)."""
-    look = messages.quicklook(record.number, quick_look_lines(record), verdicts(record))
+    found = quick_look(record)
+    look = messages.quicklook(record.number, found.lines(), verdicts(record), found.as_message())
     if path is None:
         return None, look
     try:
