@@ -17,7 +17,7 @@ function keep(samples, value) {
 
 export function attach(display) {
   const stats = {
-    messages: 0, frames: 0, draws: 0, lastFrame: null,
+    messages: 0, frames: 0, draws: 0, lastFrame: null, lastQuicklook: null,
     receiveLatencyMs: [], drawLatencyMs: [], pingMs: [],
   };
   const pings = new Map();
@@ -38,6 +38,8 @@ export function attach(display) {
           keep(stats.receiveLatencyMs, wallMs() - message.src * 1000);
           undrawnSrc.push(message.src);
         }
+      } else if (message.type === "quicklook") {
+        stats.lastQuicklook = message;
       } else if (message.type === "pong" && pings.has(message.id)) {
         keep(stats.pingMs, performance.now() - pings.get(message.id));
         pings.delete(message.id);
@@ -62,6 +64,7 @@ export function attach(display) {
 
   window.overplot = {
     stats, store: display.store, panels: display.panels, ping, layout: display.layout,
+    cursors: display.cursors,
     send: (text) => display.link.send(text),
   };
 }

@@ -1,4 +1,7 @@
-// Layouts: which channel each panel shows, the window, the scale mode and the fixed ranges.
+// Layouts: which channel each panel shows, the window, how it scrolls (``scroll``: "page",
+// the window moved a few times a second with room at its head, or "continuous", the newest
+// sample always at the right edge; a layout without it pages), the scale mode and the fixed
+// ranges.
 // Kept per browser (localStorage) and saved to / loaded from a file. A layout from a file is
 // checked field by field; a bad one is refused with a message and the current one stays.
 
@@ -6,6 +9,7 @@ const STORAGE_KEY = "overplot.layout";
 const VERSION = 1;
 export const PANELS = 8;
 export const WINDOWS_S = [5, 10, 20, 30, 60];
+export const SCROLLS = ["page", "continuous"];
 
 // The paper's eight parameters: the longitudinal ones in the left column, the
 // lateral-directional ones in the right.
@@ -14,7 +18,7 @@ export const DEFAULT_CHANNELS = [
 ];
 
 export function defaultLayout() {
-  return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scale: "auto", fixed: {} };
+  return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scroll: "page", scale: "auto", fixed: {} };
 }
 
 // Check a layout read from storage or a file, its channel names by the server's rule
@@ -31,6 +35,10 @@ export function checkLayout(raw, catalog) {
   if (!WINDOWS_S.includes(raw.window_s)) {
     throw new Error(`'window_s' must be one of ${WINDOWS_S.join(", ")} s, got ${raw.window_s}`);
   }
+  const scroll = raw.scroll ?? "page";
+  if (!SCROLLS.includes(scroll)) {
+    throw new Error(`'scroll' must be one of ${SCROLLS.join(", ")}, got ${JSON.stringify(raw.scroll)}`);
+  }
   if (raw.scale !== "auto" && raw.scale !== "fixed") {
     throw new Error(`'scale' must be "auto" or "fixed", got ${JSON.stringify(raw.scale)}`);
   }
@@ -41,7 +49,7 @@ export function checkLayout(raw, catalog) {
     }
     fixed[name] = value;
   }
-  return { version: VERSION, panels: [...panels], window_s: raw.window_s, scale: raw.scale, fixed };
+  return { version: VERSION, panels: [...panels], window_s: raw.window_s, scroll, scale: raw.scale, fixed };
 }
 
 export function loadStored(catalog) {

@@ -17,6 +17,8 @@ import { connect } from "./connection.js";
 import { ChannelCatalog } from "./channels.js";
 import { Palette } from "./palette.js";
 import { StreamSelect, streamPath } from "./stream_select.js";
+import { Cursors } from "./cursors.js";
+import { QuickLookView } from "./quicklook.js";
 
 const REDRAW_PERIOD_MS = 400;
 const READOUT_PERIOD_MS = 250;  // the panels' readouts, all at once: as often as one reads them
@@ -40,10 +42,22 @@ const controls = new Controls({
   testpoint: $("testpoint"), initialize: $("initialize"), halt: $("halt"), role: $("role"),
   tokenForm: $("token-form"), token: $("token"), reports: $("reports"), body,
 }, messages, streamPath);
+const cursors = new Cursors();
 const panels = [];
 for (let i = 0; i < layouts.PANELS; i++) {
-  panels.push(new Panel(i, $("panels"), { palette, catalog, onChannel: chooseChannel, onFixed: chooseFixed }));
+  panels.push(new Panel(i, $("panels"), { palette, catalog, cursors, onChannel: chooseChannel, onFixed: chooseFixed }));
 }
+const quickLook = new QuickLookView({
+  box: $("quicklook-box"), title: $("quicklook-title"), verdicts: $("quicklook-verdicts"),
+  modes: $("quicklook-modes"), derivatives: $("quicklook-derivatives"), splane: $("quicklook-splane"),
+  bars: $("quicklook-bars"), note: $("quicklook-identification"), text: $("quicklook"),
+}, palette);
+// A cursor set or moved: every chart shows its lines, every readout its deltas, now.
+cursors.onChange(() => {
+  for (const panel of panels) panel.mustRedraw = true;
+  readoutAtMs = -Infinity;
+  scheduleDraw();
+});
 // Told of each message handled and of each drawing: js/bench_probe.js, which the benchmark
 // and the browser tests load (?probe); the page itself keeps no record.
 const watchers = [];
@@ -54,6 +68,7 @@ function applyLayout(next) {
   for (const panel of panels) panel.mustRedraw = true;
   layouts.store(layout);
   $("window").value = String(layout.window_s);
+  $("scroll").value = layout.scroll;
   $("scale").value = layout.scale;
   body.classList.toggle("fixed-scale", layout.scale === "fixed");
   configurePanels();
@@ -89,6 +104,8 @@ function chooseFixed(name, value) {
 }
 
 $("window").addEventListener("change", () => applyLayout({ ...layout, window_s: Number($("window").value) }));
+$("scroll").addEventListener("change", () => applyLayout({ ...layout, scroll: $("scroll").value }));
+$("cursors-clear").addEventListener("click", () => cursors.clear());
 $("scale").addEventListener("change", () => applyLayout({ ...layout, scale: $("scale").value }));
 $("layout-save").addEventListener("click", () => layouts.saveToFile(layout, body));
 $("layout-reset").addEventListener("click", () => applyLayout(layouts.defaultLayout()));
@@ -123,8 +140,11 @@ function draw() {
   const now = performance.now();
   const due = panels.filter((p) => now - p.redrawnAtMs >= REDRAW_PERIOD_MS);
   const oldest = due.reduce((a, b) => (b.redrawnAtMs < a.redrawnAtMs ? b : a), due[0]);
+  // Scrolling continuously, every chart is redrawn whole at every drawing (the cost the
+  // pen saves otherwise: docs/display.md).
+  const continuous = layout.scroll === "continuous";
   for (const panel of panels) {
-    if (panel.mustRedraw || panel === oldest) panel.update(layout);
+    if (continuous || panel.mustRedraw || panel === oldest) panel.update(layout);
     else panel.ink();
   }
   if (now - readoutAtMs >= READOUT_PERIOD_MS) {
@@ -147,29 +167,6 @@ function applySession(session) {
 function addFrame(frame) {
   if (!store.session || frame.init !== store.session.initialized) return false;
   return store.add(frame);
-}
-
-// The quick look's verdict per channel (server/messages.py quicklook): U is blank where the
-// channel was not excited, as in the hard copy's table.
-function showVerdicts(verdicts) {
-  const table = $("quicklook-verdicts");
-  table.replaceChildren();
-  if (!verdicts.length) return;
-  const head = table.insertRow();
-  for (const name of ["channel", "verdict", "U", "noise"]) {
-    const th = document.createElement("th");
-    th.textContent = name;
-    head.append(th);
-  }
-  for (const v of verdicts) {
-    const row = table.insertRow();
-    row.dataset.channel = v.channel;
-    const verdict = v.verdict ?? "-";
-    const cells = [v.channel, verdict, v.tic === null ? "" : v.tic.toFixed(3),
-      v.noise_rms === null ? "" : v.noise_rms.toPrecision(2)];
-    for (const text of cells) row.insertCell().textContent = text;
-    row.cells[1].className = `verdict-${verdict.replace(" ", "-")}`;
-  }
 }
 
 function onMessage(message) {
@@ -195,10 +192,7 @@ function onMessage(message) {
       statusBar.setStatus(message);
       break;
     case "quicklook":
-      $("quicklook-title").textContent = `Maneuver ${message.maneuver}, quick look`;
-      showVerdicts(message.verdicts ?? []);
-      $("quicklook").textContent = message.lines.join("\n");
-      $("quicklook-box").hidden = false;
+      quickLook.show(message);
       break;
     case "pong":  // the answer to a watcher's ping
       break;
@@ -222,7 +216,7 @@ const link = connect({
 // session, history and events come on the new connection.
 new StreamSelect({ select: $("stream"), label: $("stream-choice") }, () => {
   store.events = [];
-  $("quicklook-box").hidden = true;
+  quickLook.hide();
   link.reopen();
   controls.streamChanged();
 });
@@ -230,7 +224,7 @@ new StreamSelect({ select: $("stream"), label: $("stream-choice") }, () => {
 applyLayout(layout);
 
 // What a watcher sees of the page; ``watch`` adds one ({message(message, taken), drew()}).
-const display = { store, panels, link, layout: () => layout, watch: (watcher) => watchers.push(watcher) };
+const display = { store, panels, link, cursors, layout: () => layout, watch: (watcher) => watchers.push(watcher) };
 if (new URLSearchParams(location.search).has("probe")) {
   import("./bench_probe.js").then(({ attach }) => attach(display));
 }

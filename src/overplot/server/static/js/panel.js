@@ -1,6 +1,7 @@
 // One overplot panel: a channel picker, and a uPlot chart of the measured trace with each
 // source's prediction, the tolerance band around each prediction, and the detector events
-// (shaded spans, labelled). All panels share one time cursor (uPlot's cursor sync).
+// (shaded spans, labelled). All panels share one time cursor (uPlot's cursor sync), and
+// cursors A and B (js/cursors.js).
 //
 // The chart is drawn whole by ``update`` a few times a second (main.js lets the panels take
 // turns); ``ink`` draws the samples that came since, in every animation frame, with the pen
@@ -10,9 +11,8 @@
 import { aroundZero, fixed, spanning } from "./scales.js";
 import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
 import { Ink } from "./ink.js";
-import { channelLabel, formatValue } from "./format.js";
+import { FONT, axis, channelLabel, formatValue } from "./format.js";
 
-const FONT = '"DejaVu Sans", Arial, sans-serif';
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
 // labelled as a dropout. A demand past a limit is labelled with its own words (what the
 // model asked, what the actuator gave: compare/saturation.py).
@@ -30,26 +30,14 @@ const TIME_LABEL = { seconds: "t, s (source time)", clock: "source time of day, 
 // Canvas pixels per CSS pixel (uPlot draws at the device's resolution).
 const px = (u) => u.pxRatio ?? window.devicePixelRatio ?? 1;
 
-function axis(label, size) {
-  return {
-    label,
-    size,
-    labelSize: 18,
-    labelGap: 0,
-    labelFont: `bold 12px ${FONT}`,
-    font: `12px ${FONT}`,
-    stroke: "#222222",
-    grid: { stroke: "#e2e2e2", width: 1 },
-    ticks: { stroke: "#b0b0b0", width: 1, size: 4 },
-  };
-}
-
 // A panel in ``parent``, drawn in the colours of ``palette`` (js/palette.js), with the
-// default scales of ``catalog`` (js/channels.js); ``onChannel(index, name)`` and
+// default scales of ``catalog`` (js/channels.js), with the page's ``cursors`` (js/cursors.js);
+// ``onChannel(index, name)`` and
 // ``onFixed(name, halfRange)`` are told of the user's choices.
 export class Panel {
-  constructor(index, parent, { palette, catalog, onChannel, onFixed }) {
+  constructor(index, parent, { palette, catalog, cursors, onChannel, onFixed }) {
     this.index = index;
+    this.cursors = cursors;
     this.palette = palette;
     this.catalog = catalog;
     this.root = document.createElement("section");
@@ -63,12 +51,14 @@ export class Panel {
                title="Fixed scale: ± this many units about zero">
         <span class="readout"></span>
       </div>
+      <div class="cursor-readout"></div>
       <div class="panel-plot"></div>`;
     parent.appendChild(this.root);
     this.picker = this.root.querySelector(".channel");
     this.trimText = this.root.querySelector(".trim");
     this.fixedInput = this.root.querySelector(".fixed");
     this.readout = this.root.querySelector(".readout");
+    this.cursorReadout = this.root.querySelector(".cursor-readout");
     this.plotBox = this.root.querySelector(".panel-plot");
     this.picker.addEventListener("change", () => onChannel(this.index, this.picker.value));
     this.fixedInput.addEventListener("change", () => {
@@ -147,7 +137,7 @@ export class Panel {
         series,
         hooks: {
           drawClear: [(u) => this.drawUnder(u)],
-          draw: [(u) => { this.drawLabels(u); this.resetInk(u); }],
+          draw: [(u) => { this.drawLabels(u); this.cursors.draw(u); this.resetInk(u); }],
           setCursor: [(u) => this.showReadout(u)],
         },
       },
@@ -155,6 +145,7 @@ export class Panel {
       this.plotBox,
     );
     this.pen = new Ink(this.plot.over);
+    this.cursors.attach(this.plot);
     this.inkedUntil = null;
   }
 
@@ -184,9 +175,11 @@ export class Panel {
     this.redrawnAtMs = performance.now();
     this.inkedUntil = store.newestTime();
     // A strip chart: the traces grow from the left edge until they fill the window, then
-    // the window rolls, the newest sample HEAD_S before the right edge.
+    // the window rolls, the newest sample HEAD_S before the right edge; scrolling
+    // continuously, the newest is always at the right edge (main.js redraws at every drawing).
     const first = store.t.length ? store.t[0] : 0;
-    const start = Math.max(first, (this.inkedUntil ?? 0) + HEAD_S - layout.window_s);
+    const end = (this.inkedUntil ?? 0) + (layout.scroll === "continuous" ? 0 : HEAD_S);
+    const start = layout.scroll === "continuous" ? end - layout.window_s : Math.max(first, end - layout.window_s);
     this.xRange = [start, start + layout.window_s];
     this.plot.axes[0].label = isClockTime(start) ? TIME_LABEL.clock : TIME_LABEL.seconds;
     const { data, widths } = store.slice(k, store.indexAt(start));
@@ -243,6 +236,7 @@ export class Panel {
 
   refreshReadout() {
     if (this.plot) this.showReadout(this.plot);
+    if (this.store?.session) this.cursorReadout.innerHTML = this.cursors.readout(this.store, this.channel, this.sources);
   }
 
   showNewest() {

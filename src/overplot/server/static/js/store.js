@@ -95,6 +95,14 @@ export class Store {
     return lo;
   }
 
+  // The index of the sample nearest t_s (-1 with none, or when t_s is outside the samples kept).
+  nearestIndex(tS) {
+    const t = this.t;
+    if (!t.length || tS < t[0] || tS > t[t.length - 1]) return -1;
+    const i = this.indexAt(tS);
+    return i > 0 && tS - t[i - 1] < t[i] - tS ? i - 1 : i;
+  }
+
   // The columns uPlot draws for channel k from index i0: [t, flight, each source], and the
   // tolerance half-widths beside them.
   slice(k, i0) {

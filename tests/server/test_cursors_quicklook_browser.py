@@ -1,0 +1,154 @@
+"""The two cursors, continuous scroll and the quick look as a table and a picture, in a real
+browser (Debian's chromium, Playwright), on the fig6 doublets flown over UDP: the delta time
+is the difference of the two times set (by the page's own cursors and by clicks at the pixels
+of two times), continuous scroll keeps the newest sample at the right edge, and the quick
+look's tables and s-plane hold what the server's ``quicklook`` message says."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from playwright.sync_api import Browser, Page, ViewportSize
+
+ARTIFACTS = Path(__file__).parent / "artifacts"  # screenshots for a person to look at
+VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
+
+
+@pytest.fixture(scope="module")
+def running(start_display: Callable[..., Any]) -> Iterator[Any]:
+    with start_display() as server:
+        yield server
+
+
+def delta_text(page: Page, index: int) -> str:
+    return str(page.inner_text(f'.panel[data-index="{index}"] .cursor-readout .delta-t'))
+
+
+def test_cursors_scroll_and_the_quick_look(
+    browser: Browser, running: Any, probe: Any, wait: Callable[..., None]
+) -> None:
+    context = browser.new_context(viewport=VIEWPORT)
+    errors: list[str] = []
+    try:
+        page = context.new_page()
+        page.on("pageerror", lambda err: errors.append(str(err)))
+        probe.goto(page, running.url, token=running.token)
+        page.wait_for_function("() => window.overplot && overplot.stats.frames > 5")
+        running.initialize_when_quiet()
+        running.feeder.release()  # the doublets from 5 s to 15 s
+        page.wait_for_function("() => overplot.store.t.length > 120")
+
+        # Two cursors by the page's own API: every panel's delta time is B - A.
+        t_a, t_b = page.evaluate(
+            "() => { const t = overplot.store.t; return [t[20], t[t.length - 10]]; }"
+        )
+        page.evaluate(
+            f"() => {{ overplot.cursors.set('A', {t_a}); overplot.cursors.set('B', {t_b}); }}"
+        )
+        page.wait_for_selector('.panel[data-index="7"] .cursor-readout .delta-t')
+        for index in range(8):
+            assert delta_text(page, index) == f"Δt {t_b - t_a:.3f} s"
+
+        # Continuous scroll: at every whole redraw the window ends at the newest sample; paging
+        # leaves room at its head.
+        ends = "() => overplot.panels.map((p) => p.xRange[1] - p.inkedUntil)"
+        wait(lambda: max(page.evaluate(ends)) > 0.5, timeout_s=5, what="paging's head room")
+        page.select_option("#scroll", "continuous")
+        assert page.evaluate("() => overplot.layout().scroll") == "continuous"
+        page.wait_for_timeout(500)
+        for _ in range(5):
+            gaps = page.evaluate(
+                """() => overplot.panels.map((p) => [p.xRange[1] - p.inkedUntil,
+                                                    overplot.store.newestTime() - p.xRange[1]])"""
+            )
+            for head, behind in gaps:
+                assert head == pytest.approx(0.0, abs=1e-9)
+                # Frames that came since the last drawing (a shared machine's page lags): under
+                # paging's head room.
+                assert 0.0 <= behind < 0.5
+            page.wait_for_timeout(100)
+        stored = page.evaluate("() => JSON.parse(localStorage.getItem('overplot.layout'))")
+        assert stored["scroll"] == "continuous"  # saved with the layout
+
+        # The quick look of the doublets: its tables are the message's data.
+        wait(lambda: running.feeder.script_t_s >= 16.0, timeout_s=30, what="the doublets")
+        running.feeder.quiet()
+        # The printer runs niced: on a loaded machine it waits for idle time.
+        page.wait_for_function("() => overplot.stats.lastQuicklook !== null", timeout=180_000)
+        message = page.evaluate("() => overplot.stats.lastQuicklook")
+        rows = page.evaluate(
+            """() => [...document.querySelectorAll('#quicklook-verdicts tr[data-channel]')]
+                     .map((r) => [...r.cells].map((c) => c.textContent))"""
+        )
+        assert len(rows) == len(message["verdicts"]) > 0
+        for row, v in zip(rows, message["verdicts"], strict=True):
+            u = "" if v["tic"] is None else f"{v['tic']:.3f}"
+            assert row[:3] + row[4:] == [
+                v["channel"],
+                v["verdict"],
+                u,
+                "yes" if v["excited"] else "no",
+            ]
+            assert float(row[3]) == pytest.approx(v["noise_rms"], rel=0.05)  # 2 digits shown
+        badges = page.evaluate(
+            "() => [...document.querySelectorAll('#quicklook-verdicts .verdict-badge')]"
+            ".map((b) => b.className)"
+        )
+        assert len(badges) == len(message["verdicts"])
+        modes = page.evaluate(
+            """() => [...document.querySelectorAll('#quicklook-modes tr')].slice(1)
+                     .map((r) => [...r.cells].map((c) => c.textContent))"""
+        )
+        assert [m[0] for m in modes] == [m["source"] for m in message["modes"]]
+        for row, m in zip(modes, message["modes"], strict=True):
+            assert float(row[1]) == pytest.approx(m["wn_radps"], abs=5e-4)
+            assert float(row[3]) == pytest.approx(m["zeta"], abs=5e-4)
+            assert float(row[2]) == pytest.approx(m["wn_sigma_radps"], abs=5e-4)
+        poles = page.evaluate(
+            "() => [...document.querySelectorAll('#quicklook-splane .ql-pole')]"
+            ".map((g) => g.dataset.source)"
+        )
+        assert poles == [m["source"] for m in message["modes"]]
+        assert message["identification"]["identified"] is False  # a pitch maneuver
+        assert "not identified" in page.inner_text("#quicklook-identification")
+        page.locator("#quicklook-box").screenshot(path=str(ARTIFACTS / "quicklook-picture.png"))
+
+        # By the mouse: a click at the pixel of one time sets A, a shift-click at another B
+        # (the source paused, the maneuver over, so that the window does not roll between reading
+        # and clicking).
+        running.feeder.pause()
+        page.wait_for_timeout(600)  # every chart redrawn whole since the last frame
+        plot = page.locator('.panel[data-index="0"] .u-over')
+        box = plot.bounding_box()
+        assert box is not None
+        xs = page.evaluate(
+            """() => { const u = overplot.panels[0].plot, [x0, x1] = overplot.panels[0].xRange;
+                       return [u.valToPos(x0 + 0.3 * (x1 - x0), 'x'),
+                               u.valToPos(x0 + 0.7 * (x1 - x0), 'x')]; }"""
+        )
+        plot.click(position={"x": xs[0], "y": box["height"] / 2})
+        plot.click(position={"x": xs[1], "y": box["height"] / 2}, modifiers=["Shift"])
+        a, b = page.evaluate("() => [overplot.cursors.t.A, overplot.cursors.t.B]")
+        expect = page.evaluate(
+            f"() => [{xs[0]}, {xs[1]}].map((x) => overplot.panels[0].plot.posToVal(x, 'x'))"
+        )
+        pixel_s = page.evaluate(
+            "() => { const u = overplot.panels[0].plot; return u.posToVal(1, 'x') - u.posToVal(0, 'x'); }"
+        )
+        assert (a, b) == pytest.approx(expect, abs=pixel_s)  # the click lands on a whole pixel
+        running.feeder.resume()
+        page.wait_for_function(
+            "(want) => document.querySelector('.panel[data-index=\"3\"] .cursor-readout .delta-t')"
+            "?.textContent === want",
+            arg=f"Δt {b - a:.3f} s",
+        )
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.locator('.panel[data-index="0"]').screenshot(path=str(ARTIFACTS / "cursors.png"))
+
+    finally:
+        running.feeder.resume()
+        context.close()
+    assert errors == []
