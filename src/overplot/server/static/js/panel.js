@@ -11,6 +11,7 @@
 import { aroundZero, fixed, spanning } from "./scales.js";
 import { isClockTime, timeLabels, timeOfDay, timeSpacingPx } from "./clock.js";
 import { Ink } from "./ink.js";
+import { Cursors } from "./cursors.js";
 import { FONT, axis, channelLabel, formatValue } from "./format.js";
 
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
@@ -37,7 +38,7 @@ const px = (u) => u.pxRatio ?? window.devicePixelRatio ?? 1;
 export class Panel {
   constructor(index, parent, { palette, catalog, cursors, onChannel, onFixed }) {
     this.index = index;
-    this.cursors = cursors;
+    this.cursors = cursors ?? new Cursors();  // a panel alone has its own
     this.palette = palette;
     this.catalog = catalog;
     this.root = document.createElement("section");
