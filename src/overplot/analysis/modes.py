@@ -59,6 +59,8 @@ class ModeEstimate:
     real pole where it had one (a roll-rate response: the roll mode, time constant ``1 /
     pole_radps``); ``at_bound`` the fit's parameters (``wn``, ``zeta``, ``pole``) that ended
     on the edge of their search range: there the number is the range's, not the response's.
+    ``wn_sigma_radps`` and ``zeta_sigma`` are the fit's standard deviations (``fit_sigmas``;
+    None for a log decrement).
     """
 
     wn_radps: float
@@ -69,6 +71,8 @@ class ModeEstimate:
     overshoots: int
     pole_radps: float | None = None
     at_bound: tuple[str, ...] = ()
+    wn_sigma_radps: float | None = None
+    zeta_sigma: float | None = None
 
     @property
     def wd_radps(self) -> float:
@@ -230,7 +234,10 @@ def fit_second_order(
     final = residual(solution.x)
     edge = 1e-6 * (np.asarray(upper) - np.asarray(lower))
     pinned = (solution.x <= np.asarray(lower) + edge) | (solution.x >= np.asarray(upper) - edge)
-    at_bound = tuple(name for name, hit in zip(("wn", "zeta", "pole"), pinned) if hit)
+    names = ("wn", "zeta", "pole")[: pinned.size]
+    at_bound = tuple(name for name, hit in zip(names, pinned, strict=True) if hit)
+    columns = _design(inputs, wn, zeta, pole, dt, initial_condition).shape[1]
+    wn_sigma, zeta_sigma = fit_sigmas(solution.jac, final, wn, linear_parameters=columns)
     return ModeEstimate(
         wn_radps=wn,
         zeta=zeta,
@@ -240,7 +247,30 @@ def fit_second_order(
         overshoots=0,
         pole_radps=pole,
         at_bound=at_bound,
+        wn_sigma_radps=wn_sigma,
+        zeta_sigma=zeta_sigma,
     )
+
+
+def fit_sigmas(
+    jacobian: FloatArray, residual: FloatArray, wn_radps: float, *, linear_parameters: int
+) -> tuple[float | None, float | None]:
+    """The standard deviations of ``wn`` and ``zeta`` from the fit's covariance,
+    ``s^2 (J^T J)^-1`` with ``J`` the Jacobian of the projected residual in ``(ln wn, zeta[,
+    ln pole])``: for variable projection this is the nonlinear parameters' block of the whole
+    fit's covariance (Golub & Pereyra), and ``s^2`` counts every parameter, the linear ones
+    too. White residuals assumed: a quick look's uncertainty, not a Cramer-Rao bound
+    corrected for colour (None when the Jacobian is singular)."""
+    free = residual.size - jacobian.shape[1] - linear_parameters
+    if free <= 0:
+        return None, None
+    s2 = float(np.sum(residual**2)) / free
+    try:
+        covariance = s2 * np.linalg.inv(jacobian.T @ jacobian)
+    except np.linalg.LinAlgError:
+        return None, None
+    ln_wn_sigma, zeta_sigma = np.sqrt(np.clip(np.diag(covariance)[:2], 0.0, None))
+    return wn_radps * float(ln_wn_sigma), float(zeta_sigma)  # d wn = wn d(ln wn)
 
 
 def _noise_sigma(trace: FloatArray) -> float:

@@ -1,5 +1,7 @@
-// Layouts: which channel each panel shows, the window, the scale mode, the fixed ranges and
-// the derived channels (name, expression: the server computes them, js/derived.js).
+// Layouts: which channel each panel shows, the window, how it scrolls (``scroll``: "page",
+// the window moved a few times a second with room at its head, or "continuous", the newest
+// sample always at the right edge; a layout without it pages), the scale mode, the fixed
+// ranges and the derived channels (name, expression: the server computes them, js/derived.js).
 // Kept per browser (localStorage) and saved to / loaded from a file. A layout from a file is
 // checked field by field; a bad one is refused with a message and the current one stays.
 
@@ -8,6 +10,7 @@ const VERSION = 1;
 export const PANELS = 8;
 export const WINDOWS_S = [5, 10, 20, 30, 60];
 const MAX_EXPRESSION_CHARS = 200;  // the server's (overplot/derived.py), which checks the rest
+export const SCROLLS = ["page", "continuous"];
 
 // The paper's eight parameters: the longitudinal ones in the left column, the
 // lateral-directional ones in the right.
@@ -16,7 +19,7 @@ export const DEFAULT_CHANNELS = [
 ];
 
 export function defaultLayout() {
-  return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scale: "auto", fixed: {}, derived: [] };
+  return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scroll: "page", scale: "auto", fixed: {}, derived: [] };
 }
 
 // Check a layout read from storage or a file, its channel names by the server's rule
@@ -32,6 +35,10 @@ export function checkLayout(raw, catalog) {
   }
   if (!WINDOWS_S.includes(raw.window_s)) {
     throw new Error(`'window_s' must be one of ${WINDOWS_S.join(", ")} s, got ${raw.window_s}`);
+  }
+  const scroll = raw.scroll ?? "page";
+  if (!SCROLLS.includes(scroll)) {
+    throw new Error(`'scroll' must be one of ${SCROLLS.join(", ")}, got ${JSON.stringify(raw.scroll)}`);
   }
   if (raw.scale !== "auto" && raw.scale !== "fixed") {
     throw new Error(`'scale' must be "auto" or "fixed", got ${JSON.stringify(raw.scale)}`);
@@ -50,7 +57,7 @@ export function checkLayout(raw, catalog) {
     throw new Error("'derived' must be a list of {name, expression}, each name a channel name");
   }
   const kept = derived.map(({ name, expression }) => ({ name, expression }));
-  return { version: VERSION, panels: [...panels], window_s: raw.window_s, scale: raw.scale, fixed, derived: kept };
+  return { version: VERSION, panels: [...panels], window_s: raw.window_s, scroll, scale: raw.scale, fixed, derived: kept };
 }
 
 export function loadStored(catalog) {
