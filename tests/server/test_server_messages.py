@@ -9,7 +9,7 @@ import pytest
 
 from overplot.compare.detectors import Event
 from overplot.compare.session import PairedFrame
-from overplot.server import messages
+from overplot.server import incoming, messages
 from overplot.server.messages import RequestError
 
 
@@ -32,13 +32,13 @@ from overplot.server.messages import RequestError
 )
 def test_bad_viewer_messages_are_refused_with_a_message(data: str | bytes, message: str) -> None:
     with pytest.raises(RequestError) as refused:
-        messages.client_message(data)
+        incoming.client_message(data)
     assert str(refused.value).startswith(message)
     assert refused.value.status == 400
 
 
 def test_a_ping_is_accepted() -> None:
-    assert messages.client_message('{"type": "ping", "id": 7}') == {"type": "ping", "id": 7}
+    assert incoming.client_message('{"type": "ping", "id": 7}') == {"type": "ping", "id": 7}
 
 
 ALLOWED = {"name": str, "window_s": float}
@@ -62,14 +62,14 @@ def test_bad_bodies_are_refused(
     data: bytes, content_type: str | None, status: int, message: str
 ) -> None:
     with pytest.raises(RequestError) as refused:
-        messages.body(data, content_type, allowed=ALLOWED)
+        incoming.body(data, content_type, allowed=ALLOWED)
     assert refused.value.status == status
     assert str(refused.value).startswith(message)
 
 
 def test_good_bodies() -> None:
-    assert messages.body(b"", None, allowed=ALLOWED) == {}
-    assert messages.body(
+    assert incoming.body(b"", None, allowed=ALLOWED) == {}
+    assert incoming.body(
         b'{"window_s": 1}', "application/json; charset=utf-8", allowed=ALLOWED
     ) == {"window_s": 1}
 

@@ -1,7 +1,7 @@
 """The statistics of output error: the noise covariance, the cost, the information matrix,
 its inverse when the data cannot tell some parameters apart, and the covariance of the
 estimates corrected for colored residuals (Klein & Morelli 2006, ch. 6; Morelli & Klein,
-NASA CR-194893, 1994).
+NASA CR-194893, 1994); and the quick look's fit's uncertainty (``fit_sigmas``).
 
 Every function takes the records' residuals ``v`` (frames, outputs), sensitivities ``S``
 (frames, outputs, parameters) and weights ``w`` (1 where a sample counts, 0 where not), one
@@ -100,3 +100,24 @@ def colored_covariance(
             middle += scaled.T @ smeared
     covariance: FloatArray = M_inverse @ middle @ M_inverse
     return 0.5 * (covariance + covariance.T)
+
+
+def fit_sigmas(
+    jacobian: FloatArray, residual: FloatArray, wn_radps: float, *, linear_parameters: int
+) -> tuple[float | None, float | None]:
+    """The standard deviations of ``wn`` and ``zeta`` from the fit's covariance,
+    ``s^2 (J^T J)^-1`` with ``J`` the Jacobian of the projected residual in ``(ln wn, zeta[,
+    ln pole])``: for variable projection this is the nonlinear parameters' block of the whole
+    fit's covariance (Golub & Pereyra), and ``s^2`` counts every parameter, the linear ones
+    too. White residuals assumed: a quick look's uncertainty, not a Cramer-Rao bound
+    corrected for colour (None when the Jacobian is singular)."""
+    free = residual.size - jacobian.shape[1] - linear_parameters
+    if free <= 0:
+        return None, None
+    s2 = float(np.sum(residual**2)) / free
+    try:
+        covariance = s2 * np.linalg.inv(jacobian.T @ jacobian)
+    except np.linalg.LinAlgError:
+        return None, None
+    ln_wn_sigma, zeta_sigma = np.sqrt(np.clip(np.diag(covariance)[:2], 0.0, None))
+    return wn_radps * float(ln_wn_sigma), float(zeta_sigma)  # d wn = wn d(ln wn)

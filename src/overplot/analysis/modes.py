@@ -34,6 +34,7 @@ from scipy.optimize import least_squares
 from scipy.signal import lfilter
 
 from overplot.analysis.hold import triangle_hold
+from overplot.analysis.information import fit_sigmas
 from overplot.errors import ModelError
 from overplot.lti.statespace import FloatArray, StateSpace
 
@@ -59,8 +60,8 @@ class ModeEstimate:
     real pole where it had one (a roll-rate response: the roll mode, time constant ``1 /
     pole_radps``); ``at_bound`` the fit's parameters (``wn``, ``zeta``, ``pole``) that ended
     on the edge of their search range: there the number is the range's, not the response's.
-    ``wn_sigma_radps`` and ``zeta_sigma`` are the fit's standard deviations (``fit_sigmas``;
-    None for a log decrement).
+    ``wn_sigma_radps`` and ``zeta_sigma`` are the fit's standard deviations
+    (``information.fit_sigmas``; None for a log decrement).
     """
 
     wn_radps: float
@@ -250,27 +251,6 @@ def fit_second_order(
         wn_sigma_radps=wn_sigma,
         zeta_sigma=zeta_sigma,
     )
-
-
-def fit_sigmas(
-    jacobian: FloatArray, residual: FloatArray, wn_radps: float, *, linear_parameters: int
-) -> tuple[float | None, float | None]:
-    """The standard deviations of ``wn`` and ``zeta`` from the fit's covariance,
-    ``s^2 (J^T J)^-1`` with ``J`` the Jacobian of the projected residual in ``(ln wn, zeta[,
-    ln pole])``: for variable projection this is the nonlinear parameters' block of the whole
-    fit's covariance (Golub & Pereyra), and ``s^2`` counts every parameter, the linear ones
-    too. White residuals assumed: a quick look's uncertainty, not a Cramer-Rao bound
-    corrected for colour (None when the Jacobian is singular)."""
-    free = residual.size - jacobian.shape[1] - linear_parameters
-    if free <= 0:
-        return None, None
-    s2 = float(np.sum(residual**2)) / free
-    try:
-        covariance = s2 * np.linalg.inv(jacobian.T @ jacobian)
-    except np.linalg.LinAlgError:
-        return None, None
-    ln_wn_sigma, zeta_sigma = np.sqrt(np.clip(np.diag(covariance)[:2], 0.0, None))
-    return wn_radps * float(ln_wn_sigma), float(zeta_sigma)  # d wn = wn d(ln wn)
 
 
 def _noise_sigma(trace: FloatArray) -> float:

@@ -4,7 +4,7 @@ status, and the operator's controls.
 Anyone who can reach the server can watch. The control actions (``POST /api/initialize``,
 ``/api/halt``, ``/api/testpoint``) need the operator token in the ``X-Operator-Token``
 header; without it they are refused (403) and the refusal is logged. Every body is checked
-(JSON object, known fields of the right type, at most ``messages.MAX_BODY_BYTES``) and a
+(JSON object, known fields of the right type, at most ``incoming.MAX_BODY_BYTES``) and a
 refused request gets ``{"error": "<one line>"}``; the server goes on.
 
 Routes:
@@ -47,7 +47,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from overplot.bank.bank import ModelBank
 from overplot.errors import OverplotError
 from overplot.pool import DataPool
-from overplot.server import messages
+from overplot.server import incoming, messages
 from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
 from overplot.server.display import Display, DisplaySet, display_of, stream_entry
 from overplot.server.fanout import Broadcaster
@@ -348,7 +348,7 @@ async def _act(request: Request, action: str) -> Response:
         log.warning("display: refused %s from %s: %s", title, peer, refusal(token, action))
         raise refused(action, token)
     data = await _read_body(request)
-    parsed = messages.body(data, request.headers.get("content-type"), allowed=ACTIONS[action])
+    parsed = incoming.body(data, request.headers.get("content-type"), allowed=ACTIONS[action])
     if display.remote is not None:
         try:
             return JSONResponse(await display.remote.request(action, parsed, token))
@@ -364,16 +364,16 @@ async def _act(request: Request, action: str) -> Response:
 
 async def _read_body(request: Request) -> bytes:
     declared = request.headers.get("content-length")
-    if declared is not None and (not declared.isdigit() or int(declared) > messages.MAX_BODY_BYTES):
+    if declared is not None and (not declared.isdigit() or int(declared) > incoming.MAX_BODY_BYTES):
         raise RequestError(
-            f"body of {declared[:20]} bytes is over {messages.MAX_BODY_BYTES}", status=413
+            f"body of {declared[:20]} bytes is over {incoming.MAX_BODY_BYTES}", status=413
         )
     chunks = []
     size = 0
     async for chunk in request.stream():
         size += len(chunk)
-        if size > messages.MAX_BODY_BYTES:
-            raise RequestError(f"body is over {messages.MAX_BODY_BYTES} bytes", status=413)
+        if size > incoming.MAX_BODY_BYTES:
+            raise RequestError(f"body is over {incoming.MAX_BODY_BYTES} bytes", status=413)
         chunks.append(chunk)
     return b"".join(chunks)
 

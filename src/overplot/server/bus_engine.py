@@ -40,7 +40,7 @@ from overplot.bank.bank import ModelBank
 from overplot.bus.link import BusLink
 from overplot.bus.subjects import control_subject, stream_name, subject, subjects
 from overplot.pool import DataPool, Subscription
-from overplot.server import messages
+from overplot.server import incoming, messages
 from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
 from overplot.server.display import is_engineer, is_operator
 from overplot.server.fanout import Broadcaster
@@ -139,7 +139,7 @@ def answer(
             )
             raise refused(action, token)
         raw = json.dumps(request.get("body", {})).encode()
-        parsed = messages.body(raw, "application/json", allowed=ACTIONS[action])
+        parsed = incoming.body(raw, "application/json", allowed=ACTIONS[action])
         log.info("engine: %s over the bus %s", TITLES[action], parsed or "")
         return messages.encode({"status": 200, "body": perform(live, action, parsed)})
     except json.JSONDecodeError:

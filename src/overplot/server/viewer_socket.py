@@ -11,7 +11,7 @@ import time
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
-from overplot.server import messages
+from overplot.server import incoming, messages
 from overplot.server.display import display_of
 from overplot.server.fanout import Viewer
 from overplot.server.messages import RequestError
@@ -47,7 +47,7 @@ async def viewer_socket(websocket: WebSocket) -> None:
             if data is None:
                 data = message.get("bytes") or b""
             try:
-                ping = messages.client_message(data)
+                ping = incoming.client_message(data)
                 if ping["type"] == "ack":
                     viewer.ack(ping["frames"])
                     continue
