@@ -1,40 +1,69 @@
 """Benchmark of the control-room display: end-to-end latency, datagram sent to frame drawn in
-the page, with 1 and 5 viewers, and the server's CPU.
+a page, in process and over the bus, and the display servers' CPU.
 
-The server runs in a process of its own (this file with ``--serve``): the demo test point's
-linear and nonlinear models, initialized, the UDP receiver, the websocket fan-out; so does
-the telemetry source (``--send``), as a ground station would be. The sender stamps each
-frame's source time with the wall clock (``time.time()``), so the page, on the same machine,
-measures the latency against its own wall clock (``performance.timeOrigin +
-performance.now()``): when a frame message arrives, and when the first drawing that shows it
-has been painted (every frame counted, also those a busy page drew together). The pages are
-measured with their windows full and rolling (more than the 20 s window since initialize).
-Baselines measured in the same run: the websocket echo (page -> server -> page, no drawing)
-for latency, and the server with no viewer (telemetry and engine only) for CPU. The CPU is
-the server process's user + system time from /proc/PID/stat over the measured seconds; the
-browser's is that of all its processes (renderers, GPU process, browser), per viewer.
-Targets (issue 7): p95 <= 50 ms with 5 viewers; server CPU under 10 % of one core.
-Run: ``make bench`` (needs /usr/bin/chromium and ``make uplot``).
+In process (issue 7, the baseline): the server runs in a process of its own (this file with
+``--serve``): the demo test point's linear and nonlinear models, initialized, the UDP
+receiver, the websocket fan-out; so does the telemetry source (``--send``), as a ground
+station would be. The sender stamps each frame's source time with the wall clock
+(``time.time()``), so the page, on the same machine, measures the latency against its own
+wall clock (``performance.timeOrigin + performance.now()``): when a frame message arrives,
+and when the first drawing that shows it has been painted (every frame counted, also those a
+busy page drew together). The pages are measured with their windows full and rolling (more
+than the 20 s window since initialize). Baselines: the websocket echo (page -> server ->
+page, no drawing) for latency, and the server with no viewer (telemetry and engine only) for
+CPU. The CPU is a process's user + system time from /proc/PID/stat over the measured
+seconds; the browser's is that of all its processes (renderers, GPU process, browser), per
+viewer. Then 100 headless viewers (bench/ws_viewer.py: they decode and acknowledge every
+frame as the page does, and draw nothing) on the same server.
+
+Over the bus (issue 17, a control room: every page on its own workstation): nats-server
+(JetStream in a temporary folder), ``overplot engine`` fed by the same sender over UDP at
+40 Hz, three ``overplot serve --bus`` display servers, each with 30 headless viewers, and one
+browser page on the first: its datagram -> drawn; then 100 headless viewers on the first
+display server, and its CPU. All on 127.0.0.1; the ratios are against the in-process
+figures of the same run. Targets: the page's p95 <= 50 ms, the bus adds <= 5 ms to the
+in-process page's p95, 100 viewers' p95 <= 50 ms. The five browsers on one machine (issue
+7's target) are retired: their row is measured last, labelled so.
+
+Run: ``make bench`` (needs /usr/bin/chromium, /usr/sbin/nats-server and ``make uplot``);
+``python bench/bench_display.py --quick`` for a short run (a few seconds a row, windows
+not yet rolling, no retired row).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import queue
+import re
+import signal
+import socket
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from table import header, row
+
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 PERIOD_S = 0.025
 MEASURE_S = 8.0
+QUICK_MEASURE_S = 2.0
+NATS_SERVER = "/usr/sbin/nats-server"
+TOKEN = "bench-operator"
+STREAM = "bench"
+DISPLAYS = 3  # bus-fed display servers
+HEADLESS_EACH = 30  # headless viewers on each of them, beside the page
+HEADLESS_ONE = 100  # headless viewers on one display server
+VIEWERS_PER_PROCESS = 34
 CHROMIUM_ARGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
     "--disable-component-update", "--disable-sync", "--no-first-run",
@@ -42,24 +71,30 @@ CHROMIUM_ARGS = [
 
 
 # -- the server process ------------------------------------------------------------------
+def build(folder: Path) -> Path:
+    """The demo test point's models, built once for the in-process server and the engine."""
+    from overplot.bank.build import build_bank
+    from overplot.bank.testpoints import parse_cards
+
+    text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
+    build_bank([p for p in parse_cards(text) if p.name == TESTPOINT], folder / "bank", workers=1)
+    return folder / "bank"
+
+
 def serve(folder: Path) -> None:
     """The display server (child process): prints its URL and UDP port, serves until stdin
     closes."""
     import asyncio
 
     from overplot.bank.bank import ModelBank
-    from overplot.bank.build import build_bank
-    from overplot.bank.testpoints import parse_cards
     from overplot.pool import DataPool
     from overplot.server.app import create_app
     from overplot.server.run import DisplayServer
 
-    text = resources.files("overplot").joinpath("cards/demo.toml").read_text()
-    build_bank([p for p in parse_cards(text) if p.name == TESTPOINT], folder / "bank", workers=1)
     app = create_app(
         bank=ModelBank(folder / "bank"),
         frames=DataPool(),
-        operator_token="bench-operator",
+        operator_token=TOKEN,
         report_dir=folder / "reports",
         testpoint=TESTPOINT,
         hard_copies=False,  # the PDFs are the report's cost, not the display's
@@ -150,6 +185,101 @@ def wait_for_frames(url: str, frames: int, timeout_s: float = 60.0) -> None:
     raise RuntimeError(f"the server received fewer than {frames} frames in {timeout_s:g} s")
 
 
+# -- the children ------------------------------------------------------------------------
+class Child:
+    """A child process (this file's, an ``overplot`` command, nats-server, the headless
+    viewers): its stdout lines read by a thread so that waiting for one is bounded, its
+    stderr in ``log``; stopped by closing its stdin, then Ctrl-C, then killed."""
+
+    def __init__(self, args: list[str], log: Path) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        with log.open("wb") as stderr:
+            self.process = subprocess.Popen(
+                args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=stderr, text=True,
+                env=env,
+            )  # fmt: skip
+        self.pid = self.process.pid
+        self.log = log
+        self._lines: queue.Queue[str] = queue.Queue()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            self._lines.put(line.rstrip("\n"))
+
+    def line(self, pattern: str, timeout_s: float = 90.0) -> re.Match[str]:
+        deadline = time.monotonic() + timeout_s
+        while (left := deadline - time.monotonic()) > 0:
+            try:
+                found = re.search(pattern, self._lines.get(timeout=left))
+            except queue.Empty:
+                break
+            if found:
+                return found
+        raise RuntimeError(f"no line {pattern!r} in {timeout_s:g} s: see {self.log}")
+
+    def say(self, text: str) -> None:
+        assert self.process.stdin is not None
+        self.process.stdin.write(text + "\n")
+        self.process.stdin.flush()
+
+    def stop(self) -> None:
+        if self.process.stdin is not None:
+            with contextlib.suppress(OSError):
+                self.process.stdin.close()
+        for how in (signal.SIGINT, signal.SIGKILL):
+            try:
+                self.process.wait(5)
+                return
+            except subprocess.TimeoutExpired:
+                self.process.send_signal(how)
+        self.process.wait(5)
+
+
+def overplot(*args: str) -> list[str]:
+    return [sys.executable, "-m", "overplot.cli", *args]
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def initialize(url: str) -> None:
+    """The operator's initialize (on a bus-fed server: a request to the engine)."""
+    import urllib.request
+
+    request = urllib.request.Request(
+        url + "api/initialize", data=b"{}", method="POST",
+        headers={"Content-Type": "application/json", "X-Operator-Token": TOKEN},
+    )  # fmt: skip
+    urllib.request.urlopen(request, timeout=10).read()
+
+
+def status(url: str) -> dict[str, Any]:
+    import urllib.request
+
+    with urllib.request.urlopen(url + "api/status", timeout=5) as answer:
+        return dict(json.load(answer))
+
+
+@dataclass(frozen=True)
+class Timing:
+    measure_s: float  # each measure's span
+    warm_s: float  # after the viewers are up, before measuring
+    rolling: bool  # wait for the pages' windows to be full and rolling
+
+
+def cpu_pct(pids: list[int], seconds: float) -> list[float]:
+    """Each process's CPU over the next ``seconds``, % of one core."""
+    before, wall0 = [cpu_seconds(pid) for pid in pids], time.monotonic()
+    time.sleep(seconds)
+    wall = time.monotonic() - wall0
+    return [100.0 * (cpu_seconds(pid) - c) / wall for pid, c in zip(pids, before, strict=True)]
+
+
 # -- the viewers -------------------------------------------------------------------------
 # The page loads its instrumentation (js/bench_probe.js: counters, latencies and pings on
 # ``window.overplot``) only when its address asks for it.
@@ -162,7 +292,8 @@ PINGS = "() => { window.__pinger = setInterval(() => overplot.ping(), 100); }"
 COLLECT = "() => { clearInterval(window.__pinger); const s = overplot.stats; return {receive: s.receiveLatencyMs, draw: s.drawLatencyMs, ping: s.pingMs, frames: s.frames}; }"  # noqa: E501
 
 
-def measure(browser: Any, url: str, pid: int, viewers: int) -> dict[str, Any]:
+def measure(browser: Any, url: str, pid: int, viewers: int, timing: Timing) -> dict[str, Any]:
+    """``viewers`` browser pages on the server at ``url`` (its process ``pid``)."""
     viewport = {"width": 1600, "height": 1000}
     contexts = [browser.new_context(viewport=viewport) for _ in range(viewers)]
     pages = [c.new_page() for c in contexts]
@@ -170,13 +301,14 @@ def measure(browser: Any, url: str, pid: int, viewers: int) -> dict[str, Any]:
         page.goto(url + PROBE)
     for page in pages:
         page.wait_for_function("() => window.overplot && overplot.stats.draws > 20")
-        page.wait_for_function(ROLLING, timeout=40_000)
-    time.sleep(2.0)  # warm up
+        if timing.rolling:
+            page.wait_for_function(ROLLING, timeout=40_000)
+    time.sleep(timing.warm_s)
     for page in pages:
         page.evaluate(RESET)
         page.evaluate(PINGS)
     cpu0, browser0, wall0 = cpu_seconds(pid), browser_cpu_seconds(), time.monotonic()
-    time.sleep(MEASURE_S)
+    time.sleep(timing.measure_s)
     wall = time.monotonic() - wall0
     cpu = (cpu_seconds(pid) - cpu0) / wall
     browser = spent(browser0, browser_cpu_seconds()) / wall
@@ -187,88 +319,256 @@ def measure(browser: Any, url: str, pid: int, viewers: int) -> dict[str, Any]:
         "receive": np.concatenate([r["receive"] for r in results]),
         "draw": np.concatenate([r["draw"] for r in results]),
         "ping": np.concatenate([r["ping"] for r in results]),
-        "rate": min(r["frames"] for r in results) / MEASURE_S,
+        "rate": min(r["frames"] for r in results) / timing.measure_s,
         "cpu_pct": 100.0 * cpu,
         "browser_pct": 100.0 * browser / viewers,
     }
 
 
-def main() -> None:
-    from playwright.sync_api import sync_playwright
+def headless(url: str, count: int, log: Path) -> list[Child]:
+    """``count`` headless viewers of ``url``, every one taking frames, in processes of their
+    own (at most ``VIEWERS_PER_PROCESS`` each: one is one core at most)."""
+    script = str(Path(__file__).with_name("ws_viewer.py"))
+    parts = np.array_split(np.arange(count), -(-count // VIEWERS_PER_PROCESS))
+    children = [Child([sys.executable, script, url, str(len(part))],
+                      log.with_suffix(f".{k}.log")) for k, part in enumerate(parts)]  # fmt: skip
+    for child in children:
+        child.line(r'^\{"connected"')
+    return children
 
-    from table import header, row
 
-    folder = Path(tempfile.mkdtemp(prefix="overplot-bench-display-"))
-    child = subprocess.Popen(
-        [sys.executable, __file__, "--serve", str(folder)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        text=True,
-    )
+def collect(viewers: list[Child], seconds: float) -> dict[str, Any]:
+    """What ``viewers`` recorded since their ``reset``, ``seconds`` ago."""
+    latency, frames = [], []
+    for child in viewers:
+        child.say("collect")
+        got = json.loads(child.line(r"^\{").string)
+        latency.append(np.asarray(got["latency_ms"]))
+        frames.extend(got["frames"])
+    return {"latency": np.concatenate(latency), "rate": min(frames) / seconds}
+
+
+def measure_headless(url: str, pid: int, count: int, log: Path, timing: Timing) -> dict[str, Any]:
+    """``count`` headless viewers on the server at ``url`` (its process ``pid``); also the
+    viewers' own CPU (all their processes, % of one core)."""
+    viewers = headless(url, count, log)
     try:
-        assert child.stdout is not None and child.stdin is not None
-        where = json.loads(child.stdout.readline())
+        time.sleep(timing.warm_s)
+        for child in viewers:
+            child.say("reset")
+        cpu, *theirs = cpu_pct([pid, *(v.pid for v in viewers)], timing.measure_s)
+        return {**collect(viewers, timing.measure_s), "cpu_pct": cpu, "viewers_cpu": sum(theirs)}
+    finally:
+        for child in viewers:
+            child.stop()
+
+
+def kinds_per_s(bus: str, seconds: float) -> dict[str, float]:
+    """Messages a second on each of the stream's subjects, as a display receives them."""
+    import asyncio
+
+    import nats
+
+    from overplot.server.bus_subjects import every_kind, kind_of
+
+    async def count() -> dict[str, float]:
+        client = await nats.connect(bus)
+        counts: dict[str, int] = {}
+
+        async def take(msg: Any) -> None:
+            counts[kind_of(msg.subject)] = counts.get(kind_of(msg.subject), 0) + 1
+
+        await client.subscribe(every_kind(STREAM), cb=take)
+        await asyncio.sleep(seconds)
+        await client.close()
+        return {kind: n / seconds for kind, n in sorted(counts.items())}
+
+    return asyncio.run(count())
+
+
+# -- the two set-ups ---------------------------------------------------------------------
+def in_process(folder: Path, browser: Any, timing: Timing, *, retired: bool) -> dict[str, Any]:
+    """The server with its engine in one process (``--serve``), fed by the sender: no viewer,
+    one page, the headless viewers, and (``retired``) five pages."""
+    server = Child([sys.executable, __file__, "--serve", str(folder)], folder / "serve.log")
+    source = None
+    try:
+        where = json.loads(server.line(r"^\{").string)
         url = where["url"]
-        source = subprocess.Popen(
-            [sys.executable, __file__, "--send", str(where["udp"])], stdin=subprocess.PIPE
-        )
+        source = Child([sys.executable, __file__, "--send", str(where["udp"])],
+                       folder / "send.log")  # fmt: skip
         # the operator initializes on the quiet start of the script (its first 1.5 s on the
         # server), then the maneuvers come
         wait_for_frames(url, 60)
-        import urllib.request
-
-        request = urllib.request.Request(
-            url + "api/initialize", data=b"{}", method="POST",
-            headers={"Content-Type": "application/json", "X-Operator-Token": "bench-operator"},
-        )  # fmt: skip
-        urllib.request.urlopen(request, timeout=5).read()
-        cpu0, wall0 = cpu_seconds(child.pid), time.monotonic()
-        time.sleep(MEASURE_S)
-        idle_cpu = 100.0 * (cpu_seconds(child.pid) - cpu0) / (time.monotonic() - wall0)
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-            one = measure(browser, url, child.pid, 1)
-            five = measure(browser, url, child.pid, 5)
-            browser.close()
-        assert source.stdin is not None
-        source.stdin.close()
-        source.wait(10)
+        initialize(url)
+        out: dict[str, Any] = {"idle_cpu": cpu_pct([server.pid], timing.measure_s)[0]}
+        out["one"] = measure(browser, url, server.pid, 1, timing)
+        out["many"] = measure_headless(url, server.pid, HEADLESS_ONE,
+                                       folder / "viewers-in-process", timing)  # fmt: skip
+        if retired:
+            out["five"] = measure(browser, url, server.pid, 5, timing)
+        return out
     finally:
-        if child.stdin is not None:
-            child.stdin.close()
-        child.wait(10)
+        for child in (source, server):
+            if child is not None:
+                child.stop()
 
-    def p(x: np.ndarray, q: float) -> float:
-        return float(np.percentile(x, q))
 
+def over_bus(folder: Path, bank: Path, browser: Any, timing: Timing) -> dict[str, Any]:
+    """nats-server, the engine fed by the sender, ``DISPLAYS`` display servers: none viewed,
+    then a page on the first alone, then with ``HEADLESS_EACH`` headless viewers on each,
+    then ``HEADLESS_ONE`` on the first."""
+    children: list[Child] = []
+
+    def start(args: list[str], name: str) -> Child:
+        children.append(Child(args, folder / f"{name}.log"))
+        return children[-1]
+
+    try:
+        port = free_port()
+        (folder / "jetstream").mkdir()
+        start([NATS_SERVER, "-a", "127.0.0.1", "-p", str(port), "-js", "-sd",
+               str(folder / "jetstream")], "nats")  # fmt: skip
+        wait_for_port(port)
+        bus = f"nats://127.0.0.1:{port}"
+        engine = start(overplot("engine", "--bus", bus, "--stream", STREAM, "--udp", "0",
+                                "--models", str(bank), "--testpoint", TESTPOINT, "--token", TOKEN,
+                                "--reports", str(folder / "reports-bus")), "engine")  # fmt: skip
+        udp = engine.line(r"^telemetry udp: listening on 127\.0\.0\.1:(\d+)$")[1]
+        displays = [start(overplot("serve", "--bus", bus, "--stream", STREAM, "--port", "0"),
+                          f"display-{k}") for k in range(DISPLAYS)]  # fmt: skip
+        urls = [d.line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ")[1] for d in displays]
+        start([sys.executable, __file__, "--send", udp], "send-bus")
+        for url in urls:
+            wait_for_frames(url, 60)
+        initialize(urls[0])
+        messages0, wall0 = status(urls[0])["bus"]["messages"], time.monotonic()
+        engine_cpu, idle_cpu = cpu_pct([engine.pid, displays[0].pid], timing.measure_s)
+        messages_per_s = (status(urls[0])["bus"]["messages"] - messages0) / (
+            time.monotonic() - wall0
+        )
+        out: dict[str, Any] = {"engine_cpu": engine_cpu, "idle_cpu": idle_cpu,
+                               "messages_per_s": messages_per_s,
+                               "kinds": kinds_per_s(bus, timing.measure_s)}  # fmt: skip
+        out["alone"] = measure(browser, urls[0], displays[0].pid, 1, timing)
+        crowd = [viewers for k, url in enumerate(urls)
+                 for viewers in headless(url, HEADLESS_EACH, folder / f"viewers-{k}")]  # fmt: skip
+        children.extend(crowd)
+        for viewers in crowd:
+            viewers.say("reset")
+        wall0 = time.monotonic()
+        out["loaded"] = measure(browser, urls[0], displays[0].pid, 1, timing)
+        out["crowd"] = collect(crowd, time.monotonic() - wall0)
+        for viewers in crowd:
+            viewers.stop()
+        out["many"] = measure_headless(urls[0], displays[0].pid, HEADLESS_ONE,
+                                       folder / "viewers-bus", timing)  # fmt: skip
+        out["missed"] = status(urls[0])["bus"]["missed"]
+        return out
+    finally:
+        for child in reversed(children):
+            child.stop()
+
+
+def wait_for_port(port: int, timeout_s: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), 0.5):
+            return
+        time.sleep(0.05)
+    raise RuntimeError(f"nothing answers on port {port} in {timeout_s:g} s")
+
+
+# -- the table ---------------------------------------------------------------------------
+def p(x: np.ndarray, q: float) -> float:
+    return float(np.percentile(x, q))
+
+
+def page_rows(name: str, m: dict[str, Any], base: dict[str, Any], against: str) -> None:
+    """A page's rows: drawn and in-page latency, its rate, its server's CPU, against
+    ``base`` (``against`` says what that is)."""
+    for q in (50, 95):
+        row(f"datagram -> drawn p{q}, {name} (ms) vs {against}", p(m["draw"], q),
+            p(base["draw"], q))  # fmt: skip
+    row(f"datagram -> in page p95, {name} (ms) vs {against}", p(m["receive"], 95),
+        p(base["receive"], 95))  # fmt: skip
+    row(f"websocket echo p95, {name} (ms) vs {against}", p(m["ping"], 95), p(base["ping"], 95))
+    row(f"frames/s reaching the page, {name}, vs 40 sent", m["rate"], 40.0, digits=1,
+        higher_is_better=True)  # fmt: skip
+    row(f"server CPU, % of one core, {name}, vs {against}", m["cpu_pct"], base["cpu_pct"],
+        digits=1)  # fmt: skip
+
+
+def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
+    one = local["one"]
     header(
-        "baseline",
+        "in process",
         f"demo test point {TESTPOINT} (linear 21 + 4 states, nonlinear), 40 Hz telemetry over "
-        f"UDP, {MEASURE_S:g} s a measure; latency in ms from the source time stamp (wall "
-        "clock); baseline: websocket echo page -> server -> page",
+        f"UDP, {timing.measure_s:g} s a measure; latency in ms from the source time stamp "
+        "(wall clock); in process: one server with its engine, the same run; bus: nats-server, "
+        f"overplot engine, {DISPLAYS} serve --bus, all on 127.0.0.1; load average "
+        + " ".join(f"{x:.2f}" for x in os.getloadavg()),
     )
-    for n, m in ((1, one), (5, five)):
-        draw, receive, echo = m["draw"], m["receive"], m["ping"]
-        row(f"datagram -> drawn p50, {n} viewer(s) (ms) vs echo p50", p(draw, 50), p(echo, 50))
-        row(f"datagram -> drawn p95, {n} viewer(s) (ms) vs echo p95", p(draw, 95), p(echo, 95))
-        row(f"datagram -> in page p95, {n} viewer(s) (ms) vs echo p95", p(receive, 95), p(echo, 95))
-        row(
-            f"frames/s reaching the slowest page, {n} viewer(s), vs 40 sent",
-            m["rate"],
-            40.0,
-            digits=1,
-            higher_is_better=True,
-        )
-        row(f"server CPU, % of one core, {n} viewer(s), vs none", m["cpu_pct"], idle_cpu, digits=1)
-        row(
-            f"browser CPU per viewer, % of one core, {n} viewer(s), vs the server's",
-            m["browser_pct"],
-            m["cpu_pct"],
-            digits=1,
-        )
-    print(f"\ntargets: p95 drawn <= 50 ms with 5 viewers ({p(five['draw'], 95):.1f} ms: "
-          f"{'met' if p(five['draw'], 95) <= 50 else 'NOT met'}); server CPU < 10 % "
-          f"({five['cpu_pct']:.1f} %: {'met' if five['cpu_pct'] < 10 else 'NOT met'})")  # fmt: skip
+    page_rows("in process, 1 page", one, one, "itself")
+    row("server CPU, % of one core, in process, no viewer, vs itself", local["idle_cpu"],
+        local["idle_cpu"], digits=1)  # fmt: skip
+    row("engine CPU, % of one core, bus, vs in-process server, no viewer", bus["engine_cpu"],
+        local["idle_cpu"], digits=1)  # fmt: skip
+    row("display server CPU, bus, no viewer, vs in process", bus["idle_cpu"], local["idle_cpu"],
+        digits=1)  # fmt: skip
+    row("messages/s a display server takes from the bus, vs 40 frames", bus["messages_per_s"],
+        40.0, digits=1)  # fmt: skip
+    page_rows("bus, 1 page alone", bus["alone"], one, "in process")
+    loaded = f"bus, 1 page, {DISPLAYS}x{HEADLESS_EACH} headless"
+    page_rows(loaded, bus["loaded"], one, "in process")
+    crowd = bus["crowd"]
+    row(f"sent -> decoded p95, {DISPLAYS}x{HEADLESS_EACH} headless on the bus (ms) vs the "
+        "in-process page in page", p(crowd["latency"], 95), p(one["receive"], 95))  # fmt: skip
+    row(f"frames/s reaching the slowest of the {DISPLAYS * HEADLESS_EACH}, vs 40 sent",
+        crowd["rate"], 40.0, digits=1, higher_is_better=True)  # fmt: skip
+    for where, m in (("in process", local["many"]), ("bus", bus["many"])):
+        base = local["many"]
+        row(f"sent -> decoded p50, {HEADLESS_ONE} headless, {where} (ms) vs in process",
+            p(m["latency"], 50), p(base["latency"], 50))  # fmt: skip
+        row(f"sent -> decoded p95, {HEADLESS_ONE} headless, {where} (ms) vs in process",
+            p(m["latency"], 95), p(base["latency"], 95))  # fmt: skip
+        row(f"frames/s reaching the slowest of {HEADLESS_ONE}, {where}, vs 40 sent", m["rate"],
+            40.0, digits=1, higher_is_better=True)  # fmt: skip
+        row(f"server CPU, % of one core, {HEADLESS_ONE} headless, {where}, vs in process",
+            m["cpu_pct"], base["cpu_pct"], digits=1)  # fmt: skip
+        row(f"the {HEADLESS_ONE} headless viewers' own CPU, % of one core, {where}",
+            m["viewers_cpu"], base["viewers_cpu"], digits=1)  # fmt: skip
+    if "five" in local:
+        page_rows("RETIRED target (issue 7): 5 pages in process", local["five"], one, "1 page")
+    page95, one95 = p(bus["loaded"]["draw"], 95), p(one["draw"], 95)
+    added = page95 - one95
+    many95 = p(bus["many"]["latency"], 95)
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "NOT met"
+
+    kinds = ", ".join(f"{kind} {rate:.1f}" for kind, rate in bus["kinds"].items())
+    print(f"\nmessages/s on the stream's subjects: {kinds}")
+    print(f"bus missed (stream sequences never delivered to the first display): {bus['missed']}")
+    print(f"targets: page p95 drawn <= 50 ms over the bus with {DISPLAYS}x{HEADLESS_EACH} headless "
+          f"({page95:.1f} ms: {met(page95 <= 50)}); the bus adds <= 5 ms to the in-process "
+          f"page's p95 ({added:+.1f} ms: {met(added <= 5)}); {HEADLESS_ONE} headless on one "
+          f"display server p95 <= 50 ms ({many95:.1f} ms: {met(many95 <= 50)}), its CPU "
+          f"{bus['many']['cpu_pct']:.1f} % of one core")  # fmt: skip
+
+
+def main(quick: bool) -> None:
+    from playwright.sync_api import sync_playwright
+
+    timing = Timing(QUICK_MEASURE_S, 0.5, False) if quick else Timing(MEASURE_S, 2.0, True)
+    folder = Path(tempfile.mkdtemp(prefix="overplot-bench-display-"))
+    bank = build(folder)
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+        local = in_process(folder, browser, timing, retired=not quick)
+        bus = over_bus(folder, bank, browser, timing)
+        browser.close()
+    report(local, bus, timing)
 
 
 if __name__ == "__main__":
@@ -277,4 +577,4 @@ if __name__ == "__main__":
     elif len(sys.argv) == 3 and sys.argv[1] == "--send":
         send(int(sys.argv[2]))
     else:
-        main()
+        main(quick="--quick" in sys.argv[1:])
