@@ -333,7 +333,7 @@ def headless(url: str, count: int, log: Path) -> list[Child]:
     children = [Child([sys.executable, script, url, str(len(part))],
                       log.with_suffix(f".{k}.log")) for k, part in enumerate(parts)]  # fmt: skip
     for child in children:
-        child.line(r'^\{"connected"')
+        child.line(r'^\{"connected"', timeout_s=180)
     return children
 
 
@@ -383,7 +383,10 @@ def kinds_per_s(bus: str, seconds: float) -> dict[str, float]:
         await client.close()
         return {kind: n / seconds for kind, n in sorted(counts.items())}
 
-    return asyncio.run(count())
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as thread:  # Playwright's sync API holds this thread's loop
+        return thread.submit(asyncio.run, count()).result()
 
 
 # -- the two set-ups ---------------------------------------------------------------------
@@ -459,6 +462,7 @@ def over_bus(folder: Path, bank: Path, browser: Any, timing: Timing) -> dict[str
         wall0 = time.monotonic()
         out["loaded"] = measure(browser, urls[0], displays[0].pid, 1, timing)
         out["crowd"] = collect(crowd, time.monotonic() - wall0)
+        out["lag_s"] = status(urls[0])["bus"]["lag_s"]
         for viewers in crowd:
             viewers.stop()
         out["many"] = measure_headless(urls[0], displays[0].pid, HEADLESS_ONE,
@@ -549,6 +553,7 @@ def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
 
     kinds = ", ".join(f"{kind} {rate:.1f}" for kind, rate in bus["kinds"].items())
     print(f"\nmessages/s on the stream's subjects: {kinds}")
+    print(f"the first display's bus lag after the page's measure: {bus['lag_s']:.3f} s")
     print(f"bus missed (stream sequences never delivered to the first display): {bus['missed']}")
     print(f"targets: page p95 drawn <= 50 ms over the bus with {DISPLAYS}x{HEADLESS_EACH} headless "
           f"({page95:.1f} ms: {met(page95 <= 50)}); the bus adds <= 5 ms to the in-process "

@@ -6,7 +6,7 @@ record each frame's latency from its source stamp (the sender's wall clock) to d
 They draw nothing: what they load is the server and the network, not a browser.
 
 Many viewers in one process, on one asyncio loop. Run as a child (``python ws_viewer.py
-URL N``): it prints ``{"connected": N}`` once every viewer has had a frame, then obeys one
+URL N``): it prints ``{"connected": N}`` once every viewer has had ``READY_FRAMES``, then obeys one
 line of stdin at a time: ``reset`` (forget what was recorded), ``collect`` (print one JSON
 line: ``latency_ms``, every frame's since the reset, and ``frames``, each viewer's count);
 the end of stdin closes the viewers.
@@ -23,6 +23,7 @@ import time
 from websockets.asyncio.client import ClientConnection, connect
 
 ACK_EVERY = 2  # frames, as connection.js's ACK_EVERY
+READY_FRAMES = 40  # a viewer is up once it took its history and a second of frames after it
 
 
 class Viewers:
@@ -48,7 +49,7 @@ class Viewers:
                 self.latency_ms.append(1000.0 * (time.time() - message["src"]))
                 self.frames[index] += 1
                 taken += 1
-                if taken == 1:
+                if taken == READY_FRAMES:
                     self._started += 1
                     if self._started == self.count:
                         self.first.set()
@@ -75,7 +76,7 @@ async def main(url: str, count: int) -> None:
     if waiting not in done:  # a viewer ended before every one had a frame
         for task in done:
             task.result()
-        raise RuntimeError("a viewer's connection closed before its first frame")
+        raise RuntimeError("a viewer's connection closed before it was up")
     print(json.dumps({"connected": count}), flush=True)
     loop = asyncio.get_running_loop()
     while line := await loop.run_in_executor(None, sys.stdin.readline):
