@@ -6,10 +6,10 @@ record each frame's latency from its source stamp (the sender's wall clock) to d
 They draw nothing: what they load is the server and the network, not a browser.
 
 Many viewers in one process, on one asyncio loop. Run as a child (``python ws_viewer.py
-URL N``): it prints ``{"connected": N}`` once every viewer has had ``READY_FRAMES``, then obeys one
-line of stdin at a time: ``reset`` (forget what was recorded), ``collect`` (print one JSON
-line: ``latency_ms``, every frame's since the reset, and ``frames``, each viewer's count);
-the end of stdin closes the viewers.
+URL N``): it prints ``{"connected": N}`` once every viewer has taken ``READY_FRAMES`` frames,
+then obeys one line of stdin at a time: ``reset`` (forget what was recorded), ``collect``
+(print one JSON line: ``latency_ms``, every frame's since the reset, and ``frames``, each
+viewer's count); the end of stdin closes the viewers.
 """
 
 from __future__ import annotations
