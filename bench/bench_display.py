@@ -339,13 +339,15 @@ def headless(url: str, count: int, log: Path) -> list[Child]:
 
 def collect(viewers: list[Child], seconds: float) -> dict[str, Any]:
     """What ``viewers`` recorded since their ``reset``, ``seconds`` ago."""
-    latency, frames = [], []
+    latency, frames, reconnects = [], [], 0
     for child in viewers:
         child.say("collect")
         got = json.loads(child.line(r"^\{").string)
         latency.append(np.asarray(got["latency_ms"]))
         frames.extend(got["frames"])
-    return {"latency": np.concatenate(latency), "rate": min(frames) / seconds}
+        reconnects += got["reconnects"]
+    return {"latency": np.concatenate(latency), "rate": min(frames) / seconds,
+            "reconnects": reconnects}  # fmt: skip
 
 
 def measure_headless(url: str, pid: int, count: int, log: Path, timing: Timing) -> dict[str, Any]:
@@ -554,6 +556,9 @@ def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
     kinds = ", ".join(f"{kind} {rate:.1f}" for kind, rate in bus["kinds"].items())
     print(f"\nmessages/s on the stream's subjects: {kinds}")
     print(f"the first display's bus lag after the page's measure: {bus['lag_s']:.3f} s")
+    print("headless links the servers closed (the viewer connected again, as a page does): "
+          f"in process {local['many']['reconnects']}, bus {bus['crowd']['reconnects']} (the "
+          f"{DISPLAYS}x{HEADLESS_EACH}), {bus['many']['reconnects']} (the {HEADLESS_ONE})")
     print(f"bus missed (stream sequences never delivered to the first display): {bus['missed']}")
     print(f"targets: page p95 drawn <= 50 ms over the bus with {DISPLAYS}x{HEADLESS_EACH} headless "
           f"({page95:.1f} ms: {met(page95 <= 50)}); the bus adds <= 5 ms to the in-process "

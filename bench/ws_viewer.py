@@ -8,8 +8,8 @@ They draw nothing: what they load is the server and the network, not a browser.
 Many viewers in one process, on one asyncio loop. Run as a child (``python ws_viewer.py
 URL N``): it prints ``{"connected": N}`` once every viewer has taken ``READY_FRAMES`` frames,
 then obeys one line of stdin at a time: ``reset`` (forget what was recorded), ``collect``
-(print one JSON line: ``latency_ms``, every frame's since the reset, and ``frames``, each
-viewer's count); the end of stdin closes the viewers.
+(print one JSON line: ``latency_ms``, every frame's since the reset, ``frames``, each viewer's count, and
+``reconnects``, in all); the end of stdin closes the viewers.
 """
 
 from __future__ import annotations
@@ -21,8 +21,10 @@ import sys
 import time
 
 from websockets.asyncio.client import ClientConnection, connect
+from websockets.exceptions import ConnectionClosed
 
 ACK_EVERY = 2  # frames, as connection.js's ACK_EVERY
+RECONNECT_S = 0.5  # connection.js's first delay
 READY_FRAMES = 40  # a viewer is up once it took its history and a second of frames after it
 
 
@@ -36,11 +38,25 @@ class Viewers:
         self.frames = [0] * count
         self.first = asyncio.Event()
         self._started = 0
+        self.reconnects = 0  # links the server closed
 
     async def run(self, index: int) -> None:
-        async with connect(self.address, max_size=None, compression=None) as link:
+        """One viewer; like the page, it connects again when the server closes its link."""
+        taken = 0  # frame messages in all, for READY_FRAMES
+        while True:
+            try:
+                taken = await self._view(index, taken)
+            except (ConnectionClosed, OSError):
+                pass
+            self.reconnects += 1
+            await asyncio.sleep(RECONNECT_S)
+
+    async def _view(self, index: int, taken: int) -> int:
+        # no pings of its own: a page sends none (the server's are answered)
+        async with connect(self.address, max_size=None, compression=None,
+                           ping_interval=None) as link:  # fmt: skip
             nodelay(link)
-            taken = 0  # frame messages of this connection, for the acknowledgements
+            acked = 0  # frame messages of this connection, for the acknowledgements
             async for data in link:
                 text = data.decode() if isinstance(data, bytes) else data
                 message = json.loads(text)
@@ -53,8 +69,10 @@ class Viewers:
                     self._started += 1
                     if self._started == self.count:
                         self.first.set()
-                if taken % ACK_EVERY == 0:
-                    await link.send(f'{{"type":"ack","frames":{taken}}}')
+                acked += 1
+                if acked % ACK_EVERY == 0:
+                    await link.send(f'{{"type":"ack","frames":{acked}}}')
+        return taken
 
     def reset(self) -> None:
         self.latency_ms = []
@@ -83,7 +101,8 @@ async def main(url: str, count: int) -> None:
         if line.strip() == "reset":
             viewers.reset()
         elif line.strip() == "collect":
-            got = {"latency_ms": viewers.latency_ms, "frames": viewers.frames}
+            got = {"latency_ms": viewers.latency_ms, "frames": viewers.frames,
+                   "reconnects": viewers.reconnects}  # fmt: skip
             print(json.dumps(got), flush=True)
     for task in tasks:
         task.cancel()
