@@ -556,9 +556,11 @@ def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
     kinds = ", ".join(f"{kind} {rate:.1f}" for kind, rate in bus["kinds"].items())
     print(f"\nmessages/s on the stream's subjects: {kinds}")
     print(f"the first display's bus lag after the page's measure: {bus['lag_s']:.3f} s")
-    print("headless links the servers closed (the viewer connected again, as a page does): "
-          f"in process {local['many']['reconnects']}, bus {bus['crowd']['reconnects']} (the "
-          f"{DISPLAYS}x{HEADLESS_EACH}), {bus['many']['reconnects']} (the {HEADLESS_ONE})")
+    print(
+        "headless links the servers closed (the viewer connected again, as a page does): "
+        f"in process {local['many']['reconnects']}, bus {bus['crowd']['reconnects']} (the "
+        f"{DISPLAYS}x{HEADLESS_EACH}), {bus['many']['reconnects']} (the {HEADLESS_ONE})"
+    )
     print(f"bus missed (stream sequences never delivered to the first display): {bus['missed']}")
     print(f"targets: page p95 drawn <= 50 ms over the bus with {DISPLAYS}x{HEADLESS_EACH} headless "
           f"({page95:.1f} ms: {met(page95 <= 50)}); the bus adds <= 5 ms to the in-process "

@@ -8,13 +8,14 @@ They draw nothing: what they load is the server and the network, not a browser.
 Many viewers in one process, on one asyncio loop. Run as a child (``python ws_viewer.py
 URL N``): it prints ``{"connected": N}`` once every viewer has taken ``READY_FRAMES`` frames,
 then obeys one line of stdin at a time: ``reset`` (forget what was recorded), ``collect``
-(print one JSON line: ``latency_ms``, every frame's since the reset, ``frames``, each viewer's count, and
-``reconnects``, in all); the end of stdin closes the viewers.
+(print one JSON line: ``latency_ms``, every frame's since the reset, ``frames``, each
+viewer's count, and ``reconnects``, in all); the end of stdin closes the viewers.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import socket
 import sys
@@ -44,10 +45,8 @@ class Viewers:
         """One viewer; like the page, it connects again when the server closes its link."""
         taken = 0  # frame messages in all, for READY_FRAMES
         while True:
-            try:
+            with contextlib.suppress(ConnectionClosed, OSError):
                 taken = await self._view(index, taken)
-            except (ConnectionClosed, OSError):
-                pass
             self.reconnects += 1
             await asyncio.sleep(RECONNECT_S)
 
