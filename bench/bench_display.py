@@ -172,7 +172,7 @@ class Sender(threading.Thread):
             time.sleep(max(0.0, next_at - time.monotonic()))
 
 
-def wait_for_frames(url: str, frames: int, timeout_s: float = 60.0) -> None:
+def wait_for_frames(url: str, frames: int, timeout_s: float = 180.0) -> None:
     """Wait until the server has accepted ``frames`` telemetry frames (the source is up)."""
     import urllib.request
 
