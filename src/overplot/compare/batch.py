@@ -34,11 +34,11 @@ from overplot.compare.maneuver import (
     Maneuver,
     any_moving,
 )
-from overplot.compare.noise import noise_rms
+from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.predictors import Predictor
 from overplot.compare.replay import TrimWatcher, at_trim
-from overplot.compare.scoring import document, score_arrays
+from overplot.compare.scoring import document, score_spans
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
 from overplot.lti.simulate import simulate_segments
@@ -133,6 +133,7 @@ def batch_replay(
     trimmed = trimmed_frames(t, at_trim(columns), TrimWatcher().quiet_s)
     history = session.history.maxlen or 2
     segments: list[_Segment] = []
+    schema = Schema.of(list(flight.names))  # one for every frame (validating names is slow)
     count = 0
     k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
     while k0 >= 0:
@@ -140,21 +141,19 @@ def batch_replay(
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
         trim_names = [n for n in flight.names if n in wanted]
         trim = {n: float(np.nanmean(columns[n][span])) for n in trim_names}
-        noise = {n: noise_rms(columns[n][span]) for n in trim_names}
+        window = np.vstack([columns[n][span] for n in trim_names]) if trim_names else None
+        rms = noise_rms_rows(window).tolist() if window is not None else []
+        noise = {n: float(r) for n, r in zip(trim_names, rms, strict=True)}
         segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
         segment.noise = noise
         segment.surface_noise = surface_noise(
-            [Frame(float(t[j]), _schema(flight), flight.values[j]) for j in span],
+            [Frame(float(t[j]), schema, flight.values[j]) for j in span],
             session.rate_surfaces,
         )
         count += len(segment.maneuvers)
         segments.append(segment)
         k0 = segment.next_init
     return _assemble(session, cards, stepped, flight, segments)
-
-
-def _schema(flight: FlightArrays) -> Schema:
-    return Schema.of(list(flight.names))
 
 
 @dataclass
@@ -344,27 +343,22 @@ def _concatenate(parts: list[FloatArray]) -> FloatArray:
 
 
 def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
-    """The metrics document of a batch run (``scoring.document``, the live one's format)."""
+    """The metrics document of a batch run (``scoring.document``, the live one's format):
+    every maneuver's metrics in one call over arrays (``scoring.score_spans``)."""
     tolerances = {c: t for card in session.cards.values() for c, t in card.tolerances.items()}
     nan = np.full(run.t_s.size, math.nan)
     flight = {c: run.flight.get(c, nan) for c in session.channels}
-
-    def scores(mask: Any) -> dict[str, Any]:
-        return score_arrays(
-            {c: v[mask] for c, v in flight.items()},
-            {s: {c: v[mask] for c, v in per.items()} for s, per in run.predicted.items()},
-            tolerances=tolerances,
-            dt_s=session.dt_s,
-        )
-
+    dt = session.dt_s
+    (whole,) = score_spans(
+        flight, run.predicted, [(0, run.t_s.size)], tolerances=tolerances, dt_s=dt
+    )
+    each = score_spans(flight, run.predicted, run.spans, tolerances=tolerances, dt_s=dt)
     return document(
         testpoint=session.testpoint,
         init_t=run.initializations[-1] if run.initializations else None,
         initializations=run.initializations,
         frames=int(run.t_s.size),
         events=run.events,
-        whole=scores(slice(None)),
-        maneuvers=[
-            (m, scores(slice(a, b))) for m, (a, b) in zip(run.maneuvers, run.spans, strict=True)
-        ],
+        whole=whole,
+        maneuvers=list(zip(run.maneuvers, each, strict=True)),
     )

@@ -21,16 +21,19 @@ departs from a quiet flight is wrong: ``disagrees``). A prediction that drifts i
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from overplot.compare.detectors import DIVERGENCE_HOLD_S
-from overplot.compare.noise import excited, noise_rms, widened
+from overplot.compare.noise import EXCITED_SIGMA, noise_rms_rows, widened
 from overplot.lti.card import Tolerance
 from overplot.lti.statespace import FloatArray
-from overplot.telemetry.spikes import find_spikes
+from overplot.telemetry.rows import compact, longest_runs
+from overplot.telemetry.spikes import spike_rows
 
 AGREES, DISAGREES, NOT_EXCITED = "agrees", "disagrees", "not excited"
 
@@ -67,22 +70,17 @@ def theil(measured: FloatArray, predicted: FloatArray) -> tuple[float, float, fl
     ``U_M = (mean m - mean s)^2 / MSE``, ``U_S = (std m - std s)^2 / MSE``,
     ``U_C = 2 (1 - r) std m std s / MSE`` (population standard deviations).
     """
-    # U and its proportions do not change with the signals' scale: scaled to at most 1, a
-    # sample near the largest float (a telemetry spike of 1e155) cannot overflow a square.
-    scale = _scale(measured, predicted)
-    measured, predicted = measured / scale, predicted / scale
-    error = measured - predicted
-    mse = float(np.mean(error**2))
-    denominator = math.sqrt(float(np.mean(measured**2))) + math.sqrt(float(np.mean(predicted**2)))
-    if mse == 0.0:
-        return 0.0, 0.0, 0.0, 0.0
-    u = math.sqrt(mse) / denominator
-    sm, sp = float(np.std(measured)), float(np.std(predicted))
-    rho = float(np.corrcoef(measured, predicted)[0, 1]) if sm > 0 and sp > 0 else 0.0
-    bias = (float(np.mean(measured)) - float(np.mean(predicted))) ** 2 / mse
-    variance = (sm - sp) ** 2 / mse
-    covariance = 2.0 * (1.0 - rho) * sm * sp / mse
+    m, p, n = _one_row(measured, predicted)
+    u, bias, variance, covariance = (float(v) for v in _theil_rows(m, p, n)[0])
     return u, bias, variance, covariance
+
+
+def _one_row(measured: FloatArray, predicted: FloatArray) -> tuple[FloatArray, FloatArray, Any]:
+    """Two finite signals as one row each, scaled to at most 1 (``_theil_rows``'s input)."""
+    scale = _scale(measured, predicted)
+    m = np.asarray(measured, dtype=np.float64).reshape(1, -1) / scale
+    p = np.asarray(predicted, dtype=np.float64).reshape(1, -1) / scale
+    return m, p, np.array([m.shape[1]])
 
 
 def _scale(*signals: FloatArray) -> float:
@@ -96,30 +94,8 @@ def best_lag_s(
 ) -> float:
     """The shift (s) of the prediction that best matches the flight, by cross-correlation of
     the mean-removed signals; positive when the flight lags the prediction."""
-    scale = _scale(measured, predicted)  # the lag does not depend on the scale
-    m = measured / scale - np.mean(measured / scale)
-    p = predicted / scale - np.mean(predicted / scale)
-    if not np.any(m) or not np.any(p):
-        return 0.0
-    n = len(m)
-    max_lag = min(round(max_lag_s / dt_s), n - 1)
-    lags = np.arange(-max_lag, max_lag + 1)
-    # Lag k pairs flight sample i + k with prediction sample i; the correlation coefficient of
-    # the overlap, so that a short overlap is not penalized for having fewer terms. All lags
-    # at once: the prediction's shifted copies (zero-padded) against the flight.
-    padded = np.concatenate((np.zeros(max_lag), p, np.zeros(max_lag)))
-    shifted = np.lib.stride_tricks.sliding_window_view(padded, n)[::-1]  # row j: lag j - max
-    dots = shifted @ m
-    m2 = np.concatenate(([0.0], np.cumsum(m**2)))  # prefix sums of squares
-    p2 = np.concatenate(([0.0], np.cumsum(p**2)))
-    ahead = lags >= 0  # flight m[k:], prediction p[:n-k]; behind: m[:n+k], p[-k:]
-    k = np.abs(lags)
-    m_norm = np.sqrt(np.where(ahead, m2[n] - m2[k], m2[n - k]))
-    p_norm = np.sqrt(np.where(ahead, p2[n - k], p2[n] - p2[k]))
-    norm = m_norm * p_norm
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scores = np.where(norm > 0, dots / np.where(norm > 0, norm, 1.0), -np.inf)
-    return float(lags[int(np.argmax(scores))] * dt_s)
+    m, p, n = _one_row(measured, predicted)  # the lag does not depend on the scale
+    return float(_lag_rows(m, p, n, dt_s, max_lag_s)[0])
 
 
 def tolerance_band(tolerance: Tolerance | None, measured: FloatArray) -> float:
@@ -133,11 +109,7 @@ def tolerance_band(tolerance: Tolerance | None, measured: FloatArray) -> float:
 
 def longest_run(flags: NDArray[np.bool_]) -> int:
     """The length of the longest run of True."""
-    f = np.asarray(flags, dtype=bool).reshape(-1)
-    if not f.any():
-        return 0
-    edges = np.flatnonzero(np.diff(np.concatenate(([False], f, [False])).astype(np.int8)))
-    return int(np.max(edges[1::2] - edges[::2]))
+    return int(longest_runs(np.asarray(flags, dtype=bool).reshape(1, -1))[0])
 
 
 def agreement(
@@ -154,54 +126,160 @@ def agreement(
     Within tolerance means the residual never stays outside the band for longer than
     ``hold_s``, as the divergence detector judges it.
     """
+    m = np.array(measured, dtype=np.float64).reshape(1, -1)
+    p = np.asarray(predicted, dtype=np.float64).reshape(1, -1)
+    return agreement_rows(m, p, dt_s=dt_s, tolerances=[tolerance], hold_s=hold_s)[0]
+
+
+def _lost(
+    measured: FloatArray, flown: NDArray[np.bool_], diverged: NDArray[np.bool_],
+    tolerance: Tolerance | None, dt_s: float, spiked: int,
+) -> Agreement:  # fmt: skip
+    """A channel with nothing to compare: not excited, or a prediction lost throughout."""
+    nan = math.nan
+    band = tolerance_band(tolerance, measured[flown])
+    lost = bool(diverged.any())
+    outside_s = longest_run(diverged) * dt_s if lost else nan
+    verdict = DISAGREES if lost else NOT_EXCITED
+    judged = False if lost else None
+    return Agreement(
+        nan, nan, nan, nan, nan, nan, band, outside_s, judged, nan, 0, nan,
+        lost, verdict, spiked,
+    )  # fmt: skip
+
+
+def agreement_rows(
+    measured: FloatArray,
+    predicted: FloatArray,
+    *,
+    dt_s: float,
+    tolerances: Sequence[Tolerance | None],
+    hold_s: float = DIVERGENCE_HOLD_S,
+) -> list[Agreement]:
+    """``agreement`` of each row of 2-D arrays (one channel over one span a row, NaN padding
+    ending a shorter one), all rows at once: the batch path's every maneuver in one call."""
     measured = np.array(measured, dtype=np.float64)
     predicted = np.asarray(predicted, dtype=np.float64)
-    spikes = find_spikes(measured)
+    spikes = spike_rows(measured)
     measured[spikes] = np.nan  # excluded: a spike is the sensor, not the aircraft
     flown = np.isfinite(measured)
     # A prediction that is no number where the flight is one has diverged past the largest
     # float (an unstable model): outside any band, never left out of the verdict.
     diverged = flown & ~np.isfinite(predicted)
     keep = flown & ~diverged
-    spiked = int(np.count_nonzero(spikes))
-    if not keep.any():
-        nan = math.nan
-        band = tolerance_band(tolerance, measured[flown])
-        lost = bool(diverged.any())
-        outside_s = longest_run(diverged) * dt_s if lost else nan
-        verdict = DISAGREES if lost else NOT_EXCITED
-        judged = False if lost else None
-        return Agreement(
-            nan, nan, nan, nan, nan, nan, band, outside_s, judged, nan, 0, nan,
-            lost, verdict, spiked,
-        )  # fmt: skip
+    spiked = np.count_nonzero(spikes, axis=1)
     with np.errstate(over="ignore", invalid="ignore"):  # past the largest float: infinite
         residual = np.where(keep, measured - np.where(keep, predicted, 0.0), np.nan)
-    noise = noise_rms(residual)
-    moved = bool(diverged.any()) or excited(measured[keep], noise)
-    band = widened(tolerance_band(tolerance, measured[keep]), noise)
-    scale = _scale(measured[keep], predicted[keep])
-    error = np.abs(residual)
-    outside = diverged | (keep & (error > band))
-    outside_s = longest_run(outside[flown]) * dt_s
+    noise = noise_rms_rows(residual)
+    mk, pk, ek, kept = compact(keep, measured, predicted, np.abs(residual))
+    finite = ~np.isnan(mk)
+    peak_m = np.max(np.where(finite, np.abs(mk), 0.0), axis=1)
+    peak_p = np.max(np.where(finite, np.abs(pk), 0.0), axis=1)
+    scale = np.maximum(peak_m, peak_p)
+    scale = np.where(scale > 0.0, scale, 1.0)
+    lost = diverged.any(axis=1)
+    moved = lost | np.where(np.isfinite(noise), peak_m > EXCITED_SIGMA * noise, peak_m > 0.0)
+    bands = [
+        widened(max(t.abs, t.rel * float(peak)) if t is not None else math.inf, float(n))
+        for t, peak, n in zip(tolerances, peak_m, noise, strict=True)
+    ]
+    band = np.array(bands, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        outside = diverged | (keep & (np.abs(residual) > band[:, None]))
+    outside_s = longest_runs(compact(flown, outside.astype(np.float64))[0] == 1.0) * dt_s
     within = outside_s <= hold_s
-    judged = moved or not within  # a model that leaves a quiet flight is wrong all the same
-    measured, predicted, error = measured[keep], predicted[keep], error[keep]
-    u, bias, variance, covariance = theil(measured, predicted) if judged else (math.nan,) * 4
-    return Agreement(
-        tic=u,
-        bias_proportion=bias,
-        variance_proportion=variance,
-        covariance_proportion=covariance,
-        rms=scale * float(np.sqrt(np.mean((error / scale) ** 2))),
-        max_abs=float(np.max(error)),
-        tolerance=band,
-        longest_outside_s=outside_s,
-        within_tolerance=within if judged else None,
-        lag_s=best_lag_s(measured, predicted, dt_s),
-        frames=int(measured.size),
-        noise_rms=noise,
-        excited=moved,
-        verdict=NOT_EXCITED if not judged else AGREES if within else DISAGREES,
-        spikes_excluded=spiked,
-    )
+    judged = moved | ~within  # a model that leaves a quiet flight is wrong all the same
+    m0, p0 = np.where(finite, mk / scale[:, None], 0.0), np.where(finite, pk / scale[:, None], 0.0)
+    u = _theil_rows(m0, p0, kept)
+    scaled_error = np.where(finite, ek / scale[:, None], 0.0)
+    rms = scale * np.sqrt(np.sum(scaled_error**2, axis=1) / np.maximum(kept, 1))
+    max_abs = np.max(np.where(finite, ek, -np.inf), axis=1)
+    lag = _lag_rows(m0, p0, kept, dt_s)
+    out: list[Agreement] = []
+    for r, tol in enumerate(tolerances):
+        if not kept[r]:
+            out.append(_lost(measured[r], flown[r], diverged[r], tol, dt_s, int(spiked[r])))
+            continue
+        j = bool(judged[r])
+        tic, bias, variance, covariance = (float(v) for v in u[r]) if j else (math.nan,) * 4
+        out.append(Agreement(
+            tic=tic,
+            bias_proportion=bias,
+            variance_proportion=variance,
+            covariance_proportion=covariance,
+            rms=float(rms[r]),
+            max_abs=float(max_abs[r]),
+            tolerance=float(band[r]),
+            longest_outside_s=float(outside_s[r]),
+            within_tolerance=bool(within[r]) if j else None,
+            lag_s=float(lag[r]),
+            frames=int(kept[r]),
+            noise_rms=float(noise[r]),
+            excited=bool(moved[r]),
+            verdict=NOT_EXCITED if not j else AGREES if within[r] else DISAGREES,
+            spikes_excluded=int(spiked[r]),
+        ))  # fmt: skip
+    return out
+
+
+def _theil_rows(m: FloatArray, p: FloatArray, n: NDArray[np.intp]) -> FloatArray:
+    """``theil`` of each row (scaled to at most 1, so that a sample near the largest float
+    cannot overflow a square; zero past its ``n`` samples): (rows, 4)."""
+    k = np.maximum(n, 1).astype(np.float64)
+    valid = np.arange(m.shape[1]) < n[:, None]
+    mse = np.sum((m - p) ** 2, axis=1) / k
+    den = np.sqrt(np.sum(m**2, axis=1) / k) + np.sqrt(np.sum(p**2, axis=1) / k)
+    mm, mp = np.sum(m, axis=1) / k, np.sum(p, axis=1) / k
+    dm, dp = np.where(valid, m - mm[:, None], 0.0), np.where(valid, p - mp[:, None], 0.0)
+    vm, vp = np.sum(dm**2, axis=1), np.sum(dp**2, axis=1)
+    sm, sp = np.sqrt(vm / k), np.sqrt(vp / k)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rho = np.clip(np.sum(dm * dp, axis=1) / np.sqrt(vm * vp), -1.0, 1.0)
+        rho = np.where((sm > 0) & (sp > 0), rho, 0.0)
+        out = np.column_stack((
+            np.sqrt(mse) / den, (mm - mp) ** 2 / mse, (sm - sp) ** 2 / mse,
+            2.0 * (1.0 - rho) * sm * sp / mse,
+        ))  # fmt: skip
+    return np.where((mse == 0.0)[:, None], 0.0, out)
+
+
+def _lag_rows(
+    m: FloatArray, p: FloatArray, n: NDArray[np.intp], dt_s: float, max_lag_s: float = 0.5
+) -> FloatArray:
+    """``best_lag_s`` of each row (scaled, zero past its ``n`` samples), every lag at once.
+    Lag k pairs flight sample i + k with prediction sample i; the score is the correlation
+    coefficient of the overlap, so that a short overlap is not penalized for fewer terms."""
+    k = np.maximum(n, 1)[:, None].astype(np.float64)
+    valid = np.arange(m.shape[1]) < n[:, None]
+    m = np.where(valid, m - np.sum(m, axis=1, keepdims=True) / k, 0.0)
+    p = np.where(valid, p - np.sum(p, axis=1, keepdims=True) / k, 0.0)
+    top = round(max_lag_s / dt_s)
+    lags = np.arange(-top, top + 1)
+    width = m.shape[1]
+    dots = np.stack(
+        [
+            np.zeros(m.shape[0])
+            if abs(j) >= width
+            else np.sum(m[:, j:] * p[:, : width - j], axis=1)
+            if j >= 0
+            else np.sum(m[:, : width + j] * p[:, -j:], axis=1)
+            for j in lags.tolist()
+        ],
+        axis=1,
+    )  # fmt: skip; lag j pairs flight sample i + j with prediction sample i
+    m2 = np.concatenate((np.zeros((m.shape[0], 1)), np.cumsum(m**2, axis=1)), axis=1)
+    p2 = np.concatenate((np.zeros((p.shape[0], 1)), np.cumsum(p**2, axis=1)), axis=1)
+    rows = np.arange(m.shape[0])[:, None]
+    a = np.abs(lags)[None, :]
+    nn = n[:, None]
+    fits = a <= np.minimum(top, nn - 1)
+    ka, kb = np.clip(nn - a, 0, None), np.minimum(a, nn)
+    ahead = lags[None, :] >= 0
+    m_norm = np.sqrt(np.where(ahead, m2[rows, nn] - m2[rows, kb], m2[rows, ka]))
+    p_norm = np.sqrt(np.where(ahead, p2[rows, ka], p2[rows, nn] - p2[rows, kb]))
+    norm = m_norm * p_norm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scores = np.where(fits & (norm > 0), dots / np.where(norm > 0, norm, 1.0), -np.inf)
+    best = lags[np.argmax(scores, axis=1)] * dt_s
+    flat = ~np.any(m != 0, axis=1) | ~np.any(p != 0, axis=1)
+    return np.where(flat, 0.0, best).astype(np.float64)

@@ -21,6 +21,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from overplot.lti.statespace import FloatArray
+from overplot.telemetry.rows import row_median
 from overplot.telemetry.spikes import MAD_TO_SIGMA
 
 SECOND_DIFFERENCE_GAIN = math.sqrt(6.0)
@@ -44,15 +46,26 @@ MIN_SAMPLES = 8
 def noise_rms(trace: ArrayLike) -> float:
     """The rms of the white noise on ``trace`` (module docstring); NaN samples are left out
     (the differences across them too), NaN when fewer than ``MIN_SAMPLES`` remain."""
-    x = np.asarray(trace, dtype=np.float64).reshape(-1)
-    d2 = x[2:] - 2.0 * x[1:-1] + x[:-2]
-    d2 = d2[np.isfinite(d2)]
-    if d2.size < MIN_SAMPLES - 2:
-        return math.nan
-    centre = float(np.median(d2))
-    scale = MAD_TO_SIGMA * float(np.median(np.abs(d2 - centre)))
-    inliers = d2[np.abs(d2 - centre) <= CLIP_SIGMA * scale] if scale > 0 else d2[d2 == centre]
-    return float(np.sqrt(np.mean(inliers**2))) / SECOND_DIFFERENCE_GAIN
+    return float(noise_rms_rows(np.asarray(trace, dtype=np.float64).reshape(1, -1))[0])
+
+
+def noise_rms_rows(traces: FloatArray) -> FloatArray:
+    """``noise_rms`` of each row of a 2-D array (NaN padding ends a shorter row)."""
+    x = np.asarray(traces, dtype=np.float64)
+    d2 = x[:, 2:] - 2.0 * x[:, 1:-1] + x[:, :-2]
+    finite = np.isfinite(d2)
+    centre = row_median(d2)
+    off = np.abs(d2 - centre[:, None])
+    scale = MAD_TO_SIGMA * row_median(off)
+    with np.errstate(invalid="ignore"):
+        inlier = finite & np.where(
+            (scale > 0)[:, None], off <= CLIP_SIGMA * scale[:, None], d2 == centre[:, None]
+        )
+    count = np.count_nonzero(inlier, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rms = np.sqrt(np.sum(np.where(inlier, d2, 0.0) ** 2, axis=1) / count)
+    enough = np.count_nonzero(finite, axis=1) >= MIN_SAMPLES - 2
+    return np.where(enough, rms, np.nan) / SECOND_DIFFERENCE_GAIN
 
 
 def excited(response: ArrayLike, noise: float) -> bool:

@@ -11,7 +11,7 @@ import numpy as np
 
 from overplot.compare.detectors import DIVERGENCE_HOLD_S, Event
 from overplot.compare.maneuver import Maneuver
-from overplot.compare.metrics import Agreement, agreement
+from overplot.compare.metrics import Agreement, agreement_rows
 from overplot.compare.session import PairedFrame
 from overplot.lti.card import Tolerance
 from overplot.lti.statespace import FloatArray
@@ -47,20 +47,46 @@ def score_arrays(
     """``score`` of a span given as arrays: per channel the flight (measured minus trim),
     per source and channel the prediction, NaN where there was none (what ``score`` and the
     batch path, ``compare.batch``, both judge)."""
-    out: dict[str, dict[str, Agreement]] = {}
-    for source, per in predicted.items():
-        per_channel = {}
-        for channel, prediction in per.items():
-            if not np.any(np.isfinite(prediction)):
-                continue
-            per_channel[channel] = agreement(
-                flight[channel],
-                prediction,
-                dt_s=dt_s,
-                tolerance=tolerances.get(channel),
-                hold_s=hold_s,
-            )
-        out[source] = per_channel
+    size = next(iter(flight.values())).size if flight else 0
+    return score_spans(
+        flight, predicted, [(0, size)], tolerances=tolerances, dt_s=dt_s, hold_s=hold_s
+    )[0]
+
+
+def score_spans(
+    flight: Mapping[str, FloatArray],
+    predicted: Mapping[str, Mapping[str, FloatArray]],
+    spans: Sequence[tuple[int, int]],
+    *,
+    tolerances: Mapping[str, Tolerance],
+    dt_s: float,
+    hold_s: float = DIVERGENCE_HOLD_S,
+) -> list[dict[str, dict[str, Agreement]]]:
+    """``score_arrays`` of each span ``(first, end)`` of the arrays, every span, source and
+    channel one row of a single ``agreement_rows`` call."""
+    width = max((b - a for a, b in spans), default=0)
+    keys: list[tuple[int, str, str]] = []
+    rows_m: list[FloatArray] = []
+    rows_p: list[FloatArray] = []
+    for index, (a, b) in enumerate(spans):
+        for source, per in predicted.items():
+            for channel, prediction in per.items():
+                if not np.any(np.isfinite(prediction[a:b])):
+                    continue
+                keys.append((index, source, channel))
+                rows_m.append(flight[channel][a:b])
+                rows_p.append(prediction[a:b])
+    out: list[dict[str, dict[str, Agreement]]] = [{s: {} for s in predicted} for _ in spans]
+    if not keys:
+        return out
+    m = np.full((len(keys), width), np.nan)
+    p = np.full((len(keys), width), np.nan)
+    for r, (x, y) in enumerate(zip(rows_m, rows_p, strict=True)):
+        m[r, : x.size], p[r, : y.size] = x, y
+    tol = [tolerances.get(c) for _, _, c in keys]
+    found = agreement_rows(m, p, dt_s=dt_s, tolerances=tol, hold_s=hold_s)
+    for (index, source, channel), scored in zip(keys, found, strict=True):
+        out[index][source][channel] = scored
     return out
 
 

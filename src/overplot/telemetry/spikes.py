@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from overplot.lti.statespace import FloatArray
+from overplot.telemetry.rows import finite_sorted, row_median, row_percentile
 
 THRESHOLD_SIGMA = 6.0
 """How many robust standard deviations make a spike (Gaussian noise: about 2e-9 per sample)."""
@@ -53,7 +54,9 @@ MAX_PASSES = 10
 def leave_one_out_residual(y: FloatArray) -> FloatArray:
     """``y[k]`` minus the cubic through ``y[k-2], y[k-1], y[k+1], y[k+2]``; NaN at the ends."""
     residual = np.full(y.shape, np.nan)
-    residual[2:-2] = y[2:-2] - (-y[:-4] + 4.0 * y[1:-3] + 4.0 * y[3:-1] - y[4:]) / 6.0
+    residual[..., 2:-2] = (
+        y[..., 2:-2] - (-y[..., :-4] + 4.0 * y[..., 1:-3] + 4.0 * y[..., 3:-1] - y[..., 4:]) / 6.0
+    )  # each row of a 2-D array on its own
     return residual
 
 
@@ -61,13 +64,13 @@ def _departs_and_returns(y: FloatArray, residual: FloatArray, ratio: float) -> N
     """Where ``y[k]`` jumps from both neighbours in its residual's direction by more than
     ``ratio`` times the neighbours' own steps outward."""
     result = np.zeros(y.shape, dtype=bool)
-    centre = y[2:-2]
-    before, after = centre - y[1:-3], centre - y[3:-1]
-    outward = np.maximum(np.abs(y[1:-3] - y[:-4]), np.abs(y[4:] - y[3:-1]))
-    sign = np.sign(residual[2:-2])
+    centre = y[..., 2:-2]
+    before, after = centre - y[..., 1:-3], centre - y[..., 3:-1]
+    outward = np.maximum(np.abs(y[..., 1:-3] - y[..., :-4]), np.abs(y[..., 4:] - y[..., 3:-1]))
+    sign = np.sign(residual[..., 2:-2])
     jump = np.minimum(sign * before, sign * after)
     with np.errstate(invalid="ignore"):
-        result[2:-2] = jump > ratio * outward
+        result[..., 2:-2] = jump > ratio * outward
     return result
 
 
@@ -80,30 +83,51 @@ def find_spikes(
 ) -> NDArray[np.bool_]:
     """Which samples of the trace ``y`` are spikes (module docstring). NaN samples are
     ignored and never reported."""
-    trace = np.array(y, dtype=np.float64).reshape(-1)
+    trace = np.array(y, dtype=np.float64).reshape(1, -1)
+    found = spike_rows(
+        trace,
+        threshold_sigma=threshold_sigma,
+        floor_fraction=floor_fraction,
+        return_ratio=return_ratio,
+    )
+    return found[0]  # type: ignore[no-any-return]
+
+
+def spike_rows(
+    traces: FloatArray,
+    *,
+    threshold_sigma: float = THRESHOLD_SIGMA,
+    floor_fraction: float = FLOOR_FRACTION,
+    return_ratio: float = RETURN_RATIO,
+) -> NDArray[np.bool_]:
+    """``find_spikes`` of each row of a 2-D array (NaN padding ends a shorter row), all rows
+    at once: a pass that finds nothing in a row leaves it as it was."""
+    trace = np.array(traces, dtype=np.float64)
     spikes = np.zeros(trace.shape, dtype=bool)
-    finite = trace[np.isfinite(trace)]
-    if finite.size < 8:
+    ordered, count = finite_sorted(trace)
+    active = count >= 8
+    if not active.any():
         return spikes
-    spread = float(np.percentile(finite, 99.5) - np.percentile(finite, 0.5))
+    spread = row_percentile(ordered, count, 99.5) - row_percentile(ordered, count, 0.5)
     for _ in range(MAX_PASSES):
         residual = leave_one_out_residual(trace)
         judged = np.isfinite(residual)
-        if not np.any(judged):
-            break
-        values = residual[judged]
-        scale = MAD_TO_SIGMA * float(np.median(np.abs(values - np.median(values))))
-        limit = max(threshold_sigma * scale, floor_fraction * spread)
+        centre = row_median(residual)
+        scale = MAD_TO_SIGMA * row_median(np.abs(residual - centre[:, None]))
+        limit = np.maximum(threshold_sigma * scale, floor_fraction * spread)
         size = np.where(judged, np.abs(residual), 0.0)
-        padded = np.pad(size, 2)
+        padded = np.pad(size, ((0, 0), (2, 2)))
+        width = size.shape[1]
         neighbourhood = np.max(
-            np.stack([padded[i : i + size.size] for i in range(5)]), axis=0
+            np.stack([padded[:, i : i + width] for i in range(5)]), axis=0
         )  # the largest |residual| within two samples each side
-        found = (
-            (size > limit)
-            & (size >= neighbourhood)
-            & _departs_and_returns(trace, residual, return_ratio)
-        )
+        with np.errstate(invalid="ignore"):
+            found = (
+                (active & judged.any(axis=1))[:, None]
+                & (size > limit[:, None])
+                & (size >= neighbourhood)
+                & _departs_and_returns(trace, residual, return_ratio)
+            )
         if not np.any(found):
             break
         spikes |= found
