@@ -46,7 +46,7 @@ from overplot.lti.statespace import FloatArray
 from overplot.telemetry.frame import Frame
 
 INIT_WINDOW_S = 0.5  # replay's initialize: the mean over the half second up to the frame
-FIRST_TICKS = 4096  # a segment's first look ahead (doubled until its end is found)
+FIRST_TICKS = 1024  # a segment's first look ahead, 25.6 s at 40 Hz (doubled until its end)
 
 
 class NotBatchableError(Exception):
@@ -140,10 +140,9 @@ def batch_replay(
         span = np.arange(max(0, k0 - history + 1), k0 + 1)
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
         trim_names = [n for n in flight.names if n in wanted]
-        trim = {n: float(np.nanmean(columns[n][span])) for n in trim_names}
-        window = np.vstack([columns[n][span] for n in trim_names]) if trim_names else None
-        rms = noise_rms_rows(window).tolist() if window is not None else []
-        noise = {n: float(r) for n, r in zip(trim_names, rms, strict=True)}
+        window = flight.values[span][:, [flight.names.index(n) for n in trim_names]].T
+        trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
+        noise = dict(zip(trim_names, noise_rms_rows(window).tolist(), strict=True))
         segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
         segment.noise = noise
         segment.surface_noise = surface_noise(

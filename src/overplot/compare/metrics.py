@@ -256,17 +256,11 @@ def _lag_rows(
     top = round(max_lag_s / dt_s)
     lags = np.arange(-top, top + 1)
     width = m.shape[1]
-    dots = np.stack(
-        [
-            np.zeros(m.shape[0])
-            if abs(j) >= width
-            else np.sum(m[:, j:] * p[:, : width - j], axis=1)
-            if j >= 0
-            else np.sum(m[:, : width + j] * p[:, -j:], axis=1)
-            for j in lags.tolist()
-        ],
-        axis=1,
-    )  # fmt: skip; lag j pairs flight sample i + j with prediction sample i
+    # every lag's dot product at once, by FFT cross-correlation: the flight against the
+    # prediction, both zero-padded past the largest lag so that no product wraps around
+    size = 1 << max(1, int(width + top)).bit_length()
+    spectrum = np.fft.rfft(m, size, axis=1) * np.conj(np.fft.rfft(p, size, axis=1))
+    dots = np.fft.irfft(spectrum, size, axis=1)[:, lags % size]  # k: sum of m[i + k] p[i]
     m2 = np.concatenate((np.zeros((m.shape[0], 1)), np.cumsum(m**2, axis=1)), axis=1)
     p2 = np.concatenate((np.zeros((p.shape[0], 1)), np.cumsum(p**2, axis=1)), axis=1)
     rows = np.arange(m.shape[0])[:, None]

@@ -118,9 +118,9 @@ def spike_rows(
         size = np.where(judged, np.abs(residual), 0.0)
         padded = np.pad(size, ((0, 0), (2, 2)))
         width = size.shape[1]
-        neighbourhood = np.max(
-            np.stack([padded[:, i : i + width] for i in range(5)]), axis=0
-        )  # the largest |residual| within two samples each side
+        neighbourhood = size.copy()  # the largest |residual| within two samples each side
+        for i in (0, 1, 3, 4):
+            np.maximum(neighbourhood, padded[:, i : i + width], out=neighbourhood)
         with np.errstate(invalid="ignore"):
             found = (
                 (active & judged.any(axis=1))[:, None]
