@@ -60,18 +60,20 @@ def leave_one_out_residual(y: FloatArray) -> FloatArray:
     return residual
 
 
-def _departs_and_returns(y: FloatArray, residual: FloatArray, ratio: float) -> NDArray[np.bool_]:
-    """Where ``y[k]`` jumps from both neighbours in its residual's direction by more than
-    ``ratio`` times the neighbours' own steps outward."""
-    result = np.zeros(y.shape, dtype=bool)
-    centre = y[..., 2:-2]
-    before, after = centre - y[..., 1:-3], centre - y[..., 3:-1]
-    outward = np.maximum(np.abs(y[..., 1:-3] - y[..., :-4]), np.abs(y[..., 4:] - y[..., 3:-1]))
-    sign = np.sign(residual[..., 2:-2])
+def _departs_and_returns(
+    y: FloatArray, residual: FloatArray, ratio: float, row: NDArray[np.intp], k: NDArray[np.intp]
+) -> NDArray[np.bool_]:
+    """Whether ``y[row, k]`` (``k`` in 2..n-3) jumps from both neighbours in its residual's
+    direction by more than ``ratio`` times the neighbours' own steps outward."""
+    centre = y[row, k]
+    before, after = centre - y[row, k - 1], centre - y[row, k + 1]
+    outward = np.maximum(
+        np.abs(y[row, k - 1] - y[row, k - 2]), np.abs(y[row, k + 2] - y[row, k + 1])
+    )
+    sign = np.sign(residual[row, k])
     jump = np.minimum(sign * before, sign * after)
     with np.errstate(invalid="ignore"):
-        result[..., 2:-2] = jump > ratio * outward
-    return result
+        return jump > ratio * outward
 
 
 def find_spikes(
@@ -126,8 +128,9 @@ def spike_rows(
                 (active & judged.any(axis=1))[:, None]
                 & (size > limit[:, None])
                 & (size >= neighbourhood)
-                & _departs_and_returns(trace, residual, return_ratio)
             )
+        row, k = np.nonzero(found)  # the few candidates: is each a departure and return?
+        found[row, k] = _departs_and_returns(trace, residual, return_ratio, row, k)
         if not np.any(found):
             break
         spikes |= found
