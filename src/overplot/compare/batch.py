@@ -140,7 +140,8 @@ def batch_replay(
         span = np.arange(max(0, k0 - history + 1), k0 + 1)
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
         trim_names = [n for n in flight.names if n in wanted]
-        window = flight.values[span][:, [flight.names.index(n) for n in trim_names]].T
+        picked = flight.values[span][:, [flight.names.index(n) for n in trim_names]]
+        window = np.ascontiguousarray(picked.T)  # rows: each channel's 1-D sums, bit for bit
         trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
         noise = dict(zip(trim_names, noise_rms_rows(window).tolist(), strict=True))
         segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
