@@ -30,8 +30,10 @@ def replayed(campaign_folder: Path, local_run: Path) -> dict[str, dict[str, Any]
 
 
 def _same(a: Any, b: Any) -> bool:
+    """Equal, floats to 1e-9 relative: the campaign's batch path equals the live path to its
+    rounding (tests/compare/test_batch.py), not bit for bit."""
     if isinstance(a, float) and isinstance(b, float):
-        return a == b or (math.isnan(a) and math.isnan(b))
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12) or (math.isnan(a) and math.isnan(b))
     return bool(a == b)
 
 
