@@ -178,7 +178,9 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
     assert float(shown[1]) == pytest.approx(gap_s, abs=0.051)
     assert killed_at < bus["last_gap_end"] <= back_at
     assert bus["missed"] == 0  # the stream lost nothing it held; the engine counted the rest
-    assert bus["engine"]["failed"] > 0
+    # the engine's count of what it could not publish arrives with its next status (4 a second)
+    until(lambda: status(address)["bus"]["engine"]["failed"] > 0, timeout_s=10,
+          say="the engine's failed publishes in the display's status")  # fmt: skip
     # the traces break over the outage rather than bridge it
     page.wait_for_function(
         "(t) => overplot.store.t.length && overplot.store.t.at(-1) > t",

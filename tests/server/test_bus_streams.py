@@ -109,7 +109,10 @@ def test_status_and_the_operators_actions_go_to_the_chosen_stream(
             socket_.recv(timeout=10)
     code, body = post(address, "api/initialize?stream=bravo")
     assert code == 403 and "needs the operator token" in body["error"]
-    assert get(address, "api/operator?stream=bravo", token=TOKEN) == (200, {"operator": True})
+    assert get(address, "api/operator?stream=bravo", token=TOKEN) == (
+        200,
+        {"operator": True, "engineer": True},
+    )
     code, body = post(address, "api/initialize?stream=bravo", token=TOKEN)
     assert code == 200 and body["initialized"] is True, body
     until(lambda: stream_status(address, "bravo")["initialized"], timeout_s=5,

@@ -36,13 +36,13 @@ def test_serve_announces_opens_both_receivers_and_stops(
     thread = threading.Thread(target=run, daemon=True)
     thread.start()
     deadline = time.monotonic() + 10
-    while not any("operator token" in line for line in lines) and time.monotonic() < deadline:
+    while not any(line.startswith("engineer:") for line in lines) and time.monotonic() < deadline:
         time.sleep(0.02)
     try:
         assert not failure, failure
         url = lines[0].split()[2]
         assert lines[0].startswith("overplot display: http://127.0.0.1:")
-        assert lines[-1] == "operator token: from OVERPLOT_OPERATOR_TOKEN"  # never echoed
+        assert "operator token: from OVERPLOT_OPERATOR_TOKEN" in lines  # never echoed
         assert not any("from-the-environment" in line for line in lines)
         with urllib.request.urlopen(url + "api/status", timeout=5) as answer:
             status: dict[str, Any] = json.loads(answer.read())

@@ -71,9 +71,9 @@ class ModeEstimate:
     rms: float
     overshoots: int
     pole_radps: float | None = None
-    at_bound: tuple[str, ...] = ()
     wn_sigma_radps: float | None = None
     zeta_sigma: float | None = None
+    at_bound: tuple[str, ...] = ()
 
     @property
     def wd_radps(self) -> float:

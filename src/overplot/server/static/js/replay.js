@@ -15,10 +15,9 @@ export class ReplayView {
     this.el = elements;
     this.body = body;
     this.store = new Store();
-    this.panels = [];
-    for (let i = 0; i < count; i++) {
-      this.panels.push(new Panel(i, elements.panels, { ...options, onChannel: () => {}, onFixed: () => {} }));
-    }
+    this.options = options;
+    this.count = count;
+    this.panels = [];  // made when a maneuver is first opened: a page that never opens one has none
     this.row = null;
     elements.close.addEventListener("click", () => this.close());
   }
@@ -28,6 +27,10 @@ export class ReplayView {
     const view = await answer.json();
     if (!answer.ok) throw new Error(view.error ?? `refused (${answer.status})`);
     this.row = row;
+    while (this.panels.length < this.count) {
+      this.panels.push(new Panel(this.panels.length, this.el.panels,
+        { ...this.options, onChannel: () => {}, onFixed: () => {} }));
+    }
     this.store.setSession(view.session);
     for (const frame of view.history.frames) this.store.add(frame);
     this.store.markers = [];
