@@ -131,7 +131,10 @@ def test_c_the_operators_initialize_goes_to_the_engine_and_needs_the_token(
     assert code == 403 and "a wrong operator token" in body["error"]
     assert status(address)["initialized"] is False
     assert get(address, "api/operator", token=TOKEN) == (200, {"operator": True, "engineer": True})
-    assert get(address, "api/operator", token="not-the-token") == (200, {"operator": False})
+    assert get(address, "api/operator", token="not-the-token") == (
+        200,
+        {"operator": False, "engineer": False},
+    )
     code, body = post(address, "api/initialize", token=TOKEN)
     assert code == 200 and body["initialized"] is True, body
     until(lambda: status(address)["initialized"], timeout_s=5, say="the engine's status says so")

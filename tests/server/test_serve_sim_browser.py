@@ -325,10 +325,14 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
     starts = {m: after["t"][after["maneuver"].index(m)] for m in (1, 2)}
     assert 5.0 <= starts[1] <= 5.3 and 18.0 <= starts[2] <= 18.15, starts
     # Before initialize the page holds the absolute values: the flight's, as float32, on the
-    # wire's decimals.
+    # wire's decimals (the columns the telemetry carries; the server's own surface rates are
+    # tested against central differences in test_server_derived).
     assert len(before["t"]) >= 60 and before["t"][0] == 0.0, before["t"][:3]
+    carried = set(next(iter(flight.values())))
     for k, t_s in enumerate(before["t"]):
         for channel, column in before["flight"].items():
+            if channel not in carried:
+                continue
             expected = round(as_carried(flight[round(t_s, 6)][channel]), DECIMALS)
             assert column[k] == expected, (t_s, channel, column[k], expected)
     # The trim is the mean of the flight over the window before initialize.
@@ -352,6 +356,8 @@ def test_ch10_from_sim_overplots_live_in_the_browser(
     assert missing <= skipped, f"{missing} frames missing, {skipped} skipped by the server"
     for k, t_s in enumerate(times):
         for channel, column in after["flight"].items():
+            if channel not in carried:
+                continue
             expected = as_carried(flight[round(t_s, 6)][channel]) - after["trim"][channel]
             assert abs(column[k] - expected) <= 2 * WIRE + 1e-9, (t_s, channel, column[k])
     # the linear prediction follows the doublets: it moves, and stays near the flight

@@ -144,7 +144,7 @@ def test_a_viewer_without_the_token_cannot_initialize(viewers: Viewers, running:
     page.fill("#token", "not-the-token")
     page.click("#token-form button")
     page.wait_for_function(
-        "() => document.getElementById('message').textContent.includes('not the operator token')"
+        "() => document.getElementById('message').textContent.includes(`not an operator's or engineer's token`)"
     )
     assert page.locator("#initialize").is_disabled()
     assert running.status()["initialized"] is False

@@ -36,7 +36,9 @@ export class Cursors {
   // A chart's click: A, or B with shift, at the time under the pointer.
   attach(u) {
     u.over.addEventListener("click", (event) => {
-      this.set(event.shiftKey ? "B" : "A", u.posToVal(event.offsetX, "x"));
+      // from the chart's own left edge: ``offsetX`` is the target's, a child drawn over it
+      const x = event.clientX - u.over.getBoundingClientRect().left;
+      this.set(event.shiftKey ? "B" : "A", u.posToVal(x, "x"));
     });
   }
 
