@@ -371,7 +371,7 @@ def kinds_per_s(bus: str, seconds: float) -> dict[str, float]:
 
     import nats
 
-    from overplot.server.bus_subjects import every_kind, kind_of
+    from overplot.bus.subjects import every_kind, kind_of
 
     async def count() -> dict[str, float]:
         client = await nats.connect(bus)
