@@ -30,6 +30,7 @@ from overplot.paths import write_file
 PDF_NAME = "campaign.pdf"
 PNG_FOLDER = "png"
 FLAGGED = "#d00000"
+LABEL_STEP = 0.14  # of the axes' height: a flagged label (up to three lines of 7 pt) and a gap
 TITLES = {"short_period": "Short period", "dutch_roll": "Dutch roll", "roll": "Roll subsidence"}
 LABELS = {"mach": "Mach", "qbar_psf": "dynamic pressure, psf", "alt_ft": "altitude, ft"}
 
@@ -93,6 +94,7 @@ def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
             label="linear model, next points",
         )
     if not frequency:
+        stacked = 0  # flagged labels, from the top right down: next points often share a Mach
         for n in nexts:
             colour = FLAGGED if n.flagged else TRACE_COLOURS["flight"]
             spread = abs(n.predicted - n.bound)
@@ -109,13 +111,15 @@ def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
                 ax.annotate(
                     f"{n.testpoint}: predicted {n.predicted:.3f}\n{n.why.replace('; ', chr(10))}",
                     (n.x, n.bound),
-                    xytext=(-14, 0),
-                    textcoords="offset points",
+                    xytext=(0.98, 0.97 - LABEL_STEP * stacked),
+                    textcoords="axes fraction",
                     ha="right",
-                    va="center",
+                    va="top",
+                    arrowprops={"arrowstyle": "-", "color": FLAGGED, "lw": 0.6},
                     color=FLAGGED,
                     fontsize=7,
                 )
+                stacked += 1
         limit = nexts[0].limit if nexts else None
         if limit is not None:
             ax.axhline(limit, color=FLAGGED, lw=0.8, ls=":", label=f"requirement {limit:g}")
