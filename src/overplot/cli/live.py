@@ -14,7 +14,7 @@ from overplot.compare.maneuver import MAX_MANEUVER_S
 
 if TYPE_CHECKING:
     from overplot.bank.bank import ModelBank
-    from overplot.server.live import SessionFactory
+    from overplot.server.live_options import SessionFactory
     from overplot.telemetry.channel_map import ChannelMap
 
 

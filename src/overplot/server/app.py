@@ -52,7 +52,8 @@ from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, 
 from overplot.server.display import Display, DisplaySet, display_of, stream_entry
 from overplot.server.fanout import Broadcaster
 from overplot.server.history_routes import ROUTES as HISTORY_ROUTES
-from overplot.server.live import LiveOptions, LiveSession
+from overplot.server.live import LiveSession
+from overplot.server.live_options import LiveOptions
 from overplot.server.messages import RequestError
 from overplot.server.page_routes import ROUTES as PAGE_ROUTES
 from overplot.server.reports import list_reports, report_path

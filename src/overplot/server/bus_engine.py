@@ -44,7 +44,8 @@ from overplot.server import incoming, messages
 from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
 from overplot.server.display import is_engineer, is_operator
 from overplot.server.fanout import Broadcaster
-from overplot.server.live import LiveOptions, LiveSession
+from overplot.server.live import LiveSession
+from overplot.server.live_options import LiveOptions
 from overplot.server.messages import RequestError
 from overplot.server.run import open_receivers, play_file
 from overplot.server.telemetry_stats import TelemetryStats

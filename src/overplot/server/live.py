@@ -29,21 +29,21 @@ import logging
 from collections.abc import Callable, Mapping
 from concurrent.futures import Future
 from pathlib import Path
-from typing import Any, TypedDict
+from typing import Any
 
 from overplot.bank.bank import ModelBank
 from overplot.channels import STANDARD_CHANNELS, Schema
 from overplot.compare import replay
 from overplot.compare.maneuver import ManeuverState
 from overplot.compare.replay import Engine, ManeuverResult, TrimWatcher, wants_initialize
-from overplot.compare.session import ComparisonSession, PairedFrame
-from overplot.lti.card import ModelCard
+from overplot.compare.session import PairedFrame
 from overplot.pool import DataPool, Subscription
 from overplot.record import MarkerEntry, MetaEntry, Recorder
 from overplot.report import from_result
 from overplot.server import messages
 from overplot.server.derived_columns import DerivedColumns
 from overplot.server.fanout import Broadcaster
+from overplot.server.live_options import SessionFactory
 from overplot.server.maneuver_history import ManeuverHistory
 from overplot.server.markers import Markers
 from overplot.server.messages import RequestError
@@ -57,19 +57,7 @@ from overplot.telemetry.frame import Frame
 
 log = logging.getLogger(__name__)
 
-SessionFactory = Callable[[Mapping[str, ModelCard]], ComparisonSession]
 PRIME_S = 2.0  # frames a newly selected test point's session is given from the pool's history
-
-
-class LiveOptions(TypedDict, total=False):
-    """The live session's options that ``create_app`` and ``serve`` pass on (``LiveSession``
-    says what each means and its default)."""
-
-    testpoint: str | None
-    auto_initialize: bool
-    record_dir: Path | None
-    make_session: SessionFactory
-    on_maneuver: Callable[[ManeuverResult], None] | None
 
 
 class LiveSession:

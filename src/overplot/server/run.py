@@ -38,7 +38,7 @@ from overplot.errors import DecodeError
 from overplot.pool import DataPool
 from overplot.server.app import create_app
 from overplot.server.display import Display
-from overplot.server.live import LiveOptions
+from overplot.server.live_options import LiveOptions
 from overplot.server.telemetry_stats import Source, TelemetryStats
 from overplot.server.tokens import (
     ENGINEER_TOKEN_ENV,
