@@ -33,6 +33,7 @@ from nats.errors import TimeoutError as NatsTimeout
 from nats.js.api import ConsumerConfig, DeliverPolicy
 from nats.js.client import JetStreamContext
 from nats.js.errors import NotFoundError
+from starlette.applications import Starlette
 
 from overplot.bus.link import BusDeniedError, BusLink
 from overplot.bus.subjects import (
@@ -276,13 +277,23 @@ def serve_bus(
         link = BusLink(url, name=f"overplot-display-{stream}", announce=announce)
         await link.connect()
         display = follower_display(link, stream, report_dir)
-        server = DisplayServer(build_app(display), host=host, port=port, announce=announce)
-        try:
-            await server.start()
-            announce(f"overplot display: {server.url} (watch)")
-            announce(f"bus: stream {stream} on {url}; the operator's token goes to its engine")
-            await server.wait()
-        finally:
-            await link.close()
+        shown = f"bus: stream {stream} on {url}; the operator's token goes to its engine"
+        await serve_until_stopped(link, build_app(display), host, port, announce, shown)
 
     asyncio.run(main())
+
+
+async def serve_until_stopped(
+    link: BusLink, app: Starlette, host: str, port: int, announce: Callable[[str], None],
+    shown: str,
+) -> None:  # fmt: skip
+    """``app`` served on ``host:port`` until Ctrl-C (its address, then ``shown``, announced),
+    then the bus's ``link`` closed: the end of every ``serve --bus``."""
+    server = DisplayServer(app, host=host, port=port, announce=announce)
+    try:
+        await server.start()
+        announce(f"overplot display: {server.url} (watch)")
+        announce(shown)
+        await server.wait()
+    finally:
+        await link.close()

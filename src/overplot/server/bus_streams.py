@@ -22,10 +22,9 @@ from nats.errors import Error as NatsError
 from overplot.bus.link import BusLink
 from overplot.bus.subjects import STREAM_PREFIX, stream_name, stream_of
 from overplot.server.app import build_app, start, stop
-from overplot.server.bus_display import follower_display
+from overplot.server.bus_display import follower_display, serve_until_stopped
 from overplot.server.display import Display, stream_entry
 from overplot.server.messages import RequestError
-from overplot.server.run import DisplayServer
 
 log = logging.getLogger(__name__)
 
@@ -146,14 +145,8 @@ def serve_streams(
         displays = BusStreams(link, streams, report_dir=report_dir, announce=announce)
         if displays.every:
             await displays.discover()
-        server = DisplayServer(build_app(displays), host=host, port=port, announce=announce)
-        try:
-            await server.start()
-            announce(f"overplot display: {server.url} (watch)")
-            shown = "every stream" if displays.every else "streams " + ", ".join(displays.displays)
-            announce(f"bus: {shown} on {url}; the operator's token goes to each one's engine")
-            await server.wait()
-        finally:
-            await link.close()
+        which = "every stream" if displays.every else "streams " + ", ".join(displays.displays)
+        shown = f"bus: {which} on {url}; the operator's token goes to each one's engine"
+        await serve_until_stopped(link, build_app(displays), host, port, announce, shown)
 
     asyncio.run(main())
