@@ -22,8 +22,11 @@ Over the bus (issue 17, a control room: every page on its own workstation): nats
 browser page on the first: its datagram -> drawn; then 100 headless viewers on the first
 display server, and its CPU. All on 127.0.0.1; the ratios are against the in-process
 figures of the same run. Targets: the page's p95 <= 50 ms, the bus adds <= 5 ms to the
-in-process page's p95, 100 viewers' p95 <= 50 ms. The five browsers on one machine (issue
-7's target) are retired: their row is measured last, labelled so.
+in-process page's p95, 100 viewers' p95 <= 50 ms. What the bus adds is measured like for
+like: the in-process page also with as many headless viewers (90) on its one server as the
+bus's three servers carry, and alone against the bus's page alone; the 90 viewers' own CPU
+shares the two cores with the servers and the browser either way. The five browsers on one
+machine (issue 7's target) are retired: their row is measured last, labelled so.
 
 Run: ``make bench`` (needs /usr/bin/chromium, /usr/sbin/nats-server and ``make uplot``);
 ``python bench/bench_display.py --quick`` for a short run (a few seconds a row, windows
@@ -392,6 +395,22 @@ def kinds_per_s(bus: str, seconds: float) -> dict[str, float]:
 
 
 # -- the two set-ups ---------------------------------------------------------------------
+def measure_crowded(
+    browser: Any, url: str, pid: int, count: int, log: Path, timing: Timing
+) -> dict[str, Any]:
+    """One page on the server at ``url`` while ``count`` headless viewers also take its
+    frames: the in-process twin of the bus's page with its 3x30 (the same viewers' CPU on
+    the machine, all on the one server)."""
+    crowd = headless(url, count, log)
+    try:
+        for viewers in crowd:
+            viewers.say("reset")
+        return measure(browser, url, pid, 1, timing)
+    finally:
+        for viewers in crowd:
+            viewers.stop()
+
+
 def in_process(folder: Path, browser: Any, timing: Timing, *, retired: bool) -> dict[str, Any]:
     """The server with its engine in one process (``--serve``), fed by the sender: no viewer,
     one page, the headless viewers, and (``retired``) five pages."""
@@ -408,6 +427,8 @@ def in_process(folder: Path, browser: Any, timing: Timing, *, retired: bool) -> 
         initialize(url)
         out: dict[str, Any] = {"idle_cpu": cpu_pct([server.pid], timing.measure_s)[0]}
         out["one"] = measure(browser, url, server.pid, 1, timing)
+        out["loaded"] = measure_crowded(browser, url, server.pid, DISPLAYS * HEADLESS_EACH,
+                                        folder / "crowd-in-process", timing)  # fmt: skip
         out["many"] = measure_headless(url, server.pid, HEADLESS_ONE,
                                        folder / "viewers-in-process", timing)  # fmt: skip
         if retired:
@@ -526,7 +547,9 @@ def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
         40.0, digits=1)  # fmt: skip
     page_rows("bus, 1 page alone", bus["alone"], one, "in process")
     loaded = f"bus, 1 page, {DISPLAYS}x{HEADLESS_EACH} headless"
-    page_rows(loaded, bus["loaded"], one, "in process")
+    page_rows(f"in process, 1 page, {DISPLAYS * HEADLESS_EACH} headless", local["loaded"], one,
+              "1 page")  # fmt: skip
+    page_rows(loaded, bus["loaded"], local["loaded"], "in process with as many")
     crowd = bus["crowd"]
     row(f"sent -> decoded p95, {DISPLAYS}x{HEADLESS_EACH} headless on the bus (ms) vs the "
         "in-process page in page", p(crowd["latency"], 95), p(one["receive"], 95))  # fmt: skip
@@ -546,8 +569,10 @@ def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
             m["viewers_cpu"], base["viewers_cpu"], digits=1)  # fmt: skip
     if "five" in local:
         page_rows("RETIRED target (issue 7): 5 pages in process", local["five"], one, "1 page")
-    page95, one95 = p(bus["loaded"]["draw"], 95), p(one["draw"], 95)
-    added = page95 - one95
+    # what the bus adds, like for like: the same page, the same viewers on the machine
+    page95 = p(bus["loaded"]["draw"], 95)
+    added = page95 - p(local["loaded"]["draw"], 95)
+    added_alone = p(bus["alone"]["draw"], 95) - p(one["draw"], 95)
     many95 = p(bus["many"]["latency"], 95)
 
     def met(ok: bool) -> str:
@@ -564,7 +589,9 @@ def report(local: dict[str, Any], bus: dict[str, Any], timing: Timing) -> None:
     print(f"bus missed (stream sequences never delivered to the first display): {bus['missed']}")
     print(f"targets: page p95 drawn <= 50 ms over the bus with {DISPLAYS}x{HEADLESS_EACH} headless "
           f"({page95:.1f} ms: {met(page95 <= 50)}); the bus adds <= 5 ms to the in-process "
-          f"page's p95 ({added:+.1f} ms: {met(added <= 5)}); {HEADLESS_ONE} headless on one "
+          f"page's p95 (with {DISPLAYS * HEADLESS_EACH} headless either way {added:+.1f} ms: "
+          f"{met(added <= 5)}; the page alone either way {added_alone:+.1f} ms: "
+          f"{met(added_alone <= 5)}); {HEADLESS_ONE} headless on one "
           f"display server p95 <= 50 ms ({many95:.1f} ms: {met(many95 <= 50)}), its CPU "
           f"{bus['many']['cpu_pct']:.1f} % of one core")  # fmt: skip
 
