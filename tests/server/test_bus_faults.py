@@ -6,9 +6,10 @@ chromium where the page is what is checked):
   nothing happened; the restarted one fills its windows from the stream's history, frames from
   before its restart, as the other display showed them;
 - nats-server killed and restarted (same port, same store): the engine records every frame
-  the simulator sent; the page says "BUS LOST" while the bus is down and resumes by itself;
-  the outage is marked: ``bus.last_gap_s`` in ``/api/status``, "bus gap N s" on the page and
-  a break in the traces;
+  the simulator sent and publishes what it held for the bus once it is back, so the display's
+  history holds every frame; the page says "BUS LOST" while the bus is down and resumes by
+  itself; the outage is marked: ``bus.last_gap_s`` in ``/api/status``, "bus gap N s" on the
+  page;
 - the engine killed: the data age grows (the status's ``bus.lag_s`` and the page's), the page
   says STALE; an engine started again on the stream begins a new epoch at the displays and
   its frames flow;
@@ -177,26 +178,12 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
     assert restarted_at - killed_at - 0.1 <= gap_s <= back_at - killed_at
     assert float(shown[1]) == pytest.approx(gap_s, abs=0.051)
     assert killed_at < bus["last_gap_end"] <= back_at
-    assert bus["missed"] == 0  # the stream lost nothing it held; the engine counted the rest
-    # the engine's count of what it could not publish arrives with its next status (4 a second)
-    until(lambda: status(address)["bus"]["engine"]["failed"] > 0, timeout_s=10,
-          say="the engine's failed publishes in the display's status")  # fmt: skip
-    # the traces break over the outage rather than bridge it
-    page.wait_for_function(
-        "(t) => overplot.store.t.length && overplot.store.t.at(-1) > t",
-        arg=0.0,
-        timeout=PAGE_WAIT_MS,
-    )
-    around: list[list[float]] = page.evaluate(
-        """() => overplot.store.flight[0].flatMap((v, i) => v === null
-            ? [[overplot.store.t[i - 1], overplot.store.t[i + 1]]] : [])"""
-    )
-    # a page that fell behind is sent the newest frames (fan-out), and breaks there too
-    outages = [(a, b) for a, b in around if b - a >= 1.0]
-    assert len(outages) == 1, around
-    ((before, after),) = outages  # the sim's clock runs in real time: the span lost is the outage
-    assert restarted_at - killed_at - 0.5 <= after - before <= back_at - killed_at + 0.5
-
+    assert bus["missed"] == 0  # the stream lost nothing it held
+    # the engine held what it could not publish and published it when the bus was back:
+    # its next status (4 a second) says how many came late, and that none was lost
+    until(lambda: status(address)["bus"]["engine"]["delayed"] > 0, timeout_s=10,
+          say="the engine's late publishes in the display's status")  # fmt: skip
+    assert status(address)["bus"]["engine"]["failed"] == 0
     assert flying.process.wait(60) == 0  # the rest of the flight
     time.sleep(1.0)  # the last datagrams reach the engine
     assert engine.stop() == 0
@@ -205,6 +192,13 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
     (folder,) = [p for p in (tmp_path / "rec").iterdir() if p.is_dir()]
     recorded = read_recording(folder).frames["t"]
     assert len(sent) >= 12 * 40 and list(recorded) == pytest.approx(sent, abs=1e-6)
+    # the display filled the gap from the stream: its history (what a page opened now is
+    # sent) holds every frame the engine took, the outage's too, in order
+    with connect(address.replace("http", "ws") + "ws") as socket_:
+        first = [socket_.recv(timeout=10) for _ in range(2)]
+    assert json.loads(first[0])["type"] == "session"
+    history = [f["src"] for f in json.loads(first[1])["frames"]]
+    assert history == [round(t_s, 6) for t_s in sent]
 
 
 def test_c_the_engine_killed_the_pages_go_stale_and_a_new_engine_resumes(

@@ -51,14 +51,19 @@ def frames_of(url: str, stream: str) -> list[bytes]:
     return [data for kind, data in published(url, stream) if kind in ("frames", "paired")]
 
 
-def test_every_stream_is_found_and_listed_with_its_test_point(running: dict[str, Any]) -> None:
+def test_every_stream_is_found_and_listed_with_its_test_point(
+    running: dict[str, Any], bank: ModelBank
+) -> None:
     # before any engine: no stream, and nothing to show yet
     assert running["early"]["streams"] == (200, {"streams": [], "default": None})
     code, body = running["early"]["status"]
     assert code == 503 and body == {"error": "no stream on the bus yet"}
     lines = running["every_process"].lines
     assert {"bus: stream alpha found", "bus: stream bravo found"} <= set(lines)
-    listed = [{"stream": name, "testpoint": tp, "live": True} for name, tp in STREAMS.items()]
+    aircraft = {e["testpoint"]: e["aircraft"] for e in bank.entries}  # the bank's own
+    listed = [{"stream": name, "testpoint": tp, "aircraft": aircraft[tp], "live": True}
+              for name, tp in STREAMS.items()]  # fmt: skip
+    assert all(listed_["aircraft"] for listed_ in listed)
     for address in (running["every"], running["two"]):
         assert get(address, "api/streams") == (200, {"streams": listed, "default": "alpha"})
 

@@ -4,13 +4,14 @@ subjects one a kind of viewer message, and the engine's control requests.
 - ``overplot.<stream>.<kind>`` for each of ``KINDS``: the viewer messages the engine's
   ``ViewerFeed`` emits (``session``, ``frames`` before a model tick, ``paired`` with one,
   ``events``, ``hardcopies`` the quick look of a printed maneuver, ``markers`` the engineers'
-  markers), ``maneuvers`` (reserved),
+  markers), ``maneuvers`` the engine's maneuver history (``server/bus_maneuvers.py``),
   ``status`` the engine's half of ``/api/status``, and ``raw`` every telemetry frame the
   engine took, as the overplot datagram (schema announcements among them: ``bus.replay``);
   kept in the stream ``OVERPLOT_<STREAM>`` for ``HISTORY_S``.
 - ``overplot.<stream>.control.<action>``, one an operator's action (``server/control.py``
   lists them; the engine refuses one it does not know): requests to the engine, answered,
-  never stored (the stream's subjects are one token deep, these are two).
+  never stored (the stream's subjects are one token deep, these are two); and
+  ``overplot.<stream>.query.<what>``, questions any display may ask (a maneuver's traces).
 """
 
 from __future__ import annotations
@@ -79,6 +80,13 @@ def stream_of(subject_name: str) -> str | None:
     if len(parts) < 3 or parts[0] != "overplot" or not _NAME.match(parts[1]):
         return None
     return parts[1]
+
+
+def query_subject(stream: str, what: str) -> str:
+    """A question any display may ask the engine (``overplot.<stream>.query.<what>``)."""
+    if what != "*" and not _NAME.match(what):
+        raise ValueError(f"query {what!r} cannot be a subject token")
+    return f"overplot.{check_stream(stream)}.query.{what}"
 
 
 def control_subject(stream: str, action: str) -> str:

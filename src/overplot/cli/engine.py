@@ -55,6 +55,12 @@ def engine(
     token: TokenOpt = None,
     engineer_token: EngineerTokenOpt = None,
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
+    no_reports: Annotated[
+        bool,
+        typer.Option(
+            "--no-reports", help="Print no hard copies (the quick looks are still published)."
+        ),
+    ] = False,
 ) -> None:
     """Run the comparison engine on live telemetry and publish it to the bus.
 
@@ -86,7 +92,7 @@ def engine(
             replay_speed=speed,
             operator_token=token,
             engineer_token=engineer_token,
-            report_dir=reports,
+            report_dir=None if no_reports else reports,
             testpoint=testpoint,
             record_dir=record,
             make_session=make_session,

@@ -40,12 +40,14 @@ from overplot.bus.subjects import (
     control_subject,
     every_kind,
     kind_of,
+    query_subject,
     stream_name,
     subject,
 )
 from overplot.pool import DataPool
 from overplot.server import messages
 from overplot.server.app import build_app
+from overplot.server.bus_maneuvers import MANEUVER, frames_of, listing_of
 from overplot.server.display import Display
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
@@ -60,7 +62,7 @@ REQUEST_TIMEOUT_S = 5.0
 RETRY_S = 1.0  # while the engine has not made its stream yet
 STATUS_INTERVAL_S = 0.25  # how often a display pushes the status to its viewers
 # taken first: the stream may hold them from long ago
-LATEST = ("session", "events", "markers", "status")
+LATEST = ("session", "events", "markers", "maneuvers", "status")
 
 
 class BusFollower:
@@ -78,6 +80,7 @@ class BusFollower:
         self._newest_frame_at: float | None = None  # the bus's timestamp, Unix s
         self._subscription: JetStreamContext.PushSubscription | None = None
         self._engine_at: float | None = None  # the bus's timestamp of its newest status, Unix s
+        self._maneuvers: list[dict[str, Any]] = []  # the engine's history, as it last published
 
     async def run(self) -> None:
         self.link.on_back.append(self._resume)
@@ -158,6 +161,8 @@ class BusFollower:
     def _take(self, kind: str, data: bytes) -> None:
         if kind == "status":
             self._engine = json.loads(data)
+        elif kind == "maneuvers":
+            self._maneuvers = listing_of(data, self.stream)
         else:
             self.feed.receive(kind, data)
 
@@ -229,6 +234,23 @@ class BusFollower:
             raise RequestError(str(answer.get("error")), status=int(answer.get("status", 502)))
         body: dict[str, Any] = answer["body"]
         return body
+
+    # -- bus_maneuvers.RemoteHistory ---------------------------------------------------------
+    def maneuver_listing(self) -> list[dict[str, Any]]:
+        return self._maneuvers
+
+    async def maneuver_frames(self, session: str, number: int) -> bytes:
+        """The engine's view of its recorded maneuver (``RequestError`` as it refuses)."""
+        data = messages.encode({"session": session, "number": number})
+        try:
+            reply = await self.link.request(
+                query_subject(self.stream, MANEUVER), data, timeout_s=REQUEST_TIMEOUT_S
+            )
+        except NoRespondersError:
+            raise RequestError(f"no engine answers on stream {self.stream}", status=503) from None
+        except NatsTimeout:
+            raise RequestError(f"the engine of {self.stream} did not answer", status=504) from None
+        return frames_of(reply)
 
 
 def aged(telemetry: dict[str, Any], silent_s: float) -> dict[str, Any]:

@@ -4,8 +4,11 @@ encoded, and answering the operator's control requests (docs/bus.md).
 
 - ``BusPublisher`` is the feed's sink (``viewer_feed.FeedSink``): each message onto its
   subject (``bus.subjects``) in order, from one task, so the engine never waits for the bus.
-  While the bus is down a message is not published: it is counted (``failed``), the engine
-  and its recording go on.
+  While the bus is down the messages are held (at most ``--history-s`` of them, the oldest
+  dropped first and counted, ``failed``) and published in order when it is back, after the
+  last second before it went again (``RESEND_S``: JetStream drops those it holds by their
+  ids), so the displays following fill the gap from the stream. The engine and its
+  recording never wait for it.
 - ``answer`` is a control request's answer: the token is checked by the HTTP API's rule
   (``display.is_operator``), the body by the same checks, the action done by ``control``.
 - A restarted engine numbers its epochs on from the last its stream holds
@@ -24,7 +27,9 @@ import asyncio
 import contextlib
 import json
 import logging
+import secrets
 import signal
+import time
 from collections import deque
 from collections.abc import Callable
 from pathlib import Path
@@ -38,9 +43,17 @@ from nats.js.errors import BadRequestError, NotFoundError
 
 from overplot.bank.bank import ModelBank
 from overplot.bus.link import BusLink
-from overplot.bus.subjects import control_subject, stream_name, subject, subjects
+from overplot.bus.subjects import (
+    HISTORY_S,
+    control_subject,
+    query_subject,
+    stream_name,
+    subject,
+    subjects,
+)
 from overplot.pool import DataPool, Subscription
 from overplot.server import incoming, messages
+from overplot.server.bus_maneuvers import MANEUVER, answer_maneuver, publish_maneuvers
 from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
 from overplot.server.display import is_engineer, is_operator
 from overplot.server.fanout import Broadcaster
@@ -58,42 +71,110 @@ from overplot.telemetry.sources import open_frames
 log = logging.getLogger(__name__)
 
 STATUS_INTERVAL_S = 0.25
-MAX_QUEUED = 4096  # messages waiting for the publisher task (50 s at 40 Hz: a frame, its raw)
+MAX_QUEUED = 4096  # raw frames waiting for their datagram encoder (100 s at 40 Hz)
+HELD_PER_S = 400.0  # messages held for the bus at most, a second of --history-s (~85 usually)
+RESEND_S = 1.0  # sent again when the bus is back: what it may have lost in flight
+WAIT_BACK_S = 0.1  # while the bus is down: how often the publisher looks again
+DRAIN_S = 2.0  # at the end: how long the publisher may take to publish what it holds
+MSG_ID = "Nats-Msg-Id"  # JetStream's header: a message published twice is stored once
 
 
 class BusPublisher:
     """The feed's messages onto the bus of ``link``, in order (see the module's docstring)."""
 
-    def __init__(self, link: BusLink, stream: str) -> None:
+    def __init__(self, link: BusLink, stream: str, history_s: float = HISTORY_S) -> None:
         self.link = link
         self.stream = stream
+        self.history_s = history_s
+        self.max_held = max(1, round(history_s * HELD_PER_S))
         self.published = 0
-        self.failed = 0  # not published: the bus was down, or the queue was full
-        self._queue: deque[tuple[str, bytes]] = deque()
+        self.failed = 0  # never published: held longer than ``history_s``, or over ``max_held``
+        self.delayed = 0  # published late: held while the bus was down
+        self._run = secrets.token_hex(6)  # the messages' ids: ``<run>-<n>``, unique per run
+        self._sent = 0
+        self._late = 0  # of the messages held, those held while the bus was down
+        self._recent: deque[tuple[float, str, bytes, str]] = deque()  # the last RESEND_S sent
+        # (enqueued at, monotonic s; subject; data; id), oldest first
+        self._queue: deque[tuple[float, str, bytes, str]] = deque()
         self._wake = asyncio.Event()
 
+    @property
+    def held(self) -> int:
+        """Messages waiting to be published (while the bus is down: the ones it will get)."""
+        return len(self._queue)
+
     def publish(self, kind: str, data: bytes) -> None:
-        if len(self._queue) >= MAX_QUEUED:
+        if len(self._queue) >= self.max_held:
             self._queue.popleft()
             self.failed += 1
-        self._queue.append((subject(self.stream, kind), data))
+        self._sent += 1
+        self._queue.append(
+            (time.monotonic(), subject(self.stream, kind), data, f"{self._run}-{self._sent}")
+        )
         self._wake.set()
 
     async def run(self) -> None:
+        """Publish the messages held, oldest first; while the bus is down, hold on (dropping
+        what is older than ``history_s``) and go on when it is back. Then the last
+        ``RESEND_S`` published before it was lost go again first, under the same ids: those
+        the bus had not stored when it went (written, never taken) are stored now, those it
+        had are dropped by JetStream (its duplicate window), so the stream misses none and
+        holds none twice, in order."""
         client = self.link.client
+        losses = self.link.losses
         while True:
             while self._queue:
-                name, data = self._queue.popleft()
-                if not client.is_connected:
-                    self.failed += 1
+                self._drop_aged()
+                if not self._queue:
+                    break
+                if not self.link.connected:
+                    await asyncio.sleep(WAIT_BACK_S)
                     continue
-                try:
-                    await client.publish(name, data)
-                    self.published += 1
-                except NatsError:
-                    self.failed += 1
+                if self.link.losses != losses:  # lost and back since the last publish
+                    losses = self.link.losses
+                    self._late = len(self._queue)
+                    await self._send(client, list(self._recent))
+                at, name, data, msg_id = self._queue[0]
+                if not await self._send(client, [(at, name, data, msg_id)]):
+                    await asyncio.sleep(WAIT_BACK_S)
+                    continue
+                self._queue.popleft()
+                self.published += 1
+                self._recent.append((at, name, data, msg_id))
+                while self._recent and self._recent[0][0] < time.monotonic() - RESEND_S:
+                    self._recent.popleft()
+                if self._late:
+                    self._late -= 1
+                    self.delayed += 1
             self._wake.clear()
             await self._wake.wait()
+
+    async def _send(self, client: Client, held: list[tuple[float, str, bytes, str]]) -> bool:
+        """Publish ``held``; False if the bus went before all of them were written."""
+        try:
+            for _, name, data, msg_id in held:
+                await client.publish(name, data, headers={MSG_ID: msg_id})
+        except NatsError:
+            return False
+        return True
+
+    def _drop_aged(self) -> None:
+        """Drop (and count) the oldest messages held longer than the stream would keep them."""
+        oldest = time.monotonic() - self.history_s
+        while self._queue and self._queue[0][0] < oldest:
+            self._queue.popleft()
+            self.failed += 1
+
+    async def drain(self, timeout_s: float) -> None:
+        """Wait until nothing is held, the bus being up, for ``timeout_s`` at most."""
+        deadline = time.monotonic() + timeout_s
+        while self._queue and self.link.connected and time.monotonic() < deadline:
+            await asyncio.sleep(WAIT_BACK_S / 2)
+
+    def close(self) -> None:
+        """What is still held is not published: counted with the failed."""
+        self.failed += len(self._queue)
+        self._queue.clear()
 
     def status(self) -> dict[str, Any]:
         return {
@@ -102,8 +183,16 @@ class BusPublisher:
             "connected": self.link.connected,
             "published": self.published,
             "failed": self.failed,
+            "held": self.held,
+            "delayed": self.delayed,
             "losses": self.link.losses,
         }
+
+
+def aircraft_of(bank: ModelBank, testpoint: str | None) -> str | None:
+    """The aircraft of ``testpoint`` in ``bank`` (None: no test point, or none named)."""
+    named = [e.get("aircraft") for e in bank.entries if e["testpoint"] == testpoint]
+    return str(named[0]) if named and named[0] else None
 
 
 async def publish_raw(frames: Subscription[Frame], publisher: BusPublisher) -> None:
@@ -211,7 +300,7 @@ async def run_engine(
     )
     live.feed.epoch = await last_epoch(client, stream)  # this run's first epoch is the next
     live.feed.new_epoch(lambda _epoch: live.description())
-    publisher = BusPublisher(link, stream)
+    publisher = BusPublisher(link, stream, history_s)
     raw = pool.subscribe(maxsize=MAX_QUEUED)  # before the receivers: every frame they give
     live.feed.sinks.append(publisher)
     live.feed.refresh()  # the session the engine started with
@@ -231,16 +320,25 @@ async def run_engine(
             do()
 
     def status() -> None:
-        body = live.status() | {"bus": publisher.status()}
+        body = live.status()
+        body["bus"] = publisher.status() | {"aircraft": aircraft_of(bank, body.get("testpoint"))}
         publisher.publish("status", messages.encode(body))
 
+    async def maneuver(msg: Msg) -> None:
+        await answer_maneuver(client, live.maneuvers, msg)
+
     await client.subscribe(control_subject(stream, "*"), cb=control)
+    await client.subscribe(query_subject(stream, MANEUVER), cb=maneuver)
     tasks = [
         asyncio.create_task(live.run(), name="overplot-engine"),
         asyncio.create_task(publisher.run(), name="overplot-bus-publisher"),
         asyncio.create_task(publish_raw(raw, publisher), name="overplot-bus-raw"),
         asyncio.create_task(every(STATUS_INTERVAL_S, status), name="overplot-bus-status"),
         asyncio.create_task(every(history_s / 3, live.feed.refresh), name="overplot-bus-refresh"),
+        asyncio.create_task(
+            publish_maneuvers(live.maneuvers, publisher, history_s / 3),
+            name="overplot-bus-maneuvers",
+        ),
     ]
     if frames is not None:
         play = play_file(frames, pool, stats, speed=replay_speed, announce=announce,
@@ -264,9 +362,12 @@ async def run_engine(
         for receiver in receivers.values():
             receiver.close()
         live.close()  # the recording is closed, the hard copies written
-        for task in tasks:
+        for task in tasks[2:] + tasks[:1]:  # the publisher last: it publishes what they gave
             task.cancel()
+        await publisher.drain(DRAIN_S)
+        tasks[1].cancel()
         await asyncio.gather(*tasks, return_exceptions=True)
+        publisher.close()
         with contextlib.suppress(NatsError, OSError):
             await client.flush(timeout=1)
         await link.close()

@@ -68,8 +68,9 @@ ENGINE_LIVE_S = 2.0  # the engine publishes its status 4 times a second: 8 misse
 
 def stream_entry(display: Display) -> dict[str, Any]:
     """``display``'s entry in ``GET /api/streams``: its ``stream`` (None: the engine runs in
-    this process), its ``testpoint``, and whether its engine is ``live`` (here: always; on
-    the bus: its status came in the last ``ENGINE_LIVE_S``)."""
+    this process), its ``testpoint``, its engine's ``aircraft`` (on the bus), and whether its
+    engine is ``live`` (here: always; on the bus: its status came in the last
+    ``ENGINE_LIVE_S``)."""
     status = display.host.status()
     bus = status.get("bus")
     if bus is None:
@@ -78,6 +79,7 @@ def stream_entry(display: Display) -> dict[str, Any]:
     return {
         "stream": bus["stream"],
         "testpoint": status.get("testpoint"),
+        "aircraft": (bus.get("engine") or {}).get("aircraft"),  # its test point's, by its engine
         "live": age_s is not None and age_s < ENGINE_LIVE_S,
     }
 

@@ -1,29 +1,42 @@
 """The routes of the maneuver history (``maneuver_history``): ``GET /api/maneuvers`` the
 session's maneuvers, ``GET /api/maneuvers/{session}/{number}`` one read back from its
 recording, for the page to draw beside the live view. A bus-fed display's engine records
-elsewhere: it lists none."""
+elsewhere: the display lists what the engine published and asks it for a maneuver's traces
+(``bus_maneuvers``)."""
 
 from __future__ import annotations
+
+from typing import Any
 
 from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 from starlette.routing import Route
 
+from overplot.server.bus_maneuvers import RemoteHistory
 from overplot.server.display import display_of
 from overplot.server.messages import RequestError
 
 
 async def maneuvers(request: Request) -> Response:
-    live = display_of(request).live  # None: a bus-fed display, whose engine is elsewhere
-    return JSONResponse({"maneuvers": [] if live is None else live.maneuvers.listing()})
+    display = display_of(request)
+    if display.live is not None:
+        return JSONResponse({"maneuvers": display.live.maneuvers.listing()})
+    remote = display.remote  # a bus-fed display: the engine's listing, as it published it
+    listed: list[dict[str, Any]] = (
+        remote.maneuver_listing() if isinstance(remote, RemoteHistory) else []
+    )
+    return JSONResponse({"maneuvers": listed})
 
 
 async def maneuver_frames(request: Request) -> Response:
-    live = display_of(request).live
-    if live is None:
+    display = display_of(request)
+    session, number = request.path_params["session"], request.path_params["number"]
+    if display.live is not None:
+        data = display.live.maneuvers.frames(session, number)
+    elif isinstance(display.remote, RemoteHistory):
+        data = await display.remote.maneuver_frames(session, number)
+    else:
         raise RequestError("the maneuvers are recorded by the engine, elsewhere", status=404)
-    params = request.path_params
-    data = live.maneuvers.frames(params["session"], params["number"])
     return Response(data, media_type="application/json")
 
 
