@@ -53,6 +53,11 @@ def stream_name(stream: str) -> str:
     return STREAM_PREFIX + check_stream(stream).upper().replace("-", "_")
 
 
+def report_bucket(stream: str) -> str:
+    """The JetStream Object Store bucket of ``stream``'s hard copies: named as its stream."""
+    return stream_name(stream)
+
+
 def subject(stream: str, kind: str) -> str:
     if kind not in KINDS:
         raise ValueError(f"unknown kind {kind!r}; expected one of {KINDS}")

@@ -12,15 +12,15 @@ Routes:
 - ``GET /`` the page; ``GET /static/...`` its scripts, styles and uPlot; ``GET /palette.css``
   and ``GET /api/channels``, what the page reads besides the session (``page_routes``);
 - ``GET /api/status`` (DESIGN.md, "The server's status"), ``GET /api/session``,
-  ``GET /api/testpoints``, ``GET /api/reports``, ``GET /api/operator`` (is my token valid?);
+  ``GET /api/testpoints``, ``GET /api/operator`` (is my token valid?);
 - ``POST /api/initialize`` (``{"window_s": s}`` optional), ``POST /api/halt``,
   ``POST /api/testpoint`` (``{"name": "..."}``); ``POST /api/derived`` (``{"name":
   "nz_minus_1_g", "expression": "nz_g - 1"}``; without ``expression`` it is removed) and
   ``POST /api/marker`` (``{"t_s": s, "text": "..."}``, ``t_s`` optional: now), which an
   engineer's token does too (``control.allowed``);
 - ``GET /api/maneuvers`` the session's maneuvers, and ``GET /api/maneuvers/{session}/{n}``
-  one read back from its recording (``history_routes``);
-- ``GET /reports/{name}`` a hard copy (a PDF of the report folder, nothing else);
+  one read back from its recording; ``GET /api/reports`` the hard copies, and
+  ``GET /reports/{name}`` one (a PDF of the report folder, nothing else) (``history_routes``);
 - ``WS /ws`` the viewers' stream (see ``messages``);
 - ``GET /api/streams`` the streams this server shows (``display.stream_entry``): one, or of
   several (``bus_streams``) each, where every route above takes ``?stream=NAME``.
@@ -56,7 +56,6 @@ from overplot.server.live import LiveSession
 from overplot.server.live_options import LiveOptions
 from overplot.server.messages import RequestError
 from overplot.server.page_routes import ROUTES as PAGE_ROUTES
-from overplot.server.reports import list_reports, report_path
 from overplot.server.telemetry_stats import TelemetryStats
 from overplot.server.viewer_socket import viewer_socket
 from overplot.telemetry.frame import Frame
@@ -180,7 +179,6 @@ def build_app(display: Display | DisplaySet) -> Starlette:
         Route("/api/streams", streams),
         Route("/api/session", session),
         Route("/api/testpoints", testpoints),
-        Route("/api/reports", reports),
         Route("/api/operator", operator),
         Route("/api/initialize", initialize, methods=["POST"]),
         Route("/api/halt", halt, methods=["POST"]),
@@ -188,7 +186,6 @@ def build_app(display: Display | DisplaySet) -> Starlette:
         Route("/api/derived", define_derived, methods=["POST"]),
         Route("/api/marker", marker, methods=["POST"]),
         *HISTORY_ROUTES,
-        Route("/reports/{name}", hard_copy),
         WebSocketRoute("/ws", viewer_socket),
         *PAGE_ROUTES,
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
@@ -313,15 +310,6 @@ async def testpoints(request: Request) -> Response:
         )
         point["axes"].append(entry["axis"])
     return JSONResponse({"testpoints": list(seen.values())})
-
-
-async def reports(request: Request) -> Response:
-    return JSONResponse({"reports": list_reports(display_of(request).report_dir)})
-
-
-async def hard_copy(request: Request) -> Response:
-    path = report_path(display_of(request).report_dir, request.path_params["name"])
-    return FileResponse(path, media_type="application/pdf")
 
 
 async def operator(request: Request) -> Response:

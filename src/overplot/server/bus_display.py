@@ -41,13 +41,20 @@ from overplot.bus.subjects import (
     every_kind,
     kind_of,
     query_subject,
+    report_bucket,
     stream_name,
     subject,
 )
 from overplot.pool import DataPool
 from overplot.server import messages
 from overplot.server.app import build_app
-from overplot.server.bus_maneuvers import MANEUVER, frames_of, listing_of
+from overplot.server.bus_maneuvers import (
+    MANEUVER,
+    fetch_report,
+    frames_of,
+    list_bucket,
+    listing_of,
+)
 from overplot.server.display import Display
 from overplot.server.fanout import Broadcaster
 from overplot.server.messages import RequestError
@@ -251,6 +258,14 @@ class BusFollower:
         except NatsTimeout:
             raise RequestError(f"the engine of {self.stream} did not answer", status=504) from None
         return frames_of(reply)
+
+    # -- bus_maneuvers.RemoteReports ---------------------------------------------------------
+    async def report_listing(self) -> list[dict[str, Any]]:
+        js = self.link.client.jetstream()
+        return await list_bucket(js, report_bucket(self.stream), self.stream)
+
+    async def report(self, name: str) -> bytes:
+        return await fetch_report(self.link.client.jetstream(), report_bucket(self.stream), name)
 
 
 def aged(telemetry: dict[str, Any], silent_s: float) -> dict[str, Any]:

@@ -47,13 +47,19 @@ from overplot.bus.subjects import (
     HISTORY_S,
     control_subject,
     query_subject,
+    report_bucket,
     stream_name,
     subject,
     subjects,
 )
 from overplot.pool import DataPool, Subscription
 from overplot.server import incoming, messages
-from overplot.server.bus_maneuvers import MANEUVER, answer_maneuver, publish_maneuvers
+from overplot.server.bus_maneuvers import (
+    MANEUVER,
+    answer_maneuver,
+    publish_maneuvers,
+    put_hard_copies,
+)
 from overplot.server.control import ACTIONS, TITLES, allowed, perform, refusal, refused
 from overplot.server.display import is_engineer, is_operator
 from overplot.server.fanout import Broadcaster
@@ -338,6 +344,10 @@ async def run_engine(
         asyncio.create_task(
             publish_maneuvers(live.maneuvers, publisher, history_s / 3),
             name="overplot-bus-maneuvers",
+        ),
+        asyncio.create_task(
+            put_hard_copies(live.maneuvers, client.jetstream(), report_bucket(stream)),
+            name="overplot-bus-hardcopies",
         ),
     ]
     if frames is not None:

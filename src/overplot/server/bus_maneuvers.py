@@ -5,6 +5,9 @@
   rows as the embedded server lists them) on ``overplot.NAME.maneuvers`` when it changes (a
   maneuver ended, its hard copy was written) and every ``refresh_s``, so a display started
   late takes it as the subject's latest message and the stream never ages it out.
+- Each hard copy the engine's printer writes goes into the JetStream Object Store bucket of
+  the stream (``bus.subjects.report_bucket``, ``put_hard_copies``); a bus-fed display lists
+  and serves the hard copies from it (``GET /api/reports``, ``/reports/NAME``).
 - A reopened maneuver's traces are read back from the engine's recording by the engine
   (``ManeuverHistory.frames``, the one code path of the embedded server), asked as a NATS
   request on ``overplot.NAME.query.maneuver``: any display may ask (a viewers-only bus user
@@ -21,6 +24,10 @@ from typing import Any, Protocol, runtime_checkable
 
 from nats.aio.client import Client
 from nats.aio.msg import Msg
+from nats.errors import Error as NatsError
+from nats.js.client import JetStreamContext
+from nats.js.errors import NotFoundError
+from nats.js.object_store import ObjectStore
 
 from overplot.server import messages
 from overplot.server.maneuver_history import ManeuverHistory
@@ -42,6 +49,15 @@ class RemoteHistory(Protocol):
     def maneuver_listing(self) -> list[dict[str, Any]]: ...
 
     async def maneuver_frames(self, session: str, number: int) -> bytes: ...
+
+
+@runtime_checkable
+class RemoteReports(Protocol):
+    """The hard copies of an engine elsewhere, in its stream's bucket."""
+
+    async def report_listing(self) -> list[dict[str, Any]]: ...
+
+    async def report(self, name: str) -> bytes: ...
 
 
 async def publish_maneuvers(
@@ -73,12 +89,70 @@ async def answer_maneuver(client: Client, history: ManeuverHistory, msg: Msg) ->
     await client.publish(msg.reply, data, headers={STATUS: str(code)})
 
 
+async def bucket(js: JetStreamContext, name: str, *, make: bool = False) -> ObjectStore | None:
+    """The object store ``name`` (None: not there, unless ``make``: made)."""
+    try:
+        return await js.object_store(name)
+    except NotFoundError:
+        return await js.create_object_store(name) if make else None
+
+
+async def put_hard_copies(history: ManeuverHistory, js: JetStreamContext, name: str) -> None:
+    """Every hard copy ``history``'s printer wrote, into the bucket ``name`` once (retried
+    while the bus is down)."""
+    put: set[str] = set()
+    store = None
+    while True:
+        await asyncio.sleep(CHECK_S)
+        try:
+            store = store or await bucket(js, name, make=True)
+            for path in history.printed():
+                if path.name not in put and store is not None:
+                    await store.put(path.name, path.read_bytes())
+                    put.add(path.name)
+        except (NatsError, TimeoutError, OSError):
+            continue
+
+
+async def list_bucket(js: JetStreamContext, name: str, stream: str) -> list[dict[str, Any]]:
+    """The hard copies in bucket ``name`` as ``GET /api/reports`` lists a folder's (newest
+    first), their links to this display's ``stream``."""
+    store = await bucket(js, name)
+    try:
+        infos = [] if store is None else await store.list(ignore_deletes=True)
+    except NotFoundError:  # an empty bucket
+        infos = []
+    found = [
+        {
+            "name": info.name,
+            "size_bytes": info.size,
+            "modified": (info.mtime or "")[:19] + "+00:00",  # as reports.list_reports
+            "url": f"/reports/{info.name}?stream={stream}",
+        }
+        for info in infos
+        if info.name and info.name.endswith(".pdf")
+    ]
+    return sorted(found, key=lambda r: (r["modified"], r["name"]), reverse=True)
+
+
+async def fetch_report(js: JetStreamContext, name: str, report: str) -> bytes:
+    """The hard copy ``report`` of bucket ``name`` (``RequestError`` 404: none)."""
+    store = await bucket(js, name) if report.endswith(".pdf") else None
+    try:
+        if store is not None and (data := (await store.get(report)).data):
+            return data
+    except NotFoundError:
+        pass
+    raise RequestError(f"no hard copy {report[:80]!r}", status=404)
+
+
 def listing_of(data: bytes, stream: str) -> list[dict[str, Any]]:
     """The rows of a ``maneuvers`` message, their links to this display's ``stream``."""
     rows: list[dict[str, Any]] = json.loads(data)["maneuvers"]
     for row in rows:
-        if row.get("frames"):
-            row["frames"] += f"?stream={stream}"
+        for link in ("frames", "report"):
+            if row.get(link):
+                row[link] += f"?stream={stream}"
     return rows
 
 

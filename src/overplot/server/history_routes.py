@@ -1,20 +1,23 @@
-"""The routes of the maneuver history (``maneuver_history``): ``GET /api/maneuvers`` the
-session's maneuvers, ``GET /api/maneuvers/{session}/{number}`` one read back from its
-recording, for the page to draw beside the live view. A bus-fed display's engine records
-elsewhere: the display lists what the engine published and asks it for a maneuver's traces
-(``bus_maneuvers``)."""
+"""The routes of the maneuver history (``maneuver_history``) and the hard copies:
+``GET /api/maneuvers`` the session's maneuvers, ``GET /api/maneuvers/{session}/{number}``
+one read back from its recording, for the page to draw beside the live view;
+``GET /api/reports`` the hard copies and ``GET /reports/{name}`` one of them (a PDF of the
+report folder, nothing else). A bus-fed display's engine records elsewhere: the display
+lists what the engine published, asks it for a maneuver's traces and serves the hard copies
+from the stream's bucket (``bus_maneuvers``)."""
 
 from __future__ import annotations
 
 from typing import Any
 
 from starlette.requests import Request
-from starlette.responses import JSONResponse, Response
+from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Route
 
-from overplot.server.bus_maneuvers import RemoteHistory
+from overplot.server.bus_maneuvers import RemoteHistory, RemoteReports
 from overplot.server.display import display_of
 from overplot.server.messages import RequestError
+from overplot.server.reports import list_reports, report_path
 
 
 async def maneuvers(request: Request) -> Response:
@@ -40,7 +43,23 @@ async def maneuver_frames(request: Request) -> Response:
     return Response(data, media_type="application/json")
 
 
+async def reports(request: Request) -> Response:
+    display = display_of(request)
+    if isinstance(display.remote, RemoteReports):  # a bus-fed display: the engine's bucket
+        return JSONResponse({"reports": await display.remote.report_listing()})
+    return JSONResponse({"reports": list_reports(display.report_dir)})
+
+
+async def hard_copy(request: Request) -> Response:
+    display, name = display_of(request), request.path_params["name"]
+    if isinstance(display.remote, RemoteReports):
+        return Response(await display.remote.report(name), media_type="application/pdf")
+    return FileResponse(report_path(display.report_dir, name), media_type="application/pdf")
+
+
 ROUTES = [
     Route("/api/maneuvers", maneuvers),
     Route("/api/maneuvers/{session}/{number:int}", maneuver_frames),
+    Route("/api/reports", reports),
+    Route("/reports/{name}", hard_copy),
 ]

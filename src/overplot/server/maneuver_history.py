@@ -75,6 +75,11 @@ class ManeuverHistory:
             )
         )
 
+    def printed(self) -> list[Path]:
+        """The hard copies written so far, oldest first."""
+        jobs = [r.job for r in self.rows if r.job is not None and r.job.done()]
+        return [p for j in jobs if j.exception() is None and (p := j.result()[0]) is not None]
+
     def listing(self) -> list[dict[str, Any]]:
         """The body's ``maneuvers``: each row's fields (``Row.to_dict``)."""
         return [r.to_dict(self.record_dir is not None) for r in self.rows]
