@@ -99,7 +99,7 @@ class BusPublisher:
         self._run = secrets.token_hex(6)  # the messages' ids: ``<run>-<n>``, unique per run
         self._sent = 0
         self._late = 0  # of the messages held, those held while the bus was down
-        self._recent: deque[tuple[float, str, bytes, str]] = deque()  # the last RESEND_S sent
+        self._recent: deque[tuple[float, str, bytes, str]] = deque()  # sent in the last RESEND_S
         # (enqueued at, monotonic s; subject; data; id), oldest first
         self._queue: deque[tuple[float, str, bytes, str]] = deque()
         self._wake = asyncio.Event()
@@ -146,7 +146,7 @@ class BusPublisher:
                     continue
                 self._queue.popleft()
                 self.published += 1
-                self._recent.append((at, name, data, msg_id))
+                self._recent.append((time.monotonic(), name, data, msg_id))  # when sent
                 while self._recent and self._recent[0][0] < time.monotonic() - RESEND_S:
                     self._recent.popleft()
                 if self._late:
