@@ -1,0 +1,164 @@
+"""The maneuver history over the bus (docs/bus.md, "Maneuvers and hard copies"): what
+``GET /api/maneuvers`` and ``GET /api/maneuvers/{session}/{n}`` answer on a bus-fed display.
+
+- The engine publishes the whole listing (``maneuver_history.ManeuverHistory.listing``, the
+  rows as the embedded server lists them) on ``overplot.NAME.maneuvers`` when it changes (a
+  maneuver ended, its hard copy was written) and every ``refresh_s``, so a display started
+  late takes it as the subject's latest message and the stream never ages it out.
+- Each hard copy the engine's printer writes goes into the JetStream Object Store bucket of
+  the stream (``bus.subjects.report_bucket``, ``put_hard_copies``); a bus-fed display lists
+  and serves the hard copies from it (``GET /api/reports``, ``/reports/NAME``).
+- A reopened maneuver's traces are read back from the engine's recording by the engine
+  (``ManeuverHistory.frames``, the one code path of the embedded server), asked as a NATS
+  request on ``overplot.NAME.query.maneuver``: any display may ask (a viewers-only bus user
+  too), no token. The display could not serve them itself: it holds the last
+  ``viewer_feed.HISTORY_S`` of the stream, no recording and no model bank.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+from typing import Any, Protocol, runtime_checkable
+
+from nats.aio.client import Client
+from nats.aio.msg import Msg
+from nats.errors import Error as NatsError
+from nats.js.client import JetStreamContext
+from nats.js.errors import NotFoundError
+from nats.js.object_store import ObjectStore
+
+from overplot.server import messages
+from overplot.server.maneuver_history import ManeuverHistory
+from overplot.server.messages import RequestError
+
+MANEUVER = "maneuver"  # the query's name: ``overplot.NAME.query.maneuver``
+STATUS = "Overplot-Status"  # the answer's header: 200 and the view's bytes, else the error's
+CHECK_S = 0.25  # how often the engine looks for a change in its listing
+
+
+class Publishes(Protocol):
+    def publish(self, kind: str, data: bytes) -> None: ...
+
+
+@runtime_checkable
+class RemoteHistory(Protocol):
+    """The maneuver history of an engine elsewhere (``bus_display.BusFollower``)."""
+
+    def maneuver_listing(self) -> list[dict[str, Any]]: ...
+
+    async def maneuver_frames(self, session: str, number: int) -> bytes: ...
+
+
+@runtime_checkable
+class RemoteReports(Protocol):
+    """The hard copies of an engine elsewhere, in its stream's bucket."""
+
+    async def report_listing(self) -> list[dict[str, Any]]: ...
+
+    async def report(self, name: str) -> bytes: ...
+
+
+async def publish_maneuvers(
+    history: ManeuverHistory, publisher: Publishes, refresh_s: float
+) -> None:
+    """``history``'s listing onto ``maneuvers``: when it changes, and every ``refresh_s``."""
+    last, last_at = b"", 0.0
+    while True:
+        body = messages.encode({"maneuvers": history.listing()})
+        if body != last or time.monotonic() - last_at >= refresh_s:
+            publisher.publish("maneuvers", body)
+            last, last_at = body, time.monotonic()
+        await asyncio.sleep(CHECK_S)
+
+
+async def answer_maneuver(client: Client, history: ManeuverHistory, msg: Msg) -> None:
+    """Answer a query ``{"session": S, "number": N}``: the view's bytes (``STATUS`` 200) or
+    ``{"error": ...}`` under the error's status."""
+    try:
+        request = json.loads(msg.data)
+        session, number = request["session"], request["number"]
+        if not isinstance(session, str) or not isinstance(number, int):
+            raise RequestError("a maneuver query is {session: string, number: integer}")
+        data, code = history.frames(session, number), 200
+    except (json.JSONDecodeError, KeyError, TypeError):
+        data, code = messages.encode({"error": "a maneuver query is JSON"}), 400
+    except RequestError as exc:
+        data, code = messages.encode({"error": str(exc)}), exc.status
+    await client.publish(msg.reply, data, headers={STATUS: str(code)})
+
+
+async def bucket(js: JetStreamContext, name: str, *, make: bool = False) -> ObjectStore | None:
+    """The object store ``name`` (None: not there, unless ``make``: made)."""
+    try:
+        return await js.object_store(name)
+    except NotFoundError:
+        return await js.create_object_store(name) if make else None
+
+
+async def put_hard_copies(history: ManeuverHistory, js: JetStreamContext, name: str) -> None:
+    """Every hard copy ``history``'s printer wrote, into the bucket ``name`` once (retried
+    while the bus is down)."""
+    put: set[str] = set()
+    store = None
+    while True:
+        await asyncio.sleep(CHECK_S)
+        try:
+            store = store or await bucket(js, name, make=True)
+            for path in history.printed():
+                if path.name not in put and store is not None:
+                    await store.put(path.name, path.read_bytes())
+                    put.add(path.name)
+        except (NatsError, TimeoutError, OSError):
+            continue
+
+
+async def list_bucket(js: JetStreamContext, name: str, stream: str) -> list[dict[str, Any]]:
+    """The hard copies in bucket ``name`` as ``GET /api/reports`` lists a folder's (newest
+    first), their links to this display's ``stream``."""
+    store = await bucket(js, name)
+    try:
+        infos = [] if store is None else await store.list(ignore_deletes=True)
+    except NotFoundError:  # an empty bucket
+        infos = []
+    found = [
+        {
+            "name": info.name,
+            "size_bytes": info.size,
+            "modified": (info.mtime or "")[:19] + "+00:00",  # as reports.list_reports
+            "url": f"/reports/{info.name}?stream={stream}",
+        }
+        for info in infos
+        if info.name and info.name.endswith(".pdf")
+    ]
+    return sorted(found, key=lambda r: (r["modified"], r["name"]), reverse=True)
+
+
+async def fetch_report(js: JetStreamContext, name: str, report: str) -> bytes:
+    """The hard copy ``report`` of bucket ``name`` (``RequestError`` 404: none)."""
+    store = await bucket(js, name) if report.endswith(".pdf") else None
+    try:
+        if store is not None and (data := (await store.get(report)).data):
+            return data
+    except NotFoundError:
+        pass
+    raise RequestError(f"no hard copy {report[:80]!r}", status=404)
+
+
+def listing_of(data: bytes, stream: str) -> list[dict[str, Any]]:
+    """The rows of a ``maneuvers`` message, their links to this display's ``stream``."""
+    rows: list[dict[str, Any]] = json.loads(data)["maneuvers"]
+    for row in rows:
+        for link in ("frames", "report"):
+            if row.get(link):
+                row[link] += f"?stream={stream}"
+    return rows
+
+
+def frames_of(reply: Msg) -> bytes:
+    """The view of a query's ``reply``, or its refusal (``RequestError``, its status)."""
+    code = int((reply.headers or {}).get(STATUS, 502))
+    if code != 200:
+        raise RequestError(str(json.loads(reply.data).get("error")), status=code)
+    return reply.data
