@@ -6,7 +6,7 @@ same rules (``replay.at_trim`` for the trim, ``maneuver.any_moving``, ``too_long
 ``gone_quiet`` for a maneuver's start and end); each segment's linear predictions are one
 lifted batch simulation (``lti.simulate``); the detectors (``compare.batch_events``) are the
 live ones, fed only the ticks where their conditions can change; the metrics are the live
-ones' over arrays (``scoring.score_arrays``).
+ones' over arrays, in one compiled pass (``compare.batch_scores``).
 
 A flight the batch path does not cover (frames out of order or repeated, a new stream, a gap
 the live session would bridge or be lost in, more than one schema, a model input the flight
@@ -25,6 +25,7 @@ import numpy as np
 from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
 from overplot.compare.batch_events import SegmentTicks, segment_events
 from overplot.compare.batch_rules import maneuver_spans, trimmed_frames
+from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.detection import surface_noise
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
@@ -38,7 +39,7 @@ from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.predictors import Predictor
 from overplot.compare.replay import TrimWatcher, at_trim
-from overplot.compare.scoring import document, score_spans
+from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
 from overplot.lti.simulate import simulate_segments
@@ -344,15 +345,14 @@ def _concatenate(parts: list[FloatArray]) -> FloatArray:
 
 def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
     """The metrics document of a batch run (``scoring.document``, the live one's format):
-    every maneuver's metrics in one call over arrays (``scoring.score_spans``)."""
+    every maneuver's metrics in one compiled pass over the arrays (``batch_kernels``)."""
     tolerances = {c: t for card in session.cards.values() for c, t in card.tolerances.items()}
     nan = np.full(run.t_s.size, math.nan)
     flight = {c: run.flight.get(c, nan) for c in session.channels}
     dt = session.dt_s
-    (whole,) = score_spans(
-        flight, run.predicted, [(0, run.t_s.size)], tolerances=tolerances, dt_s=dt
-    )
-    each = score_spans(flight, run.predicted, run.spans, tolerances=tolerances, dt_s=dt)
+    score = score_spans_compiled
+    (whole,) = score(flight, run.predicted, [(0, run.t_s.size)], tolerances=tolerances, dt_s=dt)
+    each = score(flight, run.predicted, run.spans, tolerances=tolerances, dt_s=dt)
     return document(
         testpoint=session.testpoint,
         init_t=run.initializations[-1] if run.initializations else None,

@@ -36,6 +36,7 @@ from overplot.telemetry.rows import compact, longest_runs
 from overplot.telemetry.spikes import spike_rows
 
 AGREES, DISAGREES, NOT_EXCITED = "agrees", "disagrees", "not excited"
+LAG_WINDOW_S = 0.5  # the lags searched, each way (``best_lag_s``)
 
 
 @dataclass(frozen=True)
@@ -90,7 +91,7 @@ def _scale(*signals: FloatArray) -> float:
 
 
 def best_lag_s(
-    measured: FloatArray, predicted: FloatArray, dt_s: float, *, max_lag_s: float = 0.5
+    measured: FloatArray, predicted: FloatArray, dt_s: float, *, max_lag_s: float = LAG_WINDOW_S
 ) -> float:
     """The shift (s) of the prediction that best matches the flight, by cross-correlation of
     the mean-removed signals; positive when the flight lags the prediction."""
@@ -244,7 +245,7 @@ def _theil_rows(m: FloatArray, p: FloatArray, n: NDArray[np.intp]) -> FloatArray
 
 
 def _lag_rows(
-    m: FloatArray, p: FloatArray, n: NDArray[np.intp], dt_s: float, max_lag_s: float = 0.5
+    m: FloatArray, p: FloatArray, n: NDArray[np.intp], dt_s: float, max_lag_s: float = LAG_WINDOW_S
 ) -> FloatArray:
     """``best_lag_s`` of each row (scaled, zero past its ``n`` samples), every lag at once.
     Lag k pairs flight sample i + k with prediction sample i; the score is the correlation

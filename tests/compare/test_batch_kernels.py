@@ -1,0 +1,91 @@
+"""The batch path's compiled metrics (``compare.batch_kernels``) against their numpy twins
+(``telemetry.spikes``, ``compare.noise``, ``compare.metrics``, ``scoring.score_spans``) on
+cases of known answer, and on spans with every kind of sample the live rules treat apart."""
+
+import math
+
+import numpy as np
+
+from overplot.compare import batch_kernels as k
+from overplot.compare.batch_scores import score_spans_compiled
+from overplot.compare.metrics import best_lag_s
+from overplot.compare.noise import noise_rms
+from overplot.compare.scoring import score_spans
+from overplot.lti.card import Tolerance
+from overplot.telemetry.spikes import find_spikes
+
+DT_S = 0.025
+
+
+def test_the_median_of_quantized_data_is_numpys() -> None:
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 7, 8, 1001):
+        x = np.round(rng.normal(size=n) * 2) / 4  # a few values, many times each
+        assert k._median(x) == np.median(x)
+    assert math.isnan(k._median(np.array([np.nan, np.nan])))
+
+
+def test_a_spike_on_a_smooth_trace_is_found_where_it_was_put() -> None:
+    t = np.arange(400) * DT_S
+    y = np.sin(2 * np.pi * 0.3 * t)
+    y[[100, 250]] += 2.5
+    y[300] = np.nan
+    found = k.spikes_of(y)
+    assert np.flatnonzero(found).tolist() == [100, 250]
+    assert found.tolist() == find_spikes(y).tolist()
+
+
+def test_the_noise_of_alternating_samples_is_closed_form() -> None:
+    sigma = 0.3
+    x = sigma * (-1.0) ** np.arange(200)  # second differences all +-4 sigma
+    assert math.isclose(k.noise_of(x), 4 * sigma / math.sqrt(6), rel_tol=1e-14)
+    assert math.isclose(k.noise_of(x), noise_rms(x), rel_tol=1e-14)
+    assert math.isnan(k.noise_of(x[:5]))
+
+
+def test_a_delayed_prediction_has_its_delay_as_lag() -> None:
+    t = np.arange(800) * DT_S
+    flight = np.sin(2 * np.pi * 0.4 * t) * np.exp(-0.1 * t)
+    predicted = np.roll(flight, -3)  # the flight three ticks behind the prediction
+    lag = k._lag(flight[:-3], predicted[:-3], round(0.5 / DT_S), DT_S)
+    assert math.isclose(lag, 3 * DT_S)
+    assert math.isclose(lag, best_lag_s(flight[:-3], predicted[:-3], DT_S))
+
+
+def test_spans_score_as_the_numpy_rows() -> None:
+    rng = np.random.default_rng(7)
+    n = 3000
+    t = np.arange(n) * DT_S
+    flight = {
+        "q": np.sin(t) + 0.01 * rng.normal(size=n),
+        "nz": np.round(np.cos(0.7 * t) * 40) / 40,  # quantized
+        "beta": 0.002 * rng.normal(size=n),  # not excited
+    }
+    flight["q"][[500, 1700]] += 1.0  # spikes
+    flight["q"][900:905] = np.nan  # a dropout
+    predicted = {
+        "linear": {c: v + 0.05 * np.sin(3 * t) for c, v in flight.items()},
+        "other": {"q": 1.3 * flight["q"], "nz": np.full(n, np.nan)},
+    }
+    predicted["linear"]["nz"][2000:2100] = np.inf  # diverged past the largest float
+    predicted["other"]["nz"][10:20] = 0.0  # compared on ten ticks only
+    predicted["other"]["q"][0:400] = np.nan  # nothing to compare in the first span
+    tolerances = {"q": Tolerance(abs=0.05, rel=0.1), "nz": Tolerance(abs=0.02, rel=0.05)}
+    spans = [(0, 400), (400, 1000), (1000, 2600), (2600, n), (0, n)]
+    want = score_spans(flight, predicted, spans, tolerances=tolerances, dt_s=DT_S)
+    got = score_spans_compiled(flight, predicted, spans, tolerances=tolerances, dt_s=DT_S)
+    assert [{s: list(per) for s, per in w.items()} for w in want] == [
+        {s: list(per) for s, per in g.items()} for g in got
+    ]
+    for w, g in zip(want, got, strict=True):
+        for s in w:
+            for c in w[s]:
+                a, b = w[s][c].to_dict(), g[s][c].to_dict()
+                for key, x in a.items():
+                    y = b[key]
+                    if isinstance(x, float):
+                        assert (math.isnan(x) and math.isnan(y)) or math.isclose(
+                            x, y, rel_tol=1e-9, abs_tol=1e-12
+                        ), (s, c, key)
+                    else:
+                        assert x == y, (s, c, key)
