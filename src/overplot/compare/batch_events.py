@@ -51,6 +51,50 @@ def _fed(true: np.ndarray[Any, np.dtype[np.bool_]], before: int, after: int) -> 
     return near[(near >= 0) & (near < true.size)].tolist()  # type: ignore[no-any-return]
 
 
+def span_events(
+    detector: SpanDetector, ticks: FloatArray, active: np.ndarray[Any, np.dtype[np.bool_]]
+) -> list[tuple[int, Event]]:
+    """``detector`` (fresh) fed every tick's condition and finished: each event with the tick
+    it opened on, found from the runs of the condition, not tick by tick. The live rules: a
+    run starts where the condition holds again more than ``bridge_s`` after it last held; an
+    event opens on a run's first tick ``hold_s`` (less 1e-9) after the run's start, unless one
+    is open; an open event closes at its last true tick once a false tick comes more than
+    ``bridge_s`` after it (a true one does not close it: the runs merge), or at the end."""
+    at = np.flatnonzero(active)
+    if not at.size:
+        return []
+    t = ticks[at]
+    gap = np.diff(t)
+    split = np.concatenate(([True], gap > detector.bridge_s))
+    # a false tick beyond the bridge before the next true one: the one just before it
+    closes = np.concatenate(
+        ([True], (np.diff(at) > 1) & (ticks[at[1:] - 1] - t[:-1] > detector.bridge_s))
+    )
+    first = np.flatnonzero(split)
+    run = np.cumsum(split) - 1
+    held = t - t[first[run]] >= detector.hold_s - 1e-9
+    # the first held tick of each run (-1: the run never held for hold_s)
+    opens = np.full(first.size, -1)
+    hit = np.flatnonzero(held)
+    lead = hit[np.concatenate(([True], run[hit[1:]] != run[hit[:-1]]))] if hit.size else hit
+    opens[run[lead]] = lead
+    last = np.concatenate((first[1:] - 1, [at.size - 1]))
+    out: list[tuple[int, Event]] = []
+    event: Event | None = None
+    for r, (f, k, close) in enumerate(
+        zip(first.tolist(), opens.tolist(), closes[first].tolist(), strict=True)
+    ):
+        if close and event is not None:
+            event.t_end = float(t[last[r - 1]])
+            event = None
+        if event is None and k >= 0:
+            event = Event(detector.kind, detector.channel, float(t[f]), detail=detector.detail)
+            out.append((int(at[k]), event))
+    if event is not None:
+        event.t_end = float(t[-1])
+    return out
+
+
 def segment_events(
     session: ComparisonSession,
     seg: SegmentTicks,
@@ -136,7 +180,6 @@ def _divergences(
     """Each prediction against its channel's band (``Detection.diverge``), the band's peak
     restarting with each maneuver (``restart_bands``)."""
     size = seg.ticks.size
-    ticks = seg.ticks.tolist()
     restarts = sorted({0, *(s for s, _ in seg.spans if s < size)})
     sub = 0
     for channel, band in bands.items():
@@ -163,10 +206,6 @@ def _divergences(
                 close = np.flatnonzero(np.abs(error - width) <= 1e-12 * np.abs(width))
             for i in close.tolist():
                 outside[i] = float(error[i]) > widened(float(base[i]), band.noise)
-            detector = detectors[(source, channel)]
-            for i in _fed(outside, 0, FOLLOW):
-                event = detector.update(ticks[i], bool(outside[i]))
-                if event is not None and event.t_end is None:
-                    found.append((i, 2, sub, event))
-            detector.finish()
+            for i, event in span_events(detectors[(source, channel)], seg.ticks, outside):
+                found.append((i, 2, sub, event))
             sub += 1

@@ -1,0 +1,55 @@
+"""The span detectors' events found from runs (``batch_events.span_events``) against the live
+``SpanDetector`` stepped over every tick: the same events, opened on the same ticks."""
+
+import numpy as np
+import pytest
+
+from overplot.compare.batch_events import span_events
+from overplot.compare.detectors import Event, SpanDetector, divergence, position_limit
+from overplot.lti.card import SurfaceLimits
+
+DT_S = 0.025
+
+
+def stepped(
+    detector: SpanDetector, ticks: np.ndarray, active: np.ndarray
+) -> list[tuple[int, Event]]:
+    out = []
+    for i, (t, a) in enumerate(zip(ticks.tolist(), active.tolist(), strict=True)):
+        event = detector.update(t, bool(a))
+        if event is not None and event.t_end is None:
+            out.append((i, event))
+    detector.finish()
+    return out
+
+
+def make(kind: str) -> SpanDetector:
+    if kind == "divergence":
+        return divergence("q_dps", "linear", dt_s=DT_S)
+    return position_limit("elevator_deg", SurfaceLimits(min=-25.0, max=25.0), dt_s=DT_S)
+
+
+def test_runs_closed_form() -> None:
+    ticks = np.round(100.0 + np.arange(60) * DT_S, 9)
+    active = np.zeros(60, dtype=bool)
+    active[5:16] = True  # 11 ticks: opens on its tenth tick (0.25 s held), closes at 15
+    active[18] = True  # three ticks on: the first tick beyond the bridge is true, runs merge
+    active[30:33] = True  # too short for the hold
+    ((at, event),) = span_events(make("divergence"), ticks, active)
+    assert at == 15
+    assert (event.t_start, event.t_end) == (ticks[5], ticks[18])
+
+
+@pytest.mark.parametrize("kind", ["divergence", "position"])
+@pytest.mark.parametrize("seed", range(20))
+def test_runs_are_the_stepped_detectors(kind: str, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 2000
+    ticks = np.round(37.1 + np.arange(n) * DT_S, 9)
+    # runs and gaps of every length about the hold and the bridge
+    lengths = rng.integers(1, 16, size=n)
+    active = np.repeat(np.arange(lengths.size) % 2 == 1, lengths)[:n]
+    want = stepped(make(kind), ticks, active)
+    got = span_events(make(kind), ticks, active)
+    assert [(i, e.to_dict()) for i, e in got] == [(i, e.to_dict()) for i, e in want]
+    assert want
