@@ -173,17 +173,17 @@ class _Segment:
 
 
 def _at_ticks(
-    flight: FlightArrays, t_init: float, dt: float, first: int, n: int
+    flight: FlightArrays, t_init: float, dt: float, first: int, n: int, picked: Sequence[int]
 ) -> tuple[FloatArray, FloatArray]:
     """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
-    frames after it, and the channels there as the session interpolates them."""
+    frames after it, and the channels ``picked`` there as the session interpolates them."""
     t = flight.t_s
     ticks = np.round(t_init + np.arange(n) * dt, 9)
     ticks = ticks[ticks <= t[-1] + 1e-9]
     j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
     w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    v = flight.values
+    v = flight.values[:, picked]
     values = np.where(exact[:, None], v[j], v[j - 1] + w * (v[j] - v[j - 1]))
     return ticks, values
 
@@ -205,15 +205,17 @@ def _decide(
         empty = {c: np.zeros(0) for c in flight.names}
         return _Segment(t_init, np.zeros(0), empty, dict(trim), [], [], -1)
     quiet_s = session.maneuvers.quiet_s
+    triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
+    watched = [c for c in triggers if c in trim]  # the decision's channels: only these
     n = FIRST_TICKS
     while True:
-        ticks, values = _at_ticks(flight, t_init, dt, k0, n)
-        measured = {c: values[:, i] for i, c in enumerate(flight.names)}
-        delta = {c: measured[c] - trim[c] for c in trim}
-        triggers = PILOT_CONTROLS if any(k in delta for k in PILOT_CONTROLS) else SURFACES
+        ticks, values = _at_ticks(
+            flight, t_init, dt, k0, n, [flight.names.index(c) for c in watched]
+        )
+        delta = {c: values[:, i] - trim[c] for i, c in enumerate(watched)}
         moving = np.broadcast_to(
-            np.asarray(any_moving({k: delta[k] for k in triggers if k in delta},
-                                  DEFAULT_THRESHOLDS), dtype=bool), ticks.shape)  # fmt: skip
+            np.asarray(any_moving(delta, DEFAULT_THRESHOLDS), dtype=bool), ticks.shape
+        )
         spans, reasons = maneuver_spans(ticks, moving, quiet_s, max_s)
         # the last tick each frame after the initialize processed
         reach = int(np.searchsorted(t, ticks[-1] + 1e-9, side="right")) + 1 if ticks.size else 0
@@ -243,7 +245,8 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
         kept.append((s, min(e, end)))
-    cut = {c: a[:end] for c, a in measured.items()}
+    _, values = _at_ticks(flight, t_init, dt, k0, end, range(len(flight.names)))
+    cut = {c: values[:, i] for i, c in enumerate(flight.names)}
     return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
 
 
