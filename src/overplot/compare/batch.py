@@ -180,11 +180,15 @@ def _at_ticks(
     t = flight.t_s
     ticks = np.round(t_init + np.arange(n) * dt, 9)
     ticks = ticks[ticks <= t[-1] + 1e-9]
-    j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
+    # the frame processing each tick, searched among the frames from ``first`` to the first
+    # one past the last tick (beyond it every frame qualifies), not over the whole flight
+    hi = int(np.searchsorted(t, ticks[-1], side="right")) + 1 if ticks.size else first
+    j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
+    j = np.maximum(j, first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
     w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    v = flight.values[:, picked]
-    values = np.where(exact[:, None], v[j], v[j - 1] + w * (v[j] - v[j - 1]))
+    at, before = flight.values[np.ix_(j, picked)], flight.values[np.ix_(j - 1, picked)]
+    values = np.where(exact[:, None], at, before + w * (at - before))
     return ticks, values
 
 
@@ -245,7 +249,7 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
         kept.append((s, min(e, end)))
-    _, values = _at_ticks(flight, t_init, dt, k0, end, range(len(flight.names)))
+    _, values = _at_ticks(flight, t_init, dt, k0, end, list(range(len(flight.names))))
     cut = {c: values[:, i] for i, c in enumerate(flight.names)}
     return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
 
