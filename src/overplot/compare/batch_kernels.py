@@ -227,10 +227,18 @@ def _theil(m: FloatArray, p: FloatArray, out: FloatArray) -> None:
 
 @compiled
 def _dot(x: FloatArray, y: FloatArray) -> float:
-    total = 0.0
-    for i in range(x.size):
-        total += x[i] * y[i]
-    return total
+    """``x . y`` in four interleaved partial sums (independent chains the processor
+    overlaps: a strict sum in one chain waits on each addition)."""
+    a = b = c = d = 0.0
+    n4 = x.size - x.size % 4
+    for i in range(0, n4, 4):
+        a += x[i] * y[i]
+        b += x[i + 1] * y[i + 1]
+        c += x[i + 2] * y[i + 2]
+        d += x[i + 3] * y[i + 3]
+    for i in range(n4, x.size):
+        a += x[i] * y[i]
+    return (a + b) + (c + d)
 
 
 @compiled
