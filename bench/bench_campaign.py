@@ -5,7 +5,9 @@ The flight: the demo campaign's 38 s of fig6 and fig7 at 40 Hz (``sim.pilot.demo
 flown once and repeated end to end to an hour (the demo flown for longer drifts off its test
 point). Both paths run the linear models with their detectors and metrics (no nonlinear
 prediction). The live path is timed over ``LIVE_S`` of it (it is steady: its cost is per
-frame) and quoted per hour. Target (issue 18): >= 20,000x real time on one core.
+frame) and quoted per hour. Target (issue 18): >= 20,000x real time on one core. Beside the
+wall times, each path's CPU time (``time.process_time``, the best of the same runs): on a
+machine shared with other work the wall time is partly the scheduler's.
 Run: ``python bench/bench_campaign.py`` (``make bench``).
 """
 
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from tempfile import TemporaryDirectory
@@ -55,6 +58,16 @@ def frames(flight: FlightArrays, seconds: float) -> list[Frame]:
     return [Frame(float(t), schema, flight.values[k]) for k, t in enumerate(flight.t_s[:n])]
 
 
+def cpu_best_of(repeats: int, run: Callable[[], object]) -> float:
+    """The least CPU time of this process over ``repeats`` runs (s)."""
+    times = []
+    for _ in range(repeats):
+        start = time.process_time()
+        run()
+        times.append(time.process_time() - start)
+    return min(times)
+
+
 def main() -> None:
     text = resources.files("overplot").joinpath("cards/demo.toml").read_text(encoding="utf-8")
     point = next(p for p in parse_cards(text, source="demo.toml") if p.name == TESTPOINT)
@@ -71,13 +84,18 @@ def main() -> None:
         f"{os.getloadavg()[0]:.1f}; {time.strftime('%Y-%m-%d')}",
     )
     batch_s = best_of(2, lambda: batch_replay(flight, cards))
-    start = time.perf_counter()
+    batch_cpu_s = cpu_best_of(2, lambda: batch_replay(flight, cards))
+    start, cpu = time.perf_counter(), time.process_time()
     replay(sample, cards, nonlinear=False)
     live_s = (time.perf_counter() - start) * span_s / LIVE_S
+    live_cpu_s = (time.process_time() - cpu) * span_s / LIVE_S
     u = {c.axis: np.zeros((flight.t_s.size, len(c.model.inputs))) for c in cards.values()}
     sim_s = best_of(3, lambda: [simulate(c.model, u[c.axis]) for c in cards.values()])
     row("an hour through the engine, s", batch_s, live_s, digits=3)
     row("times real time", span_s / batch_s, span_s / live_s, digits=0, higher_is_better=True)
+    row("an hour through the engine, CPU s", batch_cpu_s, live_cpu_s, digits=3)
+    row("times real time, CPU", span_s / batch_cpu_s, span_s / live_cpu_s, digits=0,
+        higher_is_better=True)  # fmt: skip
     row("the lifted simulation alone, an hour of both cards, ms", sim_s * 1e3, digits=1)
     row("its share of the batch path, %", 100 * sim_s / batch_s, digits=1)
     print("target: batch >= 20,000x real time")
