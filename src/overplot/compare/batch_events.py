@@ -1,6 +1,8 @@
 """The batch path's detectors: the live session's own (``compare.detection.Detection``, reset
 as an initialize resets it), fed only the ticks where their state can change, so that one
-segment of a flight costs its conditions' ticks, not all of its ticks, with the live events.
+segment of a flight costs its conditions' ticks, not all of its ticks, with the live events;
+the divergence detectors' events are found from the runs of their condition (``span_events``,
+the ``SpanDetector`` rules over the runs' edges), not stepped at all.
 
 Why that is exact: a span detector (position limit, divergence) does nothing on a tick where
 its condition is false unless it is the first more than ``bridge_s`` after the last true one
