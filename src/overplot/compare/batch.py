@@ -6,7 +6,7 @@ same rules (``replay.at_trim`` for the trim, ``maneuver.any_moving``, ``too_long
 ``gone_quiet`` for a maneuver's start and end); each segment's linear predictions are one
 lifted batch simulation (``lti.simulate``); the detectors (``compare.batch_events``) are the
 live ones, fed only the ticks where their conditions can change; the metrics are the live
-ones' over arrays (``scoring.score_arrays``).
+ones' over arrays, in one compiled pass (``compare.batch_scores``).
 
 A flight the batch path does not cover (frames out of order or repeated, a new stream, a gap
 the live session would bridge or be lost in, more than one schema, a model input the flight
@@ -25,6 +25,7 @@ import numpy as np
 from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
 from overplot.compare.batch_events import SegmentTicks, segment_events
 from overplot.compare.batch_rules import maneuver_spans, trimmed_frames
+from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.detection import surface_noise
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
@@ -38,7 +39,7 @@ from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.predictors import Predictor
 from overplot.compare.replay import TrimWatcher, at_trim
-from overplot.compare.scoring import document, score_spans
+from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
 from overplot.lti.simulate import simulate_segments
@@ -172,18 +173,22 @@ class _Segment:
 
 
 def _at_ticks(
-    flight: FlightArrays, t_init: float, dt: float, first: int, n: int
+    flight: FlightArrays, t_init: float, dt: float, first: int, n: int, picked: Sequence[int]
 ) -> tuple[FloatArray, FloatArray]:
     """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
-    frames after it, and the channels there as the session interpolates them."""
+    frames after it, and the channels ``picked`` there as the session interpolates them."""
     t = flight.t_s
     ticks = np.round(t_init + np.arange(n) * dt, 9)
     ticks = ticks[ticks <= t[-1] + 1e-9]
-    j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
+    # the frame processing each tick, searched among the frames from ``first`` to the first
+    # one past the last tick (beyond it every frame qualifies), not over the whole flight
+    hi = int(np.searchsorted(t, ticks[-1], side="right")) + 1 if ticks.size else first
+    j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
+    j = np.maximum(j, first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
     w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    v = flight.values
-    values = np.where(exact[:, None], v[j], v[j - 1] + w * (v[j] - v[j - 1]))
+    at, before = flight.values[np.ix_(j, picked)], flight.values[np.ix_(j - 1, picked)]
+    values = np.where(exact[:, None], at, before + w * (at - before))
     return ticks, values
 
 
@@ -204,15 +209,17 @@ def _decide(
         empty = {c: np.zeros(0) for c in flight.names}
         return _Segment(t_init, np.zeros(0), empty, dict(trim), [], [], -1)
     quiet_s = session.maneuvers.quiet_s
+    triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
+    watched = [c for c in triggers if c in trim]  # the decision's channels: only these
     n = FIRST_TICKS
     while True:
-        ticks, values = _at_ticks(flight, t_init, dt, k0, n)
-        measured = {c: values[:, i] for i, c in enumerate(flight.names)}
-        delta = {c: measured[c] - trim[c] for c in trim}
-        triggers = PILOT_CONTROLS if any(k in delta for k in PILOT_CONTROLS) else SURFACES
+        ticks, values = _at_ticks(
+            flight, t_init, dt, k0, n, [flight.names.index(c) for c in watched]
+        )
+        delta = {c: values[:, i] - trim[c] for i, c in enumerate(watched)}
         moving = np.broadcast_to(
-            np.asarray(any_moving({k: delta[k] for k in triggers if k in delta},
-                                  DEFAULT_THRESHOLDS), dtype=bool), ticks.shape)  # fmt: skip
+            np.asarray(any_moving(delta, DEFAULT_THRESHOLDS), dtype=bool), ticks.shape
+        )
         spans, reasons = maneuver_spans(ticks, moving, quiet_s, max_s)
         # the last tick each frame after the initialize processed
         reach = int(np.searchsorted(t, ticks[-1] + 1e-9, side="right")) + 1 if ticks.size else 0
@@ -242,7 +249,8 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
         kept.append((s, min(e, end)))
-    cut = {c: a[:end] for c, a in measured.items()}
+    _, values = _at_ticks(flight, t_init, dt, k0, end, list(range(len(flight.names))))
+    cut = {c: values[:, i] for i, c in enumerate(flight.names)}
     return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
 
 
@@ -344,15 +352,14 @@ def _concatenate(parts: list[FloatArray]) -> FloatArray:
 
 def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
     """The metrics document of a batch run (``scoring.document``, the live one's format):
-    every maneuver's metrics in one call over arrays (``scoring.score_spans``)."""
+    every maneuver's metrics in one compiled pass over the arrays (``batch_kernels``)."""
     tolerances = {c: t for card in session.cards.values() for c, t in card.tolerances.items()}
     nan = np.full(run.t_s.size, math.nan)
     flight = {c: run.flight.get(c, nan) for c in session.channels}
     dt = session.dt_s
-    (whole,) = score_spans(
-        flight, run.predicted, [(0, run.t_s.size)], tolerances=tolerances, dt_s=dt
-    )
-    each = score_spans(flight, run.predicted, run.spans, tolerances=tolerances, dt_s=dt)
+    score = score_spans_compiled
+    (whole,) = score(flight, run.predicted, [(0, run.t_s.size)], tolerances=tolerances, dt_s=dt)
+    each = score(flight, run.predicted, run.spans, tolerances=tolerances, dt_s=dt)
     return document(
         testpoint=session.testpoint,
         init_t=run.initializations[-1] if run.initializations else None,
