@@ -90,6 +90,7 @@ def serve(folder: Path) -> None:
     from overplot.pool import DataPool
     from overplot.server.app import create_app
     from overplot.server.run import DisplayServer
+    from overplot.telemetry.sources import TelemetryIn
 
     app = create_app(
         bank=ModelBank(folder / "bank"),
@@ -101,7 +102,7 @@ def serve(folder: Path) -> None:
     )
 
     async def main() -> None:
-        server = DisplayServer(app, host="127.0.0.1", port=0, udp_port=0)
+        server = DisplayServer(app, host="127.0.0.1", port=0, telemetry=TelemetryIn(udp_port=0))
         await server.start()
         print(json.dumps({"url": server.url, "udp": server.udp_address()[1]}), flush=True)
         await asyncio.get_running_loop().run_in_executor(None, sys.stdin.read)

@@ -34,6 +34,7 @@ from overplot.sim.pilot import script
 from overplot.sim.run import fly
 from overplot.sim.sinks import TelemetrySinks
 from overplot.telemetry.frame import Frame, float32_exact
+from overplot.telemetry.sources import TelemetryIn
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 OTHER_TESTPOINT = "DEMO-TP2-500FPS-H05K"
@@ -233,7 +234,9 @@ def start_display(
         app = create_app(
             bank=bank, frames=pool, operator_token=TOKEN, report_dir=report_dir, **options
         )
-        thread = ServerThread(app, host="127.0.0.1", port=0, udp_port=0).start()
+        thread = ServerThread(
+            app, host="127.0.0.1", port=0, telemetry=TelemetryIn(udp_port=0)
+        ).start()
         assert thread.server is not None
         host, port = thread.server.udp_address()
         sinks = TelemetrySinks(

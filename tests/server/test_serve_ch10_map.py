@@ -17,6 +17,7 @@ from overplot.telemetry.ch10_udp import UdpSink
 from overplot.telemetry.ch10_writer import Ch10Writer
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
+from overplot.telemetry.sources import TelemetryIn
 
 STATION = Schema.of(["aoa_rad", "qrate_radps"])  # the station's measurement names
 
@@ -32,8 +33,7 @@ def test_the_map_renames_a_chapter_10_stream(bank: ModelBank, tmp_path: Path) ->
         app,
         host="127.0.0.1",
         port=0,
-        ch10_udp_port=0,
-        channel_map=ChannelMap.load(tmp_path / "m.toml"),
+        telemetry=TelemetryIn(ch10_udp_port=0, channel_map=ChannelMap.load(tmp_path / "m.toml")),
     ).start()
     try:
         assert server.server is not None

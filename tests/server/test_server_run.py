@@ -16,6 +16,7 @@ from overplot.bank.bank import ModelBank
 from overplot.pool import DataPool
 from overplot.server.app import DisplayConfigError, create_app
 from overplot.server.run import demo_bank, resolve_operator_token, serve
+from overplot.telemetry.sources import TelemetryIn
 
 
 def test_serve_announces_opens_both_receivers_and_stops(
@@ -28,7 +29,8 @@ def test_serve_announces_opens_both_receivers_and_stops(
 
     def run() -> None:
         try:
-            serve(bank=bank, port=0, udp_port=0, ch10_udp_port=0, report_dir=tmp_path,
+            serve(bank=bank, port=0, telemetry=TelemetryIn(udp_port=0, ch10_udp_port=0),
+                  report_dir=tmp_path,
                   announce=lines.append, stop=stop)  # fmt: skip
         except BaseException as exc:
             failure.append(exc)

@@ -68,7 +68,10 @@ def engine(
 
     if udp is None and ch10_udp is None and replay is None:
         fail("engine needs telemetry: --udp PORT, --ch10-udp PORT or --replay FILE")
-    bank, cmap, make_session = live_setup(models, channel_map, max_maneuver)
+    bank, telemetry, make_session = live_setup(
+        models, max_maneuver, host=host, udp=udp, ch10_udp=ch10_udp, replay=replay,
+        speed=speed, channel_map=channel_map,
+    )  # fmt: skip
     if stream is None:
         aircraft = [e.get("aircraft") for e in bank.entries if e["testpoint"] == testpoint]
         stream = str(aircraft[0]) if aircraft and aircraft[0] else DEFAULT_STREAM
@@ -78,12 +81,7 @@ def engine(
             url=bus,
             stream=check_stream(stream),
             history_s=history_s,
-            host=host,
-            udp_port=udp,
-            ch10_udp_port=ch10_udp,
-            channel_map=cmap,
-            replay_path=replay,
-            replay_speed=speed,
+            telemetry=telemetry,
             operator_token=token,
             engineer_token=engineer_token,
             report_dir=reports,

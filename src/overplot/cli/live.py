@@ -15,7 +15,7 @@ from overplot.compare.maneuver import MAX_MANEUVER_S
 if TYPE_CHECKING:
     from overplot.bank.bank import ModelBank
     from overplot.server.live_options import SessionFactory
-    from overplot.telemetry.channel_map import ChannelMap
+    from overplot.telemetry.sources import TelemetryIn
 
 
 @app.command()
@@ -107,20 +107,31 @@ EngineerTokenOpt = Annotated[
 
 
 def live_setup(
-    models: Path | None, channel_map: Path | None, max_maneuver_s: float
-) -> tuple[ModelBank, ChannelMap | None, SessionFactory]:
-    """The bank, the channel map (read before anything is served) and the session maker
-    that ``serve`` and ``engine`` share."""
+    models: Path | None,
+    max_maneuver_s: float,
+    *,
+    host: str,
+    udp: int | None,
+    ch10_udp: int | None,
+    replay: Path | None,
+    speed: float,
+    channel_map: Path | None,
+) -> tuple[ModelBank, TelemetryIn, SessionFactory]:
+    """The bank, the telemetry from the flags (its channel map read before anything is
+    served) and the session maker that ``serve`` and ``engine`` share."""
     from functools import partial
 
     from overplot.bank.bank import ModelBank
     from overplot.compare.replay import make_session
     from overplot.server.run import demo_bank
     from overplot.telemetry.channel_map import ChannelMap
+    from overplot.telemetry.sources import TelemetryIn
 
     cmap = ChannelMap.load(channel_map) if channel_map is not None else None
+    telemetry = TelemetryIn(host=host, udp_port=udp, ch10_udp_port=ch10_udp, channel_map=cmap,
+                            replay_path=replay, replay_speed=speed)  # fmt: skip
     bank = ModelBank(models) if models is not None else demo_bank()
-    return bank, cmap, partial(make_session, max_maneuver_s=max_maneuver_s)
+    return bank, telemetry, partial(make_session, max_maneuver_s=max_maneuver_s)
 
 
 @app.command()
@@ -182,16 +193,15 @@ def serve(
         return
     from overplot.server.run import serve as run_server
 
-    bank, cmap, make_session = live_setup(models, channel_map, max_maneuver)
+    bank, telemetry, make_session = live_setup(
+        models, max_maneuver, host=host, udp=udp, ch10_udp=ch10_udp, replay=replay,
+        speed=speed, channel_map=channel_map,
+    )  # fmt: skip
     run_server(
         bank=bank,
+        telemetry=telemetry,
         host=host,
         port=port,
-        udp_port=udp,
-        ch10_udp_port=ch10_udp,
-        channel_map=cmap,
-        replay_path=replay,
-        replay_speed=speed,
         operator_token=token,
         engineer_token=engineer_token,
         report_dir=reports,

@@ -47,13 +47,12 @@ from overplot.server.fanout import Broadcaster
 from overplot.server.live import LiveSession
 from overplot.server.live_options import LiveOptions
 from overplot.server.messages import RequestError
-from overplot.server.run import open_receivers, play_file
+from overplot.server.telemetry_feed import TelemetryFeed
 from overplot.server.telemetry_stats import TelemetryStats
 from overplot.server.tokens import ENGINEER_TOKEN_ENV, resolve_operator_token
-from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.datagram_sender import AnnouncingEncoder
 from overplot.telemetry.frame import Frame
-from overplot.telemetry.sources import open_frames
+from overplot.telemetry.sources import TelemetryIn
 
 log = logging.getLogger(__name__)
 
@@ -179,12 +178,7 @@ async def run_engine(
     url: str,
     stream: str,
     history_s: float,
-    host: str = "127.0.0.1",
-    udp_port: int | None = None,
-    ch10_udp_port: int | None = None,
-    channel_map: ChannelMap | None = None,
-    replay_path: Path | None = None,
-    replay_speed: float = 1.0,
+    telemetry: TelemetryIn,
     operator_token: str | None = None,
     engineer_token: str | None = None,
     report_dir: Path | None = None,
@@ -200,12 +194,12 @@ async def run_engine(
     """
     token, origin = resolve_operator_token(operator_token)
     engineer = resolve_operator_token(engineer_token, ENGINEER_TOKEN_ENV)
-    frames = None if replay_path is None else open_frames(replay_path, channel_map)
+    pool: DataPool[Frame] = DataPool()
+    stats = TelemetryStats()
+    feed = TelemetryFeed(telemetry, pool, stats)  # a file that cannot be read: before the bus
     link = BusLink(url, name=f"overplot-engine-{stream}", announce=announce)
     client = await link.connect()
     await ensure_stream(client, stream, history_s)
-    pool: DataPool[Frame] = DataPool()
-    stats = TelemetryStats()
     live = LiveSession(
         bank=bank, frames=pool, viewers=Broadcaster(), stats=stats, report_dir=report_dir, **options
     )
@@ -215,10 +209,7 @@ async def run_engine(
     raw = pool.subscribe(maxsize=MAX_QUEUED)  # before the receivers: every frame they give
     live.feed.sinks.append(publisher)
     live.feed.refresh()  # the session the engine started with
-    receivers = await open_receivers(
-        pool, stats, host=host, udp_port=udp_port, ch10_udp_port=ch10_udp_port,
-        channel_map=channel_map,
-    )  # fmt: skip
+    await feed.listen()
 
     async def control(msg: Msg) -> None:
         await msg.respond(
@@ -242,14 +233,12 @@ async def run_engine(
         asyncio.create_task(every(STATUS_INTERVAL_S, status), name="overplot-bus-status"),
         asyncio.create_task(every(history_s / 3, live.feed.refresh), name="overplot-bus-refresh"),
     ]
-    if frames is not None:
-        play = play_file(frames, pool, stats, speed=replay_speed, announce=announce,
-                         then="the engine keeps running")  # fmt: skip
-        tasks.append(asyncio.create_task(play, name="overplot-replay"))
+    if (play := feed.play(announce, then="the engine keeps running")) is not None:
+        tasks.append(play)
     announce(f"overplot engine: stream {stream} on {url} (JetStream {stream_name(stream)}, "
              f"kept {history_s:g} s)")  # fmt: skip
-    for name, receiver in receivers.items():
-        announce("telemetry {}: listening on {}:{}".format(name, *receiver.local_address))
+    for line in feed.listening():
+        announce(line)
     for role, (secret, where) in {"operator": (token, origin), "engineer": engineer}.items():
         announce(
             f"{role} token: {secret}" if where == "generated" else f"{role} token: from {where}"
@@ -261,8 +250,7 @@ async def run_engine(
     try:
         await stop.wait()
     finally:
-        for receiver in receivers.values():
-            receiver.close()
+        feed.close()
         live.close()  # the recording is closed, the hard copies written
         for task in tasks:
             task.cancel()

@@ -9,11 +9,11 @@ telemetry into the data pool, all in one event loop.
 - ``resolve_operator_token`` (of ``tokens``) and ``demo_bank`` give the defaults of the command
   line.
 
-Besides the UDP receivers, a file (``--replay``: CSV, Parquet, MATLAB, Chapter 10, through
-``sources.open_frames`` with its channel map) may be the telemetry: played into the same pool
-at the pace of its source time (``telemetry/replay.py``, the one pacing clock), so the page
-shows it as a live stream; when it ends the server keeps serving. The channel map also
-names a Chapter 10 stream's TMATS measurements (``--ch10-udp``).
+The telemetry is a ``sources.TelemetryIn`` (the UDP receivers, a file played as the stream,
+the channel map), opened into the pool by ``telemetry_feed.TelemetryFeed`` as the bus's engine
+opens it: a file (``--replay``) is played at the pace of its source time
+(``telemetry/replay.py``, the one pacing clock), so the page shows it as a live stream; when
+it ends the server keeps serving.
 """
 
 from __future__ import annotations
@@ -22,10 +22,8 @@ import asyncio
 import logging
 import socket
 import threading
-from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from functools import partial
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Unpack
 
@@ -34,25 +32,19 @@ from starlette.applications import Starlette
 
 from overplot.bank.bank import ModelBank
 from overplot.bank.cache import demo_bank as cached_demo_bank
-from overplot.errors import DecodeError
 from overplot.pool import DataPool
 from overplot.server.app import create_app
 from overplot.server.display import Display
 from overplot.server.live_options import LiveOptions
-from overplot.server.telemetry_stats import Source, TelemetryStats
+from overplot.server.telemetry_feed import TelemetryFeed
 from overplot.server.tokens import (
     ENGINEER_TOKEN_ENV,
     announce_tokens,
     resolve_operator_token,
 )
-from overplot.telemetry.ch10_decoder import Ch10Decoder
-from overplot.telemetry.ch10_udp import Ch10UdpStream
-from overplot.telemetry.channel_map import ChannelMap
-from overplot.telemetry.datagram_stream import DatagramStream
 from overplot.telemetry.frame import Frame
-from overplot.telemetry.receiver import UdpReceiver, open_udp_receiver
-from overplot.telemetry.replay import replay
-from overplot.telemetry.sources import FileFrames, open_frames
+from overplot.telemetry.receiver import UdpReceiver
+from overplot.telemetry.sources import NO_TELEMETRY, TelemetryIn
 
 log = logging.getLogger(__name__)
 
@@ -75,27 +67,18 @@ class DisplayServer:
         From ``create_app``.
     host, port
         Where the web display listens (port 0: any free port; see ``url``).
-    udp_port, ch10_udp_port
-        Receive overplot datagrams / Chapter 10 over UDP on these ports of ``host`` (0: any
-        free port; None: not at all), publishing the frames into the app's data pool.
-    channel_map
-        A Chapter 10 stream's (and the replayed file's) parameters -> channels.
-    replay_path, replay_speed
-        A file played into the pool at ``replay_speed`` times real time (0: at once), from
-        ``start``; ``announce`` says when it has ended.
+    telemetry
+        What is published into the app's data pool: receivers opened at ``start`` (on
+        ``telemetry.host``), the file played from then on (``announce`` says when it has
+        ended).
     """
 
     app: Starlette
     host: str = "127.0.0.1"
     port: int = 8040
-    udp_port: int | None = None
-    ch10_udp_port: int | None = None
-    channel_map: ChannelMap | None = None
-    replay_path: Path | None = None
-    replay_speed: float = 1.0
+    telemetry: TelemetryIn = NO_TELEMETRY
     announce: Callable[[str], None] = log.info
-    receivers: dict[str, UdpReceiver] = field(default_factory=dict)
-    _replay: asyncio.Task[None] | None = None
+    _feed: TelemetryFeed | None = None
     _server: uvicorn.Server | None = None
     _task: asyncio.Task[None] | None = None
     _bound: tuple[str, int] | None = None
@@ -104,6 +87,11 @@ class DisplayServer:
     def display(self) -> Display:
         display: Display = self.app.state.display
         return display
+
+    @property
+    def receivers(self) -> dict[str, UdpReceiver]:
+        """The receivers by name (``udp``, ``ch10-udp``), once started."""
+        return {} if self._feed is None else self._feed.receivers
 
     @property
     def url(self) -> str:
@@ -121,18 +109,8 @@ class DisplayServer:
         DecodeError
             For a file to replay that cannot be read (before anything is bound).
         """
-        frames = (
-            None if self.replay_path is None else open_frames(self.replay_path, self.channel_map)
-        )
-        if self.udp_port is not None or self.ch10_udp_port is not None:  # (a bus-fed app: none)
-            self.receivers = await open_receivers(
-                self.display.pool,
-                self.display.stats,
-                host=self.host,
-                udp_port=self.udp_port,
-                ch10_udp_port=self.ch10_udp_port,
-                channel_map=self.channel_map,
-            )
+        self._feed = TelemetryFeed(self.telemetry, self.display.pool, self.display.stats)
+        await self._feed.listen()
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         # The connections inherit a fixed send buffer: the kernel would otherwise grow it to
@@ -166,15 +144,7 @@ class DisplayServer:
                 await self._task  # raises what stopped it
                 raise RuntimeError("the display server stopped while starting")
             await asyncio.sleep(0.01)
-        if frames is not None:
-            play = play_file(
-                frames,
-                self.display.pool,
-                self.display.stats,
-                speed=self.replay_speed,
-                announce=self.announce,
-            )
-            self._replay = asyncio.create_task(play)
+        self._feed.play(self.announce, then="the display keeps serving")
 
     @property
     def running(self) -> bool:
@@ -193,84 +163,25 @@ class DisplayServer:
         self._close_receivers()
 
     def _close_receivers(self) -> None:
-        if self._replay is not None:
-            self._replay.cancel()
-        for receiver in self.receivers.values():
-            receiver.close()
+        if self._feed is not None:
+            self._feed.close()
+
+    def listening(self) -> list[str]:
+        """The lines saying where each receiver listens."""
+        return [] if self._feed is None else self._feed.listening()
 
     def udp_address(self, name: str = "udp") -> tuple[str, int]:
         """Where receiver ``name`` (``udp`` or ``ch10-udp``) listens."""
         return self.receivers[name].local_address
 
 
-async def open_receivers(
-    pool: DataPool[Frame],
-    stats: TelemetryStats,
-    *,
-    host: str,
-    udp_port: int | None,
-    ch10_udp_port: int | None,
-    channel_map: ChannelMap | None,
-) -> dict[str, UdpReceiver]:
-    """The UDP receivers asked for (a port None: not that one), publishing into ``pool``,
-    their counters in ``stats``; by name, ``udp`` and ``ch10-udp``."""
-    ch10 = partial(Ch10UdpStream, partial(Ch10Decoder, channel_map=channel_map))
-    decoders: tuple[tuple[str, int | None, Callable[[], DatagramStream | Ch10UdpStream]], ...]
-    decoders = (("udp", udp_port, DatagramStream), ("ch10-udp", ch10_udp_port, ch10))
-    receivers: dict[str, UdpReceiver] = {}
-    for name, port, decoder in decoders:
-        if port is None:
-            continue
-        receiver = await open_udp_receiver(decoder(), pool.publish, host=host, port=port)
-        receivers[name] = receiver
-        address = "{}:{}".format(*receiver.local_address)
-        stats.add_source(Source(name, address, _counters_of(receiver)))
-    return receivers
-
-
-async def play_file(
-    frames: FileFrames,
-    pool: DataPool[Frame],
-    stats: TelemetryStats,
-    *,
-    speed: float,
-    announce: Callable[[str], None],
-    then: str = "the display keeps serving",
-) -> None:
-    """The file's frames into the pool, paced; then a line saying it has ended and ``then``
-    (a file found unusable at its end, a streamed Chapter 10, is that line)."""
-    played: Counter[str] = Counter()
-    stats.add_source(
-        Source("replay", str(frames.path), lambda: {**played, **frames.input.rejected})
-    )
-    try:
-        async for frame in replay(frames, speed=speed):
-            pool.publish(frame)
-            played["frames"] += 1
-    except DecodeError as exc:
-        announce(f"replay of {frames.path} stopped: {exc}")
-        return
-    announce(f"replay of {frames.path} ended: {frames.input.describe()}; {then}")
-
-
-def _counters_of(receiver: UdpReceiver) -> Callable[[], dict[str, int]]:
-    def counters() -> dict[str, int]:
-        return receiver.counters
-
-    return counters
-
-
 def serve(
     *,
     bank: ModelBank,
     frames: DataPool[Frame] | None = None,
+    telemetry: TelemetryIn = NO_TELEMETRY,
     host: str = "127.0.0.1",
     port: int = 8040,
-    udp_port: int | None = None,
-    ch10_udp_port: int | None = None,
-    channel_map: ChannelMap | None = None,
-    replay_path: Path | None = None,
-    replay_speed: float = 1.0,
     operator_token: str | None = None,
     engineer_token: str | None = None,
     report_dir: Path = Path("out/reports"),
@@ -280,8 +191,9 @@ def serve(
     **options: Unpack[LiveOptions],
 ) -> None:
     """Serve the display until Ctrl-C (or until ``stop`` is set): what ``overplot serve``
-    runs. ``frames`` is the data pool to display (a new one when None, fed by the UDP
-    receivers and the file ``replay_path``, with ``channel_map``); ``operator_token`` None
+    runs. ``frames`` is the data pool to display (a new one when None), fed by
+    ``telemetry`` (its receivers, its file); ``host`` and ``port`` are the web display's;
+    ``operator_token`` None
     takes ``OVERPLOT_OPERATOR_TOKEN`` or makes one (``engineer_token`` the same with
     ``OVERPLOT_ENGINEER_TOKEN``). ``announce`` gets the lines to show the
     user (the URL; the token if generated; the replay's end). The other options are
@@ -307,21 +219,17 @@ def serve(
         app,
         host=host,
         port=port,
-        udp_port=udp_port,
-        ch10_udp_port=ch10_udp_port,
-        channel_map=channel_map,
-        replay_path=replay_path,
-        replay_speed=replay_speed,
+        telemetry=telemetry,
         announce=announce,
     )
 
     async def main() -> None:
         await server.start()
         announce(f"overplot display: {server.url} (watch)")
-        for name in server.receivers:
-            announce("telemetry {}: listening on {}:{}".format(name, *server.udp_address(name)))
-        if replay_path is not None:
-            announce(f"telemetry replay: {replay_path} at {replay_speed:g}x")
+        for line in server.listening():
+            announce(line)
+        if telemetry.replay_path is not None:
+            announce(f"telemetry replay: {telemetry.replay_path} at {telemetry.replay_speed:g}x")
         announce_tokens(announce, server.url, {"operator": (token, origin), "engineer": engineer})
         if stop is not None:
             while not stop.is_set() and server.running:

@@ -5,6 +5,9 @@ serve --replay) opens it here, with the one channel map format (``channel_map``)
 command that writes telemetry to a file (``sim --out``) gets its writer here. A new file
 format is one ``FileKind`` in ``KINDS``: its reader gives a ``FrameTable`` (or streams
 frames), its writer takes frames one at a time.
+
+``TelemetryIn`` is where a live session's telemetry comes from (``serve`` and ``engine``):
+the UDP streams and the file played as a stream, opened here as every other file is.
 """
 
 from __future__ import annotations
@@ -200,6 +203,39 @@ def open_frames(path: str | os.PathLike[str], channel_map: ChannelMap | None = N
         streamed file when its iteration ends.
     """
     return FileFrames(Path(path), file_kind(path), channel_map)
+
+
+@dataclass(frozen=True)
+class TelemetryIn:
+    """The telemetry of a live session, as ``serve`` and ``engine`` take it from their flags.
+
+    ``udp_port`` (overplot datagrams) and ``ch10_udp_port`` (Chapter 10 over UDP) are
+    received on ``host`` (0: any free port; None: not at all); ``replay_path`` is a file
+    played as the stream at ``replay_speed`` times real time (0: at once); ``channel_map``
+    names the file's parameters and the Chapter 10 stream's TMATS measurements.
+    """
+
+    host: str = "127.0.0.1"
+    udp_port: int | None = None
+    ch10_udp_port: int | None = None
+    channel_map: ChannelMap | None = None
+    replay_path: Path | None = None
+    replay_speed: float = 1.0
+
+    def open_file(self) -> FileFrames | None:
+        """The file to replay, opened (None: none), before anything is bound or connected.
+
+        Raises
+        ------
+        DecodeError
+            As ``open_frames``.
+        """
+        if self.replay_path is None:
+            return None
+        return open_frames(self.replay_path, self.channel_map)
+
+
+NO_TELEMETRY = TelemetryIn()  # no receivers, no file: a display fed otherwise (the demo, the bus)
 
 
 def read_table(
