@@ -15,6 +15,7 @@ transport delay; a sharp 3-inch stick rap then asks the elevator for about 90 de
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 
 from overplot.aircraft import x29like
 from overplot.aircraft.f16 import SURFACE_LIMITS as F16_SURFACE_LIMITS
@@ -49,7 +50,33 @@ def _actuator(
     )
 
 
-_RATE_SENSOR = Sensor(tau_s=0.005, antialias_order=2, antialias_cutoff_hz=10.0)
+# The sensors' lags (both aircraft's): rate gyros 5 ms, the alpha vane 20 ms, the
+# accelerometer 10 ms; the roll and yaw rates anti-aliased at second order, 10 Hz.
+_GYRO_TAU_S, _ALPHA_TAU_S, _NZ_TAU_S = 0.005, 0.02, 0.01
+_RATE_SENSOR = Sensor(tau_s=_GYRO_TAU_S, antialias_order=2, antialias_cutoff_hz=10.0)
+# The first wing bending mode, notched on the pitch rate (the demo) or every pitch feedback.
+_NOTCH_WING = Notch(center_hz=11.0, depth_db=20.0, width_hz=4.0)
+
+
+def _sensors(pitch_antialias_order: int, pitch_antialias_cutoff_hz: float) -> dict[str, Sensor]:
+    """The five sensors, the pitch feedbacks' (q, alpha, nz) behind anti-aliasing filters of
+    this order and cutoff; what differs between the aircraft is only that filter."""
+
+    def pitch(tau_s: float) -> Sensor:
+        return Sensor(
+            tau_s=tau_s,
+            antialias_order=pitch_antialias_order,
+            antialias_cutoff_hz=pitch_antialias_cutoff_hz,
+        )
+
+    return {
+        "q_dps": pitch(_GYRO_TAU_S),
+        "p_dps": _RATE_SENSOR,
+        "r_dps": _RATE_SENSOR,
+        "alpha_deg": pitch(_ALPHA_TAU_S),
+        "nz_g": pitch(_NZ_TAU_S),
+    }
+
 
 DEMO_FCS = FlightControlSystem(
     name="demo-fcs-1",
@@ -62,26 +89,18 @@ DEMO_FCS = FlightControlSystem(
         ki_deg_per_deg=1.0,
         k_alpha_deg_per_deg=0.5,
         k_nz_deg_per_g=1.0,
-        notches={"q_dps": (Notch(center_hz=11.0, depth_db=20.0, width_hz=4.0),)},
+        notches={"q_dps": (_NOTCH_WING,)},
     ),
-    lateral=(
-        _LATERAL := LateralLaw(
-            stick_deadband_in=0.05,
-            stick_gain_dps_per_in=20.0,
-            kp_roll_deg_per_dps=0.2,
-            k_yaw_deg_per_dps=0.5,
-            washout_tau_s=1.0,
-            pedal_gain_deg_per_in=6.0,
-        )
+    lateral=LateralLaw(
+        stick_deadband_in=0.05,
+        stick_gain_dps_per_in=20.0,
+        kp_roll_deg_per_dps=0.2,
+        k_yaw_deg_per_dps=0.5,
+        washout_tau_s=1.0,
+        pedal_gain_deg_per_in=6.0,
     ),
     actuators={s: _actuator(s) for s in PRIMARY_SURFACES},
-    sensors={
-        "q_dps": _RATE_SENSOR,
-        "p_dps": _RATE_SENSOR,
-        "r_dps": _RATE_SENSOR,
-        "alpha_deg": Sensor(tau_s=0.02, antialias_order=2, antialias_cutoff_hz=10.0),
-        "nz_g": Sensor(tau_s=0.01, antialias_order=2, antialias_cutoff_hz=10.0),
-    },
+    sensors=_sensors(pitch_antialias_order=2, pitch_antialias_cutoff_hz=10.0),
     computation_frames=1,
     command_delay_s=0.010,
 )
@@ -92,19 +111,15 @@ DEMO_FCS = FlightControlSystem(
 # damping at least 0.5 at the three test points of cards/x29like.toml), an actuator for each
 # (the canard's larger surface slower: 30 rad/s and the lowest rate limit), fourth-order
 # anti-aliasing filters and structural notches on every pitch feedback (the first wing
-# bending mode at 11 Hz, the demo's, and a fuselage mode at 16 Hz on q and nz), the demo's
-# frame and delays. All of it
-# is assumed, in the X-29A's pattern, not its published numbers (the paper gives none).
-_NOTCH_WING = Notch(center_hz=11.0, depth_db=20.0, width_hz=4.0)
+# bending mode at 11 Hz, the demo's, and a fuselage mode at 16 Hz on q and nz); the rest
+# (the frame and delays, the lateral law, the sensors' lags) the demo's. All of it is
+# assumed, in the X-29A's pattern, not its published numbers (the paper gives none).
 _NOTCH_FUSELAGE = Notch(center_hz=16.0, depth_db=15.0, width_hz=4.0)
-_AA4 = {"antialias_order": 4, "antialias_cutoff_hz": 12.0}
-X29LIKE_FCS = FlightControlSystem(
+X29LIKE_FCS = replace(
+    DEMO_FCS,
     name="x29like-fcs-1",
-    dt_s=DEMO_FCS.dt_s,
-    pitch=PitchLaw(
-        stick_deadband_in=DEMO_FCS.pitch.stick_deadband_in,
-        stick_gain_dps_per_in=DEMO_FCS.pitch.stick_gain_dps_per_in,
-        prefilter_tau_s=DEMO_FCS.pitch.prefilter_tau_s,
+    pitch=replace(
+        DEMO_FCS.pitch,
         kp_deg_per_dps=0.5,
         ki_deg_per_deg=0.6,
         k_alpha_deg_per_deg=0.5,
@@ -116,7 +131,6 @@ X29LIKE_FCS = FlightControlSystem(
         },
         effectors=tuple(Effector(s, x29like.PITCH_GANG[s]) for s in x29like.PITCH_EFFECTORS),
     ),
-    lateral=_LATERAL,
     actuators={
         "canard_deg": _actuator("canard_deg", x29like.SURFACE_LIMITS, wn_radps=30.0),
         "flap_deg": _actuator("flap_deg", x29like.SURFACE_LIMITS),
@@ -124,15 +138,7 @@ X29LIKE_FCS = FlightControlSystem(
         "aileron_deg": _actuator("aileron_deg", x29like.SURFACE_LIMITS),
         "rudder_deg": _actuator("rudder_deg", x29like.SURFACE_LIMITS),
     },
-    sensors={
-        "q_dps": Sensor(tau_s=0.005, **_AA4),  # type: ignore[arg-type]
-        "p_dps": _RATE_SENSOR,
-        "r_dps": _RATE_SENSOR,
-        "alpha_deg": Sensor(tau_s=0.02, **_AA4),  # type: ignore[arg-type]
-        "nz_g": Sensor(tau_s=0.01, **_AA4),  # type: ignore[arg-type]
-    },
-    computation_frames=DEMO_FCS.computation_frames,
-    command_delay_s=DEMO_FCS.command_delay_s,
+    sensors=_sensors(pitch_antialias_order=4, pitch_antialias_cutoff_hz=12.0),
 )
 
 FLIGHT_CONTROL_SYSTEMS = {"demo": DEMO_FCS, "x29like": X29LIKE_FCS}
