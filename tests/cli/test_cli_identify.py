@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from demo_run import DemoRun
 from overplot.analysis.airframe import flown_condition
 from overplot.analysis.from_recording import flown_samples, maneuver_record, recording_cards
 from overplot.analysis.identify import identify_card
@@ -21,13 +22,10 @@ def overplot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.fixture(scope="module")
-def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """``overplot demo --headless``: maneuvers 1 and 2 pitch, 3 the lateral x29-fig7."""
-    out = tmp_path_factory.mktemp("demo")
-    run = overplot("demo", "--headless", "--duration", "36", "--out", str(out), cwd=out)
-    assert run.returncode == 0, run.stderr
-    (folder,) = [p.parent for p in out.glob("*/log.jsonl")]
-    return folder
+def recording(demo_run: DemoRun) -> Path:
+    """``overplot demo --headless`` (the session's one run): maneuvers 1 and 2 pitch, 3 the
+    lateral x29-fig7."""
+    return demo_run.recording
 
 
 def identify_json(*args: str, cwd: Path) -> dict[str, object]:

@@ -1,25 +1,18 @@
 """`overplot demo --headless` end to end, and its hard copies read back with pdftotext."""
 
 import json
-import os
 import subprocess
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from demo_run import DemoRun, command_env
 from overplot_command import overplot as run_overplot
 
 
 def overplot(*args: str, cwd: Path, env_home: Path) -> subprocess.CompletedProcess[str]:
-    env = {
-        "PATH": "/usr/bin:/bin",
-        "HOME": str(env_home),
-        "XDG_CACHE_HOME": str(env_home / "cache"),
-        # The code under test, wherever it is checked out (a worktree's src on PYTHONPATH).
-        **{k: v for k, v in os.environ.items() if k == "PYTHONPATH"},
-    }
-    return run_overplot(*args, cwd=cwd, env=env, timeout_s=600)
+    return run_overplot(*args, cwd=cwd, env=command_env(env_home), timeout_s=600)
 
 
 def pdftotext(path: Path) -> str:
@@ -34,15 +27,9 @@ def pdf_pages(path: Path) -> int:
 
 
 @pytest.fixture(scope="module")
-def demo(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    home = tmp_path_factory.mktemp("home")
-    out = tmp_path_factory.mktemp("demo")
-    run = overplot(
-        "demo", "--headless", "--duration", "36", "--out", str(out), cwd=out, env_home=home
-    )
-    assert run.returncode == 0, run.stderr
-    assert (home / "cache" / "overplot").is_dir()  # the model bank was built and cached
-    return out
+def demo(demo_run: DemoRun) -> Path:
+    assert (demo_run.home / "cache" / "overplot").is_dir()  # the model bank was built and cached
+    return demo_run.out
 
 
 def recording(demo: Path) -> Path:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import itertools
 import json
 import os
+import random
 import shutil
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
@@ -16,11 +17,13 @@ import pyarrow as pa
 import pyarrow.ipc as ipc
 import pytest
 
+from demo_run import DemoRun
 from overplot.record import read_recording
 from overplot_command import overplot as run_overplot
 
 STREAMS = ("paired.arrows", "frames.arrows")
-STEP_BYTES = 256
+RANDOM_CUTS = 32  # offsets drawn at random in each file, besides its records' ends
+SEED = 14  # the same draw every run
 
 
 def overplot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -28,13 +31,9 @@ def overplot(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.fixture(scope="module")
-def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A real recording: ``overplot demo --headless``, three maneuvers in 36 s."""
-    out = tmp_path_factory.mktemp("demo")
-    run = overplot("demo", "--headless", "--duration", "36", "--out", str(out), cwd=out)
-    assert run.returncode == 0, run.stderr
-    (folder,) = [p.parent for p in out.glob("*/log.jsonl")]
-    return folder
+def recording(demo_run: DemoRun) -> Path:
+    """``overplot demo --headless`` (the session's one run): three maneuvers in 36 s."""
+    return demo_run.recording
 
 
 def batch_ends(path: Path) -> list[tuple[int, int]]:
@@ -48,6 +47,26 @@ def batch_ends(path: Path) -> list[tuple[int, int]]:
             rows += batch.num_rows
             ends.append((source.tell(), rows))
     return ends
+
+
+def schema_end(path: Path) -> int:
+    """Where an Arrow stream's schema message ends (bytes), from pyarrow opening it."""
+    with pa.OSFile(str(path), "rb") as source:
+        ipc.open_stream(source)
+        return int(source.tell())
+
+
+def cuts_of(record_ends: list[int], size: int) -> list[int]:
+    """Where to cut a file of ``size`` bytes whose records (a stream's schema and batches, a
+    log's lines) end at ``record_ends``: at nothing and one byte, at each record's end, a byte
+    either side of it and its middle, and at ``RANDOM_CUTS`` offsets drawn at random; the
+    longest first. A cut reads back to the records whole before it, so these are all its
+    cases (a cut record's first byte, its last, whole, inside, its end exactly): a cut every
+    few hundred bytes, as before, adds only more of the same at a hundred times the cost."""
+    cuts = {0, 1, size, *random.Random(SEED).sample(range(size + 1), RANDOM_CUTS)}
+    for start, end in itertools.pairwise([0, *record_ends]):
+        cuts |= {end - 1, end, end + 1, (start + end) // 2}
+    return sorted((c for c in cuts if 0 <= c <= size), reverse=True)
 
 
 def cut_copy(recording: Path, folder: Path, name: str, size: int) -> Path:
@@ -65,7 +84,8 @@ def test_a_stream_cut_anywhere_reads_back_to_its_last_whole_batch(
     size = (recording / name).stat().st_size
     assert len(ends) >= 3 and ends[-1][0] <= size
     folder = cut_copy(recording, tmp_path / "cut", name, size)
-    for offset in range(size, -1, -STEP_BYTES):  # one copy, cut shorter and shorter
+    offsets = cuts_of([schema_end(recording / name), *(end for end, _ in ends)], size)
+    for offset in offsets:  # one copy, cut shorter and shorter
         os.truncate(folder / name, offset)
         held = getattr(read_recording(folder), column)
         whole = max((rows for end, rows in ends if end <= offset), default=0)
@@ -77,7 +97,9 @@ def test_a_log_cut_anywhere_reads_back_to_its_last_whole_line(
 ) -> None:
     text = (recording / "log.jsonl").read_bytes()
     folder = cut_copy(recording, tmp_path / "cut", "log.jsonl", len(text))
-    for offset in range(len(text), -1, -STEP_BYTES // 4):
+    line_ends = [i + 1 for i, byte in enumerate(text) if byte == ord("\n")]
+    assert len(line_ends) >= 10
+    for offset in cuts_of(line_ends, len(text)):  # a line's end - 1: JSON without its newline
         os.truncate(folder / "log.jsonl", offset)
         kept = text[:offset].split(b"\n")
         torn = kept.pop()  # "" after a whole line
@@ -92,7 +114,7 @@ def offsets_to_try(recording: Path) -> list[tuple[str, int]]:
     """Each stream's last two batches: their boundaries, a byte either side, their middles;
     the stream cut to nothing, to its schema alone, and 100 bytes short (issue 14's case); the
     log cut at and inside its first and last lines. (Within a batch every cut reads back
-    alike: the tests above show it for every few hundred bytes.)"""
+    alike: the tests above show it at each batch's ends, middle and random offsets.)"""
     cuts: set[tuple[str, int]] = set()
     for name in STREAMS:
         size = (recording / name).stat().st_size
@@ -107,14 +129,45 @@ def offsets_to_try(recording: Path) -> list[tuple[str, int]]:
     return sorted(cuts)
 
 
+def read_back(folder: Path) -> str:
+    """What ``read_recording`` gives the commands of a folder, written out: each stream's
+    columns and their lengths, and the log's entries."""
+    held = read_recording(folder)
+    streams = [{c: len(v) for c, v in columns.items()} for columns in (held.frames, held.paired)]
+    return repr((streams, held.log))
+
+
+def distinct_read_backs(
+    recording: Path, folder: Path, cuts: list[tuple[str, int]]
+) -> dict[tuple[str, int], Path]:
+    """One cut copy for each different thing ``read_recording`` reads back from ``cuts``.
+    ``report`` and ``identify`` read a recording only through ``read_recording`` (cli/replay.py,
+    cli/identify.py), so two cuts it reads back alike (a torn batch's first byte and its
+    last, the stream 100 bytes short) are one input to them: run once, they cover both. The
+    tests above check what it reads back at every record's ends and at random offsets."""
+    kept: dict[tuple[str, str], tuple[tuple[str, int], Path]] = {}
+    for name, offset in cuts:
+        copy = cut_copy(recording, folder / f"{name}-{offset}", name, offset)
+        key = (name, read_back(copy))
+        if key in kept:
+            shutil.rmtree(copy)
+        else:
+            kept[key] = ((name, offset), copy)
+    return dict(kept.values())
+
+
 def test_report_and_identify_on_a_recording_cut_anywhere_never_trace_back(
     recording: Path, tmp_path: Path
 ) -> None:
     cuts = offsets_to_try(recording)
+    copies = distinct_read_backs(recording, tmp_path, cuts)
+    # every class of cut is still there: each stream unreadable (cut to nothing or inside its
+    # first batch), or cut inside either of its last two batches; the log holding 0, 1 or 2
+    # lines, or all but 2, all but 1, all of them
+    assert len(copies) >= 2 * 3 + 6, sorted(copies)
 
     def run(cut: tuple[str, int]) -> list[str]:
-        name, offset = cut
-        folder = cut_copy(recording, tmp_path / f"{name}-{offset}", name, offset)
+        folder = copies[cut]
         problems = []
         for command in (["report", str(folder), "--out", "r.pdf"], ["identify", str(folder)]):
             done = overplot(*command, cwd=folder)
@@ -134,6 +187,6 @@ def test_report_and_identify_on_a_recording_cut_anywhere_never_trace_back(
         return problems
 
     with ThreadPoolExecutor(max_workers=2) as pool:
-        problems = [p for found in pool.map(run, cuts) for p in found]
+        problems = [p for found in pool.map(run, sorted(copies)) for p in found]
     assert not problems, "\n".join(problems[:5])
     assert len(cuts) >= 20
