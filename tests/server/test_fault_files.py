@@ -13,15 +13,9 @@ process started here is stopped on the way out.
 from __future__ import annotations
 
 import contextlib
-import json
-import os
-import re
 import signal
 import subprocess
-import sys
 import time
-import urllib.error
-import urllib.request
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -29,45 +23,11 @@ from typing import Any
 import pytest
 
 from overplot.bank.bank import ModelBank
+from processes import Process, get, post, status, until
+from processes import serve as start_serve
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 TOKEN = "fault-files-operator-token"
-
-
-def start(args: list[str], log: Path) -> subprocess.Popen[str]:
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    env.pop("OVERPLOT_OPERATOR_TOKEN", None)
-    with log.open("w") as stderr:
-        return subprocess.Popen(
-            [sys.executable, "-m", "overplot.cli", *args],
-            stdout=subprocess.PIPE,
-            stderr=stderr,
-            stdin=subprocess.DEVNULL,
-            text=True,
-            env=env,
-        )
-
-
-def stop(process: subprocess.Popen[str]) -> None:
-    """Ctrl-C, as a user stops it; killed when it does not stop in 15 s."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(15)
-    if process.stdout is not None:
-        process.stdout.close()
-
-
-def wait_for(what: str, check: Callable[[], Any], *, timeout_s: float) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if found := check():
-            return found
-        time.sleep(0.1)
-    raise AssertionError(f"no {what} in {timeout_s} s")
 
 
 def whole_pdf(path: Path) -> bool:
@@ -88,55 +48,33 @@ class Serve:
         self.reports = tmp / "reports"
         self.recordings = tmp / "recordings"
         self.tmp = tmp
-        self.process = start(
-            ["serve", "--models", str(bank.folder), "--udp", "0", "--port", "0",
+        self.process, self.url, self.port = start_serve(
+            ["--models", str(bank.folder), "--udp", "0", "--port", "0",
              "--token", TOKEN, "--testpoint", TESTPOINT, "--reports", str(self.reports),
              "--record", str(self.recordings)],
-            tmp / "serve.stderr",
+            tmp / "serve.stderr", receiver="udp",
         )  # fmt: skip
-        assert self.process.stdout is not None
-        self.url = self.port = ""
-        deadline = time.monotonic() + 60
-        for line in self.process.stdout:  # bounded: serve prints both within seconds
-            if found := re.search(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", line):
-                self.url = found[1]
-            if found := re.search(r"^telemetry udp: listening on 127\.0\.0\.1:(\d+)$", line):
-                self.port = found[1]
-            if (self.url and self.port) or time.monotonic() > deadline:
-                break
-        assert self.url and self.port, (tmp / "serve.stderr").read_text()
 
     def post(self, path: str, body: dict[str, Any]) -> int:
-        request = urllib.request.Request(
-            self.url + path,
-            data=json.dumps(body).encode(),
-            headers={"Content-Type": "application/json", "X-Operator-Token": TOKEN},
-            method="POST",
-        )
-        try:
-            with urllib.request.urlopen(request, timeout=10) as answer:
-                return int(answer.status)
-        except urllib.error.HTTPError as refused:
-            return int(refused.code)
+        return post(self.url, path, TOKEN, body)[0]
 
     def status(self) -> dict[str, Any]:
-        with urllib.request.urlopen(self.url + "api/status", timeout=10) as answer:
-            document: dict[str, Any] = json.loads(answer.read())
-            return document
+        return status(self.url)
 
     def reports_listed(self) -> list[str]:
-        with urllib.request.urlopen(self.url + "api/reports", timeout=10) as answer:
-            return [r["name"] for r in json.loads(answer.read())["reports"]]
+        code, body = get(self.url, "api/reports")
+        assert code == 200, body
+        return [r["name"] for r in body["reports"]]
 
-    def fly(self, name: str) -> subprocess.Popen[str]:
-        return start(
+    def fly(self, name: str) -> Process:
+        return Process(
             ["sim", "--script", "x29-fig6", "--udp", f"127.0.0.1:{self.port}"],
             self.tmp / f"{name}.stderr",
         )
 
     def initialize(self) -> None:
         """Initialize once the session has a trim window of frames (409 until then)."""
-        wait_for("initialize", lambda: self.post("api/initialize", {}) == 200, timeout_s=15)
+        until(lambda: self.post("api/initialize", {}) == 200, timeout_s=15, say="initialize")
 
 
 @pytest.fixture
@@ -145,7 +83,7 @@ def serve(bank: ModelBank, tmp_path: Path) -> Iterator[Serve]:
     try:
         yield server
     finally:
-        stop(server.process)
+        server.process.stop()
 
 
 def maneuver_one(serve: Serve) -> Callable[[], list[str]]:
@@ -158,22 +96,20 @@ def test_two_sessions_of_one_test_point_keep_both_hard_copies(serve: Serve) -> N
     at once, sees the rap (18 s): each session's first maneuver, both ``maneuver-001``."""
     with contextlib.ExitStack() as flights:
         flight = serve.fly("sim")
-        flights.callback(stop, flight)
+        flights.callback(flight.stop)
         time.sleep(1.5)  # the quiet start: the trim
         serve.initialize()
-        wait_for(
-            "the end of the doublets",
+        until(
             lambda: serve.status()["maneuver"] == {"number": 1, "state": "armed", "count": 1},
-            timeout_s=40,
-        )
+            timeout_s=40, say="the end of the doublets",
+        )  # fmt: skip
         assert serve.post("api/testpoint", {"name": TESTPOINT}) == 200
         serve.initialize()
         assert serve.status()["t_init"] < 18.0  # before the rap
-        both = wait_for(
-            "both sessions' hard copies",
+        both = until(
             lambda: len(found := maneuver_one(serve)()) == 2 and found,
-            timeout_s=120,
-        )
+            timeout_s=120, say="both sessions' hard copies",
+        )  # fmt: skip
         flight.wait(30)  # the flight is over (22 s)
 
     assert len(set(both)) == 2, both
@@ -190,18 +126,16 @@ def test_two_sessions_of_one_test_point_keep_both_hard_copies(serve: Serve) -> N
 def test_demo_killed_while_printing_leaves_no_broken_pdf(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     out.mkdir()
-    demo = start(["demo", "--headless", "--duration", "36", "--out", str(out)], tmp_path / "e")
+    demo = Process(["demo", "--headless", "--duration", "36", "--out", str(out)], tmp_path / "e")
     try:
         # Killed the moment the second hard copy is being written, whatever its name then.
-        printing = wait_for(
-            "second hard copy being written",
+        printing = until(
             lambda: [p for p in out.iterdir() if "maneuver-002" in p.name],
-            timeout_s=180,
-        )
-        demo.send_signal(signal.SIGKILL)
-        demo.wait(15)
+            timeout_s=180, say="second hard copy being written",
+        )  # fmt: skip
+        demo.stop(how=signal.SIGKILL)
     finally:
-        stop(demo)
+        demo.stop()
     pdfs = [p for p in out.iterdir() if p.name.endswith(".pdf")]
     assert pdfs, printing  # the first hard copy was complete
     broken = [p.name for p in pdfs if not whole_pdf(p)]

@@ -14,14 +14,9 @@ stops it; killed if it hangs) in the fixture's teardown, and every wait is bound
 from __future__ import annotations
 
 import json
-import os
-import signal
-import socket
-import subprocess
-import sys
 import time
 import urllib.request
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,29 +25,13 @@ import pytest
 
 from overplot.bank.bank import ModelBank
 from overplot.compare.maneuver import END_OF_DATA, INITIALIZE, TOO_LONG
+from processes import Process, get, post, until
+from processes import serve as start_serve
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 TOKEN = "fault-maneuver-operator-token"
 MAX_MANEUVER_S = 3.0  # the held pedal of ``held-pedal`` lasts 12 s
-
-
-def free_port(kind: int) -> int:
-    with socket.socket(socket.AF_INET, kind) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-def wait_for(what: str, check: Callable[[], Any], *, timeout_s: float) -> Any:
-    """``check()``'s first true answer, polled until ``timeout_s``."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        try:
-            if found := check():
-                return found
-        except OSError:  # not listening yet
-            pass
-        time.sleep(0.05)
-    raise AssertionError(f"no {what} in {timeout_s} s")
+STOP_S = 90.0  # serve prints the maneuver it holds as it stops
 
 
 @dataclass
@@ -63,60 +42,32 @@ class Served:
     udp_port: int
     reports: Path
     recordings: Path
-    processes: list[subprocess.Popen[bytes]]
+    processes: list[Process]
     logs: Path
 
-    def start(self, name: str, *args: str) -> subprocess.Popen[bytes]:
-        with (self.logs / f"{name}.out").open("wb") as out:
-            process = subprocess.Popen(
-                [sys.executable, "-m", "overplot.cli", *args],
-                stdout=out,
-                stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL,
-                env={**os.environ, "PYTHONUNBUFFERED": "1"},
-            )
-        self.processes.append(process)
-        return process
-
-    def sim(self, script: str) -> subprocess.Popen[bytes]:
-        return self.start("sim", "sim", "--script", script, "--udp", f"127.0.0.1:{self.udp_port}")
-
-    def output(self, name: str) -> str:
-        return (self.logs / f"{name}.out").read_text(errors="replace")
+    def sim(self, script: str) -> Process:
+        sim = Process(["sim", "--script", script, "--udp", f"127.0.0.1:{self.udp_port}"],
+                      self.logs / "sim.stderr")  # fmt: skip
+        self.processes.append(sim)
+        return sim
 
     def get(self, path: str) -> Any:
-        with urllib.request.urlopen(self.url + path, timeout=5) as answer:
-            return json.loads(answer.read())
+        code, body = get(self.url, path)
+        assert code == 200, body
+        return body
 
     def post(self, path: str) -> Any:
-        request = urllib.request.Request(
-            self.url + path,
-            data=b"{}",
-            method="POST",
-            headers={"X-Operator-Token": TOKEN, "Content-Type": "application/json"},
-        )
-        with urllib.request.urlopen(request, timeout=5) as answer:
-            return json.loads(answer.read())
+        code, body = post(self.url, path, TOKEN)
+        assert code == 200, body
+        return body
 
     def initialize_in_the_trimmed_start(self, before_s: float) -> float:
         """Initialize once a full trim window (0.5 s) has come; returns its source time."""
-        wait_for(
-            "telemetry",
-            lambda: self.get("api/status")["telemetry"]["frames_accepted"] >= 30,
-            timeout_s=60,
-        )
+        until(lambda: self.get("api/status")["telemetry"]["frames_accepted"] >= 30,
+              timeout_s=60, say="telemetry")  # fmt: skip
         t_init = float(self.post("api/initialize")["t_init"])
         assert t_init < before_s, f"initialized at {t_init} s, after the first input"
         return t_init
-
-    def stop(self, process: subprocess.Popen[bytes], timeout_s: float = 90.0) -> None:
-        if process.poll() is None:
-            process.send_signal(signal.SIGINT)
-            try:
-                process.wait(timeout_s)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait(timeout_s)
 
     def log(self) -> list[dict[str, Any]]:
         """The recording's log (after serve has stopped: every entry written and closed)."""
@@ -127,25 +78,22 @@ class Served:
 
 @pytest.fixture
 def served(bank: ModelBank, tmp_path: Path) -> Iterator[Served]:
-    port, udp = free_port(socket.SOCK_STREAM), free_port(socket.SOCK_DGRAM)
-    run = Served(
-        f"http://127.0.0.1:{port}/", udp, tmp_path / "reports", tmp_path / "rec", [], tmp_path
-    )
-    serve = run.start(
-        "serve", "serve", "--models", str(bank.folder), "--udp", str(udp), "--port", str(port),
-        "--token", TOKEN, "--testpoint", TESTPOINT, "--reports", str(run.reports),
-        "--record", str(run.recordings), "--max-maneuver-s", str(MAX_MANEUVER_S),
+    reports, recordings = tmp_path / "reports", tmp_path / "rec"
+    serve, url, udp = start_serve(
+        ["--models", str(bank.folder), "--udp", "0", "--port", "0",
+         "--token", TOKEN, "--testpoint", TESTPOINT, "--reports", str(reports),
+         "--record", str(recordings), "--max-maneuver-s", str(MAX_MANEUVER_S)],
+        tmp_path / "serve.stderr", receiver="udp",
     )  # fmt: skip
+    run = Served(url, udp, reports, recordings, [serve], tmp_path)
     try:
-        wait_for("server", lambda: run.get("api/status")["testpoint"] == TESTPOINT, timeout_s=60)
+        until(lambda: run.get("api/status")["testpoint"] == TESTPOINT, timeout_s=30,
+              say="the test point selected")  # fmt: skip
         yield run
     finally:
-        for process in reversed(run.processes):
-            run.stop(process)
+        codes = [process.stop(STOP_S) for process in reversed(run.processes)]
     # stopped by Ctrl-C (130) or done; never a traceback
-    assert serve.returncode in (0, 130) and "Traceback" not in run.output("serve"), run.output(
-        "serve"
-    )
+    assert codes[-1] in (0, 130) and "Traceback" not in serve.stderr(), serve.stderr()
 
 
 def hard_copies(run: Served) -> list[dict[str, Any]]:
@@ -163,22 +111,22 @@ def actions_and_maneuvers(log: list[dict[str, Any]]) -> list[tuple[str, Any]]:
 def test_an_initialize_while_the_maneuver_is_active_prints_and_logs_it(served: Served) -> None:
     sim = served.sim("x29-fig6")  # trimmed until the first pitch doublet at 5 s
     served.initialize_in_the_trimmed_start(before_s=5.0)
-    wait_for(
-        "active maneuver",
+    until(
         lambda: served.get("api/status")["maneuver"]["state"] == "active",
         timeout_s=30,
+        say="active maneuver",
     )
     time.sleep(0.5)  # well into the doublet
     halted_at = float(served.post("api/initialize")["t_init"])
     assert 5.0 < halted_at < 7.0  # the first doublet (5.0-5.6 s) or just after it
     # the data stops before the next doublet (7 s): no other maneuver can end (and print)
     # while serve runs; one started by the rest of this doublet ends with serve (end of data)
-    served.stop(sim)
-    printed = wait_for("hard copy", lambda: hard_copies(served), timeout_s=90)
+    sim.stop(STOP_S)
+    printed = until(lambda: hard_copies(served), timeout_s=90, say="hard copy")
     assert len(printed) == 1 and printed[0]["size_bytes"] > 10_000, printed
     with urllib.request.urlopen(served.url + printed[0]["url"].lstrip("/"), timeout=5) as pdf:
         assert pdf.read(5) == b"%PDF-"
-    served.stop(served.processes[0])  # serve: the recording closed
+    served.processes[0].stop(STOP_S)  # serve: the recording closed
     log = served.log()
     # maneuver 1 is logged as halted by the initialize, before that initialize
     assert actions_and_maneuvers(log)[:3] == [("initialize", None), ("maneuver", 1),
@@ -197,14 +145,14 @@ def test_a_held_pedal_is_closed_as_too_long_and_printed(served: Served) -> None:
         maneuver = dict(served.get("api/status")["maneuver"])
         return maneuver if maneuver["count"] == 1 and maneuver["state"] == "armed" else None
 
-    assert wait_for("maneuver closed", closed, timeout_s=30)
-    assert sim.poll() is None, "closed only after the pedal was released"
-    assert sim.wait(60) == 0, served.output("sim")
+    assert until(closed, timeout_s=30, say="maneuver closed")
+    assert sim.process.poll() is None, "closed only after the pedal was released"
+    assert sim.wait(60) == 0, sim.stderr()
     # the pedal stayed held for seconds after the close: no other maneuver started
     assert served.get("api/status")["maneuver"]["count"] == 1
-    printed = wait_for("hard copy", lambda: hard_copies(served), timeout_s=90)
+    printed = until(lambda: hard_copies(served), timeout_s=90, say="hard copy")
     assert len(printed) == 1, printed
-    served.stop(served.processes[0])  # serve: the recording closed
+    served.processes[0].stop(STOP_S)  # serve: the recording closed
     maneuvers = [e for e in served.log() if e["type"] == "maneuver"]
     assert [m["halted_by"] for m in maneuvers] == [TOO_LONG], maneuvers
     assert maneuvers[0]["t_end"] - maneuvers[0]["t_start"] == pytest.approx(MAX_MANEUVER_S)

@@ -23,17 +23,9 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
-import queue
-import re
-import signal
-import subprocess
-import sys
 import threading
 import time
-import urllib.error
-import urllib.request
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -43,58 +35,12 @@ from websockets.sync.client import ClientConnection, connect
 
 from overplot.bank.bank import ModelBank
 from overplot.record import NewStreamEntry, read_recording
+from processes import Process, post, until
+from processes import serve as start_serve
+from processes import status as _status
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 TOKEN = "fault-restarted-source-token"
-
-
-class Process:
-    """An ``overplot`` command in a subprocess; its stdout lines are read by a thread so that
-    waiting for one is bounded."""
-
-    def __init__(self, args: list[str], log: Path) -> None:
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-        env.pop("OVERPLOT_OPERATOR_TOKEN", None)
-        self.log = log
-        with log.open("wb") as stderr:
-            self.process = subprocess.Popen(
-                [sys.executable, "-m", "overplot.cli", *args],
-                stdout=subprocess.PIPE, stderr=stderr, stdin=subprocess.DEVNULL, text=True,
-                env=env,
-            )  # fmt: skip
-        self._lines: queue.Queue[str] = queue.Queue()
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        assert self.process.stdout is not None
-        for line in self.process.stdout:
-            self._lines.put(line.rstrip("\n"))
-
-    def wait_line(self, pattern: str, *, timeout_s: float) -> re.Match[str]:
-        deadline = time.monotonic() + timeout_s
-        while (left := deadline - time.monotonic()) > 0:
-            try:
-                line = self._lines.get(timeout=left)
-            except queue.Empty:
-                break
-            if found := re.search(pattern, line):
-                return found
-        raise AssertionError(f"no line {pattern!r} in {timeout_s} s:\n{self.log.read_text()}")
-
-    def stop(self, timeout_s: float = 10.0) -> int:
-        """Ctrl-C, as a user stops it (killed when it does not stop in ``timeout_s``)."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout_s)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-        code = self.process.wait(timeout_s)
-        self._reader.join(timeout_s)
-        if self.process.stdout is not None and not self._reader.is_alive():
-            self.process.stdout.close()
-        return code
 
 
 class Viewer:
@@ -126,15 +72,6 @@ class Viewer:
         self._reader.join(5)
 
 
-def until(what: Callable[[], Any], *, timeout_s: float, say: str) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if got := what():
-            return got
-        time.sleep(0.05)
-    raise AssertionError(f"{say} within {timeout_s} s")
-
-
 @pytest.fixture(params=["udp", "ch10-udp"])
 def link(request: pytest.FixtureRequest) -> str:
     """The telemetry link: overplot datagrams, or Chapter 10 over UDP."""
@@ -145,37 +82,20 @@ def link(request: pytest.FixtureRequest) -> str:
 def served(bank: ModelBank, tmp_path: Path, link: str) -> Iterator[tuple[str, int, Process, Path]]:
     """``overplot serve`` on free ports, recording; (its URL, its UDP port, it, the folder)."""
     record = tmp_path / "recordings"
-    serve = Process(
-        ["serve", "--models", str(bank.folder), f"--{link}", "0", "--port", "0", "--token", TOKEN,
+    serve, url, port = start_serve(
+        ["--models", str(bank.folder), f"--{link}", "0", "--port", "0", "--token", TOKEN,
          "--testpoint", TESTPOINT, "--reports", str(tmp_path / "reports"),
          "--record", str(record)],
-        tmp_path / "serve.stderr",
+        tmp_path / "serve.stderr", receiver=link,
     )  # fmt: skip
     try:
-        url = serve.wait_line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", timeout_s=30)[1]
-        port = int(
-            serve.wait_line(rf"^telemetry {link}: listening on 127\.0\.0\.1:(\d+)$", timeout_s=5)[1]
-        )
         yield url, port, serve, record
     finally:
         serve.stop()
 
 
-def _status(url: str) -> dict[str, Any]:
-    with urllib.request.urlopen(url + "api/status", timeout=5) as answer:
-        return dict(json.loads(answer.read()))
-
-
 def _initialize(url: str) -> tuple[int, dict[str, Any]]:
-    request = urllib.request.Request(
-        url + "api/initialize", data=b"{}", method="POST",
-        headers={"Content-Type": "application/json", "X-Operator-Token": TOKEN},
-    )  # fmt: skip
-    try:
-        with urllib.request.urlopen(request, timeout=5) as answer:
-            return answer.status, dict(json.loads(answer.read()))
-    except urllib.error.HTTPError as refused:
-        return refused.code, dict(json.loads(refused.read()))
+    return post(url, "api/initialize", TOKEN)
 
 
 def _sim(link: str, port: int, log: Path, seed: int) -> Process:
