@@ -32,7 +32,7 @@ system-packages:
 	@tools/system-packages.sh
 
 test: system-packages lint
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --durations=15
 
 bench: $(VENV)/.test-installed
 	for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
