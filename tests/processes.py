@@ -27,6 +27,7 @@ from typing import Any
 OVERPLOT = [sys.executable, "-m", "overplot.cli"]
 # what ``overplot serve`` prints once it listens: its page's address, each receiver's port
 DISPLAY_LINE = r"^overplot display: (http://127\.0\.0\.1:\d+/) "
+READER_JOIN_S = 5.0  # how long a stopped process's last stdout lines may take to be read
 
 
 def listening_line(receiver: str) -> str:
@@ -125,7 +126,7 @@ class Process:
             except subprocess.TimeoutExpired:
                 self.process.kill()
         code = self.process.wait(timeout_s)
-        self._reader.join(timeout_s)
+        self._reader.join(READER_JOIN_S)  # a child it started may hold its stdout open
         if self.process.stdout is not None and not self._reader.is_alive():
             self.process.stdout.close()
         return code
