@@ -20,7 +20,8 @@ the transonic trend), so the campaign flies Mach 0.5 to 0.9 (alpha 10 degrees an
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,7 +29,7 @@ from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.transonic import DEMO_TRANSONIC, TransonicLaw
 from overplot.errors import TrimError
 from overplot.sim.pilot import Script, demo_sequence
-from overplot.sim.run import fly, frame_period_s
+from overplot.sim.run import Flight, fly, frame_period_s
 from overplot.sim.sinks import TELEMETRY_SCHEMA, TelemetrySinks, truth_path, write_truth
 
 CAMPAIGN_AIRCRAFT = "demo"
@@ -78,6 +79,10 @@ class CampaignFlights:
 
     folder: Path
     flights: dict[str, Path] = field(default_factory=dict)
+    """By flight (the file's stem: the test point's name, with ``-S01``... when it has
+    several sorties), its file."""
+    testpoints: dict[str, str] = field(default_factory=dict)
+    """By flight, its test point."""
     left_out: dict[str, str] = field(default_factory=dict)
     next_points: list[CampaignPoint] = field(default_factory=list)
 
@@ -106,9 +111,11 @@ def cards_text(points: Sequence[CampaignPoint]) -> str:
     return head + "\n".join(_card(p) for p in points)
 
 
-def campaign_text(flights: dict[str, Path], folder: Path, next_points: Sequence[str]) -> str:
-    """The campaign file (docs/campaign.md's format) of ``flights`` (test point -> flight
-    file, inside ``folder``) and the planned ``next_points``."""
+def campaign_text(
+    flights: Sequence[tuple[str, Path]], folder: Path, next_points: Sequence[str]
+) -> str:
+    """The campaign file (docs/campaign.md's format) of ``flights`` (test point, flight
+    file inside ``folder``) and the planned ``next_points``."""
     lines = [
         "[campaign]",
         f"name = {json.dumps(CAMPAIGN_NAME)}",
@@ -116,10 +123,10 @@ def campaign_text(flights: dict[str, Path], folder: Path, next_points: Sequence[
         'trend_against = "mach"',
         "",
     ]
-    for number, (testpoint, path) in enumerate(flights.items(), start=1):
+    for number, (testpoint, path) in enumerate(flights, start=1):
         lines += [
             "[[flight]]",
-            f'name = "flight-{number:02d}"',
+            f'name = "flight-{number:0{max(2, len(str(len(flights))))}d}"',
             f"file = {json.dumps(path.relative_to(folder).as_posix())}",
             f"testpoint = {json.dumps(testpoint)}",
             "",
@@ -139,6 +146,8 @@ def fly_campaign(
     fast: bool = True,
     seed: int = 0,
     instrumented: bool = True,
+    sorties: int = 1,
+    sortie_s: float | None = None,
     on_point: Callable[[CampaignPoint, str | None], None] | None = None,
 ) -> CampaignFlights:
     """Fly ``plan`` (None: ``demo_sequence(CAMPAIGN_DURATION_S)``) at every test point with
@@ -148,6 +157,11 @@ def fly_campaign(
     trim's residual, in ``left_out``); ``on_point(point, reason)`` is told of each point as
     it ends (``reason`` None when flown). ``fast``: as fast as the machine goes, otherwise
     paced in real time. Every flight has its own seed (``seed`` plus its number).
+
+    ``sorties``: flights per test point (each flown from its own trim with its own seed);
+    ``sortie_s``: each flight's ``plan`` flown once and its frames repeated end to end to
+    this length, as a sortie repeats its maneuvers with quiet between (the plan's last
+    seconds are quiet), so that long flights cost the simulator one plan each.
     """
     points = campaign_points() if points is None else points
     if next_points is None:
@@ -157,37 +171,68 @@ def fly_campaign(
     flights_folder = folder / FLIGHTS_FOLDER
     flights_folder.mkdir(parents=True, exist_ok=True)
     result = CampaignFlights(folder, next_points=list(next_points))
-    for number, point in enumerate(points):
-        path = flights_folder / f"{point.name}.parquet"
-        sinks = TelemetrySinks(TELEMETRY_SCHEMA, frame_rate_hz=1.0 / dt_s, out=path)
+    flown_order: list[tuple[str, Path]] = []
+    for number, (point, sortie) in enumerate(
+        (p, k) for p in points for k in range(1, sorties + 1)
+    ):
+        name = point.name if sorties == 1 else f"{point.name}-S{sortie:02d}"
+        path = flights_folder / f"{name}.parquet"
         reason = None
         try:
-            flight = fly(
-                plan,
-                aircraft=CAMPAIGN_AIRCRAFT,
-                condition=point.condition,
-                seed=seed + number,
-                instrumented=instrumented,
-                realtime=not fast,
-                on_frame=sinks.send,
-                transonic=truth,
-            )
+            flight, written = _fly_sortie(
+                plan, point, path, dt_s, sortie_s=sortie_s, seed=seed + number,
+                instrumented=instrumented, fast=fast, truth=truth,
+            )  # fmt: skip
         except (TrimError, RuntimeError) as exc:  # cannot trim, or diverged
             reason = str(exc)
-        finally:
-            sinks.close()
         if reason is None:
             flight.truth["testpoint"] = point.name
+            if written is not None:
+                flight.truth["sortie"] = written
             write_truth(truth_path(path), flight.truth)
-            result.flights[point.name] = path
+            result.flights[name] = path
+            result.testpoints[name] = point.name
+            flown_order.append((point.name, path))
         else:
             path.unlink(missing_ok=True)
-            result.left_out[point.name] = reason
+            result.left_out[name] = reason
         if on_point is not None:
             on_point(point, reason)
-    flown = [p for p in points if p.name in result.flights]
+    flown = [p for p in points if p.name in result.testpoints.values()]
     (folder / CARDS_FILE).write_text(cards_text([*flown, *next_points]), encoding="utf-8")
     result.campaign_file.write_text(
-        campaign_text(result.flights, folder, [p.name for p in next_points]), encoding="utf-8"
+        campaign_text(flown_order, folder, [p.name for p in next_points]), encoding="utf-8"
     )
     return result
+
+
+def _fly_sortie(
+    plan: Script, point: CampaignPoint, path: Path, dt_s: float, *, sortie_s: float | None,
+    seed: int, instrumented: bool, fast: bool, truth: TransonicLaw,
+) -> tuple[Flight, dict[str, float] | None]:  # fmt: skip
+    """One flight into ``path``: ``plan`` flown at ``point``, its frames repeated end to end
+    to ``sortie_s`` when given (then also the repetition's period and count, for the truth)."""
+    sinks = TelemetrySinks(TELEMETRY_SCHEMA, frame_rate_hz=1.0 / dt_s, out=path)
+    frames: list[tuple[float, Mapping[str, float]]] = []
+    try:
+        flight = fly(
+            plan,
+            aircraft=CAMPAIGN_AIRCRAFT,
+            condition=point.condition,
+            seed=seed,
+            instrumented=instrumented,
+            realtime=not fast,
+            on_frame=sinks.send if sortie_s is None else lambda t, v: frames.append((t, v)),
+            transonic=truth,
+        )
+        if sortie_s is None or not frames:
+            return flight, None
+        period_s = round(frames[-1][0] - frames[0][0] + dt_s, 9)
+        repeats = max(1, math.ceil(sortie_s / period_s))
+        for k in range(repeats):
+            for t_s, values in frames:
+                if t_s - frames[0][0] + k * period_s < sortie_s:
+                    sinks.send(round(t_s + k * period_s, 9), values)
+        return flight, {"period_s": period_s, "repeats": repeats, "duration_s": sortie_s}
+    finally:
+        sinks.close()
