@@ -14,7 +14,7 @@ rows of the channel the mode was fitted from, the condition on every row.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -27,10 +27,11 @@ from overplot.campaign.plan import ABSCISSAE, Flight
 from overplot.channels import PILOT_CONTROLS, Schema
 from overplot.compare.batch import BatchRun, NotBatchableError, batch_replay
 from overplot.compare.file_run import check_channels, run_flight_file
+from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.replay import ManeuverResult, replay
 from overplot.errors import ModelError
 from overplot.lti.card import ModelCard
-from overplot.record import PREROLL_S, read_recording
+from overplot.record import PREROLL_S, MarkerEntry, read_recording
 from overplot.telemetry.channel_map import ChannelMap
 from overplot.telemetry.frame import Frame
 from overplot.telemetry.sources import open_frames
@@ -145,17 +146,66 @@ def recording_frames(folder: Path) -> Iterator[Frame]:
         yield Frame(float(t_s), schema, row.copy())
 
 
+@dataclass
+class FlightRun:
+    """What one flight's task sends back: its rows, and how it ran: ``path`` (``batch`` or
+    ``live``), ``live_reason`` (why the batch path left it to the live one: the
+    ``NotBatchableError``'s message; None when asked for ``--live`` or batched),
+    ``nonlinear_compiled`` (whether the nonlinear prediction flew the compiled closed loop;
+    None: no nonlinear prediction) and ``markers`` (the engineers' markers of a recording:
+    ``t_s``, ``text`` and the ``maneuver`` they fall in, or None)."""
+
+    rows: list[dict[str, Any]]
+    path: str = "batch"
+    live_reason: str | None = None
+    nonlinear_compiled: bool | None = None
+    markers: list[dict[str, Any]] = field(default_factory=list)
+
+    def how(self) -> dict[str, Any]:
+        """How it ran, as the campaign's ``--json`` gives it per flight."""
+        return {
+            "path": self.path,
+            "live_reason": self.live_reason,
+            "nonlinear_compiled": self.nonlinear_compiled,
+            "markers": self.markers,
+        }
+
+
+def nonlinear_compiled(cards: Mapping[str, ModelCard], *, nonlinear: bool) -> bool | None:
+    """Whether the nonlinear prediction of ``cards`` flies the compiled closed loop (None:
+    there is none, or it was not asked for)."""
+    predictors = nonlinear_predictors(cards) if nonlinear else []
+    return all(p.compiled for p in predictors) if predictors else None
+
+
+def recording_markers(folder: Path, maneuvers: list[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """A recording's markers in time order, each with the engine's maneuver it falls in (or
+    its pre-roll; as ``Recording.markers_in``), None between maneuvers."""
+    found = sorted(read_recording(folder).entries(MarkerEntry), key=lambda m: m.t)
+    return [
+        {
+            **m.to_dict(),
+            "maneuver": next(
+                (x["number"] for x in maneuvers if m.within(x["t_start"], x["t_end"])), None
+            ),
+        }
+        for m in found
+    ]
+
+
 def _run(
     flight: Flight, cards: Mapping[str, ModelCard], *, live: bool, nonlinear: bool
-) -> tuple[dict[str, Any], dict[int, Any]]:
-    """The flight through the engine at one test point's cards: the metrics document, and
-    per maneuver its modes. The batch path (``compare.batch``) by default; the live path
-    (``live``, the reference; and any flight the batch path leaves to it)."""
+) -> tuple[dict[str, Any], dict[int, Any], str | None]:
+    """The flight through the engine at one test point's cards: the metrics document, per
+    maneuver its modes, and why it ran live when the batch path refused it (None
+    otherwise). The batch path (``compare.batch``) by default; the live path (``live``, the
+    reference; and any flight the batch path leaves to it)."""
+    reason = None
     if not live:
         try:
-            return _batch(flight, cards, nonlinear=nonlinear)
-        except NotBatchableError:
-            pass  # what only the live path handles: it runs there
+            return (*_batch(flight, cards, nonlinear=nonlinear), None)
+        except NotBatchableError as exc:
+            reason = str(exc)  # what only the live path handles: it runs there
     found: dict[int, ManeuverModes] = {}
 
     def on_maneuver(result: ManeuverResult) -> None:
@@ -165,12 +215,12 @@ def _run(
         frames = list(recording_frames(flight.path))
         check_channels(str(flight.path), frames[0].schema if frames else None, cards)
         run = replay(frames, cards, nonlinear=nonlinear, on_maneuver=on_maneuver)
-        return run.metrics, found
+        return run.metrics, found, reason
     _, metrics = run_flight_file(
         flight.path, cards, channel_map=flight.channel_map, on_maneuver=on_maneuver,
         nonlinear=nonlinear,
     )  # fmt: skip
-    return metrics, found
+    return metrics, found, reason
 
 
 def _batch(
@@ -197,16 +247,32 @@ def flight_rows(
     flight: Flight, bank: Path, *, identify: bool = False, live: bool = False,
     nonlinear: bool = True,
 ) -> list[dict[str, Any]]:  # fmt: skip
-    """Every row of one flight (one flight in memory: what a campaign's task does); on the
-    batch path unless ``live``; with the nonlinear prediction unless not ``nonlinear``."""
+    """Every row of one flight (``flight_run``'s)."""
+    return flight_run(flight, bank, identify=identify, live=live, nonlinear=nonlinear).rows
+
+
+def flight_run(
+    flight: Flight, bank: Path, *, identify: bool = False, live: bool = False,
+    nonlinear: bool = True,
+) -> FlightRun:  # fmt: skip
+    """Every row of one flight and how it ran (one flight in memory: what a campaign's task
+    does); on the batch path unless ``live``; with the nonlinear prediction unless not
+    ``nonlinear``."""
     models = ModelBank(bank)
     rows: list[dict[str, Any]] = []
+    result = FlightRun(rows, path="live" if live else "batch")
+    maneuvers: list[Mapping[str, Any]] = []
     for testpoint in dict.fromkeys([flight.testpoint, *flight.maneuver_testpoints.values()]):
         try:
             cards = models.cards(testpoint)
         except KeyError as exc:
             raise ModelError(f"flight {flight.name}: {exc.args[0]}") from None
-        metrics, modes = _run(flight, cards, live=live, nonlinear=nonlinear)
+        metrics, modes, reason = _run(flight, cards, live=live, nonlinear=nonlinear)
+        if reason is not None:  # one test point's run refused: the flight ran live
+            result.path, result.live_reason = "live", reason
+        compiled = nonlinear_compiled(cards, nonlinear=nonlinear)
+        if compiled is not None:
+            result.nonlinear_compiled = compiled and result.nonlinear_compiled is not False
         numbers = [
             m["number"]
             for m in metrics["maneuvers"]
@@ -217,7 +283,10 @@ def flight_rows(
             if maneuver["number"] in numbers:
                 found = modes.get(maneuver["number"])
                 rows += _maneuver_rows(flight, testpoint, maneuver, found, identified)
-    return rows
+                maneuvers.append(maneuver)
+    if flight.path.is_dir():
+        result.markers = recording_markers(flight.path, maneuvers)
+    return result
 
 
 def _maneuver_rows(

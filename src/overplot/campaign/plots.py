@@ -152,12 +152,28 @@ def trend_figure(trend: ModeTrend, campaign: str) -> Figure:
     return figure
 
 
-def write_plots(trends: Sequence[ModeTrend], campaign: str, out: Path) -> tuple[Path, list[Path]]:
-    """The campaign PDF (a page a mode) and one PNG a mode, in ``out``."""
+def listing_figure(campaign: str, flights: Sequence[str]) -> Figure:
+    """The PDF's first page: one line a flight (its test point, how it ran, its markers)."""
+    figure = Figure(figsize=(8.27, 11.69))
+    figure.suptitle(f"{campaign}: {len(flights)} flights")
+    per_line = min(0.03, 0.9 / max(1, len(flights)))
+    for k, line in enumerate(flights):
+        figure.text(0.05, 0.93 - k * per_line, line, fontsize=min(8.0, 600 * per_line / 2.2),
+                    family="monospace", va="top", wrap=True)  # fmt: skip
+    return figure
+
+
+def write_plots(
+    trends: Sequence[ModeTrend], campaign: str, out: Path, *, flights: Sequence[str] = ()
+) -> tuple[Path, list[Path]]:
+    """The campaign PDF (the flights' listing, then a page a mode) and one PNG a mode, in
+    ``out``."""
     figures = [trend_figure(t, campaign) for t in trends]
 
     def pdf(partial: Path) -> None:
         with PdfPages(partial) as pages:
+            if flights:
+                pages.savefig(listing_figure(campaign, flights))
             for figure in figures:
                 pages.savefig(figure)
 

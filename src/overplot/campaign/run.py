@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from overplot.bank.cache import cached_bank
-from overplot.campaign.flight import flight_rows
+from overplot.campaign.flight import FlightRun, flight_run
 from overplot.campaign.plan import Campaign
 
 DEFAULT_WORKERS = 2
@@ -43,10 +43,10 @@ def run_flights(
     scheduler: str | None = None,
     workers: int | None = None,
     on_done: Callable[[str], None] | None = None,
-) -> list[dict[str, Any]]:
-    """Every flight's rows, in the campaign's order, run on Dask (on the batch path unless
-    ``live``; ``nonlinear``: with the nonlinear prediction); ``on_done`` is told each
-    flight's name as it completes (in the order they complete)."""
+) -> tuple[list[dict[str, Any]], dict[str, FlightRun]]:
+    """Every flight's rows, in the campaign's order, and by flight its run (how it ran), run
+    on Dask (on the batch path unless ``live``; ``nonlinear``: with the nonlinear
+    prediction); ``on_done`` is told each flight's name as it completes (in that order)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
     if scheduler is not None:
@@ -64,7 +64,7 @@ def run_flights(
     try:
         futures = {
             client.submit(
-                flight_rows,
+                flight_run,
                 flight,
                 bank,
                 identify=identify,
@@ -74,7 +74,7 @@ def run_flights(
             ): flight.name
             for k, flight in enumerate(campaign.flights)
         }
-        done: dict[str, list[dict[str, Any]]] = {}
+        done: dict[str, FlightRun] = {}
         for future in as_completed(futures):  # type: ignore[no-untyped-call]
             name = futures[future]
             done[name] = future.result()
@@ -84,4 +84,5 @@ def run_flights(
         client.close()  # type: ignore[no-untyped-call]
         if cluster is not None:
             cluster.close()
-    return [row for flight in campaign.flights for row in done[flight.name]]
+    runs = {flight.name: done[flight.name] for flight in campaign.flights}
+    return [row for run in runs.values() for row in run.rows], runs

@@ -17,6 +17,10 @@ if TYPE_CHECKING:
     from overplot.campaign.trend import ModeTrend
 
 
+MODE_KEY = {"short_period": "SP", "dutch_roll": "DR", "roll": "R"}
+"""The next points' table's abbreviations of the modes (printed under it as its key)."""
+
+
 @app.command()
 def campaign(
     file: Annotated[Path, typer.Argument(help="The campaign file, TOML (docs/campaign.md).")],
@@ -79,7 +83,7 @@ def campaign(
         fail(f"{file}: next point: {exc.args[0]}")
     with Progress(console=Console(stderr=True), transient=as_json) as progress:
         task = progress.add_task("flights", total=len(plan.flights))
-        rows = run_flights(
+        rows, runs = run_flights(
             plan,
             bank,
             identify=identify,
@@ -91,8 +95,9 @@ def campaign(
         )
     trends = campaign_trends(plan, rows, next_cards, abscissa)
     table = write_table(rows, out)
-    pdf, pngs = write_plots(trends, plan.name, out)
-    summary = _summary(plan, rows, trends, {"table": table, "pdf": pdf, "png": pngs})
+    how = {name: run.how() for name, run in runs.items()}
+    pdf, pngs = write_plots(trends, plan.name, out, flights=_listing(plan, how))
+    summary = _summary(plan, rows, trends, {"table": table, "pdf": pdf, "png": pngs}, how)
     if as_json:
         typer.echo(json.dumps(summary, indent=1, allow_nan=False))
         return
@@ -103,17 +108,46 @@ def _finite(value: Any) -> Any:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
+def _listing(plan: Campaign, how: dict[str, dict[str, Any]]) -> list[str]:
+    """One line a flight: its test point, how it ran, its markers (the PDF's first page)."""
+    lines = []
+    for f in plan.flights:
+        h = how[f.name]
+        ran = h["path"] + (f" ({h['live_reason']})" if h["live_reason"] else "")
+        if h["nonlinear_compiled"] is False:
+            ran += "; nonlinear not compiled"
+        marks = "; ".join(
+            f"{m['t_s']:.1f} s{'' if m['maneuver'] is None else ' M' + str(m['maneuver'])} "
+            f"{m['text']}"
+            for m in h["markers"]
+        )
+        lines.append(f"{f.name}  {f.testpoint}  {ran}" + (f"  markers: {marks}" if marks else ""))
+    return lines
+
+
 def _summary(
-    plan: Campaign, rows: list[dict[str, Any]], trends: list[ModeTrend], paths: dict[str, Any]
+    plan: Campaign,
+    rows: list[dict[str, Any]],
+    trends: list[ModeTrend],
+    paths: dict[str, Any],
+    how: dict[str, dict[str, Any]],
 ) -> dict[str, Any]:
     maneuvers = {(r["flight"], r["maneuver"]) for r in rows}
     return {
         "campaign": plan.name,
         "against": trends[0].against if trends else plan.trend_against,
         "flights": [
-            {"name": f.name, "maneuvers": len({m for n, m in maneuvers if n == f.name})}
+            {
+                "name": f.name,
+                "maneuvers": len({m for n, m in maneuvers if n == f.name}),
+                **how[f.name],
+            }
             for f in plan.flights
         ],
+        "ran_live": [
+            {"flight": n, "why": h["live_reason"]} for n, h in how.items() if h["live_reason"]
+        ],
+        "nonlinear_not_compiled": [n for n, h in how.items() if h["nonlinear_compiled"] is False],
         "maneuvers": len(maneuvers),
         "rows": len(rows),
         "trends": {
@@ -173,7 +207,8 @@ def _print(plan: Campaign, trends: list[ModeTrend], summary: dict[str, Any]) -> 
             "nonlinear",
             "flight-linear",
         ):
-            table.add_column(head, justify="left" if head == "test point" else "right")
+            left = head == "test point"  # the names whole: never cut at 80 columns
+            table.add_column(head, justify="left" if left else "right", no_wrap=left)
         for p in trend.points:
             cells = [p.value.get(s, (math.nan,))[0] for s in ("flight", "linear", "nonlinear")]
             table.add_row(
@@ -184,24 +219,35 @@ def _print(plan: Campaign, trends: list[ModeTrend], summary: dict[str, Any]) -> 
                 f"{p.value['discrepancy'][0]:+.3f}",
             )
         out.print(table)
+    # Eight narrow columns fit 80: the mode abbreviated (the key under it), the point whole,
+    # the discrepancy over its interval; the flight's prediction (model + d) is in --json.
     nexts = Table(title="next points", title_justify="left")
-    for head in ("mode", "point", "at", "model", "d, 2-sigma", "flight", "bound", "limit", ""):
-        nexts.add_column(head, justify="left" if head in ("mode", "point", "") else "right")
+    for head in ("point", "mode", "at", "model", "d, 2-sigma", "bound", "limit", ""):
+        left = head in ("point", "mode", "")
+        nexts.add_column(head, justify="left" if left else "right", no_wrap=head == "point")
     for trend in trends:
         for n in trend.next_points:
-            spread = f"±{2 * n.sigma:.3f}" if math.isfinite(n.sigma) else ""
+            spread = f"\n±{2 * n.sigma:.3f}" if math.isfinite(n.sigma) else ""
             nexts.add_row(
-                trend.mode.replace("_", " "),
                 n.testpoint,
+                MODE_KEY[trend.mode],
                 f"{n.x:.3g}",
                 f"{n.model_value:.3f}",
-                f"{n.discrepancy:+.3f}{spread}" if n.flown else "none flown",
-                f"{n.predicted:.3f}",
+                f"{n.discrepancy:+.3f}{spread}" if n.flown else "none\nflown",
                 f"{n.bound:.3f}",
                 f"{n.limit:g}",
-                "[bold red]FLAGGED[/]" if n.flagged else "ok",
+                "[bold red]FLAG[/]" if n.flagged else "ok",
             )
     out.print(nexts)
+    out.print("  " + ", ".join(f"{k}: {m.replace('_', ' ')}" for m, k in MODE_KEY.items()))
+    for name in summary["nonlinear_not_compiled"]:
+        out.print(f"{name}: the nonlinear prediction ran without the compiled closed loop")
+    for live in summary["ran_live"]:
+        out.print(f"{live['flight']}: ran on the live path ({live['why']})")
+    for f in summary["flights"]:
+        for m in f["markers"]:
+            at = "" if m["maneuver"] is None else f" (maneuver {m['maneuver']})"
+            out.print(f"{f['name']}: marker at {m['t_s']:.2f} s{at}: {m['text']}")
     for flagged in summary["flagged"]:
         out.print(
             f"[bold red]FLAGGED[/] {flagged['testpoint']} {flagged['mode']}: {flagged['why']}"

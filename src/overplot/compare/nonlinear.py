@@ -21,7 +21,7 @@ from overplot.aircraft.model import FlightCondition
 from overplot.aircraft.registry import make_aircraft, trim_aircraft
 from overplot.channels import PILOT_CONTROLS
 from overplot.fcs.closed_loop import ClosedLoopAircraft
-from overplot.fcs.compiled_loop import CompiledClosedLoop, compilable
+from overplot.fcs.compiled_loop import CompiledClosedLoop, compilable, compilable_airframe
 from overplot.fcs.demo import FLIGHT_CONTROL_SYSTEMS, flight_control_system
 from overplot.lti.card import ModelCard
 
@@ -45,8 +45,9 @@ class NonlinearPredictor:
 
     @property
     def compiled(self) -> bool:
-        """Whether the closed loop flies compiled (False: in Python, about ten times slower)."""
-        return compilable(self._loop) if self._loop is not None else False
+        """Whether the closed loop flies compiled (False: in Python, about ten times slower);
+        known before the first reset (it is the airframe's kind)."""
+        return compilable_airframe(self.model)
 
     @property
     def inputs(self) -> tuple[str, ...]:

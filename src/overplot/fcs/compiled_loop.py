@@ -111,7 +111,12 @@ def fly_frames(
 def compilable(loop: ClosedLoopAircraft) -> bool:
     """Whether ``loop``'s airframe is the F-16 kernel's (the demo, x29like): others (JSBSim)
     fly in Python only."""
-    return isinstance(loop.aircraft, F16)
+    return compilable_airframe(loop.aircraft)
+
+
+def compilable_airframe(aircraft: object) -> bool:
+    """``compilable`` of a closed loop around ``aircraft``."""
+    return isinstance(aircraft, F16)
 
 
 class CompiledClosedLoop:
