@@ -109,8 +109,9 @@ class DisplayServer:
         DecodeError
             For a file to replay that cannot be read (before anything is bound).
         """
-        self._feed = TelemetryFeed(self.telemetry, self.display.pool, self.display.stats)
-        await self._feed.listen()
+        if not self.telemetry.opens_nothing:  # a display of several streams has no one pool
+            self._feed = TelemetryFeed(self.telemetry, self.display.pool, self.display.stats)
+            await self._feed.listen()
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         # The connections inherit a fixed send buffer: the kernel would otherwise grow it to
@@ -144,7 +145,8 @@ class DisplayServer:
                 await self._task  # raises what stopped it
                 raise RuntimeError("the display server stopped while starting")
             await asyncio.sleep(0.01)
-        self._feed.play(self.announce, then="the display keeps serving")
+        if self._feed is not None:
+            self._feed.play(self.announce, then="the display keeps serving")
 
     @property
     def running(self) -> bool:

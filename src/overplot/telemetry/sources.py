@@ -222,6 +222,11 @@ class TelemetryIn:
     replay_path: Path | None = None
     replay_speed: float = 1.0
 
+    @property
+    def opens_nothing(self) -> bool:
+        """No receiver and no file: the display is fed some other way."""
+        return self.udp_port is None and self.ch10_udp_port is None and self.replay_path is None
+
     def open_file(self) -> FileFrames | None:
         """The file to replay, opened (None: none), before anything is bound or connected.
 
