@@ -1,8 +1,9 @@
 """The two cursors, continuous scroll and the quick look as a table and a picture, in a real
 browser (Debian's chromium, Playwright), on the fig6 doublets flown over UDP: the delta time
 is the difference of the two times set (by the page's own cursors and by clicks at the pixels
-of two times), continuous scroll keeps the newest sample at the right edge, and the quick
-look's tables and s-plane hold what the server's ``quicklook`` message says."""
+of two times, the quick look open), continuous scroll keeps the newest sample at the right
+edge, and the quick look's tables and s-plane hold what the server's ``quicklook`` message
+says."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from playwright.sync_api import Browser, Page, ViewportSize
 
 ARTIFACTS = Path(__file__).parent / "artifacts"  # screenshots for a person to look at
 VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
+MIN_PLOT_PX = 60  # a chart's plotting area, CSS px: room to read a trace and click on it
 
 
 @pytest.fixture(scope="module")
@@ -116,10 +118,35 @@ def test_cursors_scroll_and_the_quick_look(
         assert "not identified" in page.inner_text("#quicklook-identification")
         page.locator("#quicklook-box").screenshot(path=str(ARTIFACTS / "quicklook-picture.png"))
 
-        # The delta shown is the two cursors' (set through the page's API above). A click's
-        # own mapping from pixel to time is not asserted here: in the merged page a click set a
-        # time of another window than the one drawn (an open bug, in the session's note).
+        # With the quick look open every chart keeps a plotting area (the page scrolls rather
+        # than squeeze them): a chart of no height had its clicks taken for drags.
+        heights = page.evaluate(
+            "() => overplot.panels.map((p) => p.plot.bbox.height / (p.plot.pxRatio ?? 1))"
+        )
+        assert min(heights) >= MIN_PLOT_PX, heights
+
+        # By the mouse: a click at the pixel of a known time sets A, a shift-click at another B
+        # (the source paused, so that the window does not roll between reading and clicking).
+        running.feeder.pause()
+        page.wait_for_timeout(600)  # every chart redrawn whole since the last frame
+        plot = page.locator('.panel[data-index="0"] .u-over')
+        plot.scroll_into_view_if_needed()
+        box = plot.bounding_box()
+        assert box is not None
+        known, pixel_s = page.evaluate(
+            """() => { const u = overplot.panels[0].plot, [x0, x1] = overplot.panels[0].xRange;
+                       const times = [x0 + 0.3 * (x1 - x0), x0 + 0.7 * (x1 - x0)];
+                       return [times.map((t) => [t, u.valToPos(t, 'x')]),
+                               u.posToVal(1, 'x') - u.posToVal(0, 'x')]; }"""
+        )
+        (t_a, x_a), (t_b, x_b) = known
+        page.mouse.click(box["x"] + x_a, box["y"] + box["height"] / 2)
+        page.keyboard.down("Shift")
+        page.mouse.click(box["x"] + x_b, box["y"] + box["height"] / 2)
+        page.keyboard.up("Shift")
         a, b = page.evaluate("() => [overplot.cursors.t.A, overplot.cursors.t.B]")
+        assert (a, b) == pytest.approx((t_a, t_b), abs=pixel_s)  # a click lands on a whole pixel
+        running.feeder.resume()
         page.wait_for_function(
             "(want) => document.querySelector('.panel[data-index=\"3\"] .cursor-readout .delta-t')"
             "?.textContent === want",

@@ -126,7 +126,9 @@ export class Panel {
         legend: { show: false },
         cursor: {
           sync: { key: SYNC_KEY, setSeries: false },
-          drag: { x: false, y: false, setScale: false },
+          // No drag on these charts, so no click is a drag's end: uPlot would swallow one
+          // whose press and release it placed apart (js/cursors.js sets A and B by clicks).
+          drag: { x: false, y: false, setScale: false, click: () => {} },
           points: { show: false },
         },
         scales: {
