@@ -1,6 +1,6 @@
 // One overplot panel: a channel picker, and a uPlot chart of the measured trace with each
-// source's prediction, the tolerance band around each prediction, and the detector events
-// (shaded spans, labelled). All panels share one time cursor (uPlot's cursor sync), and
+// source's prediction, the tolerance band around each prediction (js/band.js), and the
+// detector events (shaded spans, labelled). All panels share one time cursor (uPlot's cursor sync), and
 // cursors A and B (js/cursors.js).
 //
 // The chart is drawn whole by ``update`` a few times a second (main.js lets the panels take
@@ -15,6 +15,7 @@ import { Cursors } from "./cursors.js";
 import { FONT, axis, channelLabel, formatValue } from "./format.js";
 import { drawLimits, limitLines, toleranceText, withLimits } from "./limits.js";
 import { drawMarkers } from "./markers.js";
+import { drawBands } from "./band.js";
 
 // The events' labels (their colours are the palette's, js/palette.js); another kind is
 // labelled as a dropout. A demand past a limit is labelled with its own words (what the
@@ -305,12 +306,7 @@ export class Panel {
     ctx.beginPath();
     ctx.rect(bbox.left, bbox.top, bbox.width, bbox.height);
     ctx.clip();
-    // The first source's band is shaded; the others' are outlined in their colour (two
-    // translucent fills on top of each other would muddy both).
-    this.sources.forEach((source, s) => {
-      const { colour, fill } = this.palette.trace(source);
-      this.drawBand(u, u.data[1 + s], s === 0 ? fill : null, colour);
-    });
+    drawBands(u, this.sources, this.widths, this.palette, px(u));
     const newest = this.store.newestTime() ?? 0;
     for (const e of this.relevantEvents()) {
       const span = this.eventSpan(u, e, newest);
@@ -331,49 +327,6 @@ export class Panel {
     const left = u.valToPos(start, "x", true);
     const right = Math.max(u.valToPos(end, "x", true), left + 2 * px(u));
     return [left, right];
-  }
-
-  // The band prediction ± half-width, over each run of samples where both are known:
-  // filled with ``fill``, or (``fill`` null) its two edges dotted in ``edge``.
-  drawBand(u, prediction, fill, edge) {
-    const widths = this.widths;
-    const t = u.data[0];
-    const ctx = u.ctx;
-    const x = (j) => u.valToPos(t[j], "x", true);
-    const y = (j, sign) => u.valToPos(prediction[j] + sign * widths[j], "y", true);
-    const known = (j) => prediction[j] !== null && widths[j] !== null && widths[j] !== undefined;
-    ctx.save();
-    if (fill) ctx.fillStyle = fill;
-    else {
-      ctx.strokeStyle = edge;
-      ctx.lineWidth = px(u);
-      ctx.setLineDash([2 * px(u), 3 * px(u)]);
-    }
-    // A band is smooth: one vertex every two pixels is plenty, and a polygon of a few
-    // hundred vertices fills several times faster than one of a vertex per sample.
-    const across = Math.max(1, Math.floor(u.bbox.width / (2 * px(u))));
-    let i = 0;
-    while (i < t.length) {
-      while (i < t.length && !known(i)) i++;
-      const start = i;
-      while (i < t.length && known(i)) i++;
-      if (i - start < 2) continue;
-      const step = Math.max(1, Math.ceil((i - start) / across));
-      const run = [];
-      for (let j = start; j < i - 1; j += step) run.push(j);
-      run.push(i - 1);
-      ctx.beginPath();
-      run.forEach((j, n) => (n === 0 ? ctx.moveTo(x(j), y(j, 1)) : ctx.lineTo(x(j), y(j, 1))));
-      if (fill) {
-        for (let n = run.length - 1; n >= 0; n--) ctx.lineTo(x(run[n]), y(run[n], -1));
-        ctx.closePath();
-        ctx.fill();
-      } else {
-        run.forEach((j, n) => (n === 0 ? ctx.moveTo(x(j), y(j, -1)) : ctx.lineTo(x(j), y(j, -1))));
-        ctx.stroke();
-      }
-    }
-    ctx.restore();
   }
 
   // One label per event of this panel's channel, at the top of its span; labels that would
