@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from playwright.sync_api import Browser, Page, sync_playwright
+from playwright.sync_api import Browser, Page, ViewportSize, sync_playwright
 
 from overplot.bank.bank import ModelBank
 from overplot.channels import Schema
@@ -40,7 +40,8 @@ OTHER_TESTPOINT = "DEMO-TP2-500FPS-H05K"
 TOKEN = "test-operator-token"
 PERIOD_S = 0.025  # 40 Hz
 QUIET_END_S = 4.0  # x29-fig6 is trimmed and hands-off until the first doublet at 5 s
-ARTIFACTS = Path(__file__).parent / "artifacts"
+ARTIFACTS = Path(__file__).parent / "artifacts"  # screenshots for a person to look at
+VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}  # the browser tests' window
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [
     "--headless",
@@ -214,6 +215,11 @@ class Running:
         assert code == 200, body
         return dict(body)
 
+    def fly_doublets(self) -> None:
+        """Initialize when quiet, then fly the script's doublets (5 s to 15 s of x29-fig6)."""
+        self.initialize_when_quiet()
+        self.feeder.release()
+
 
 StartDisplay = Callable[..., AbstractContextManager[Running]]
 
@@ -324,6 +330,32 @@ class PageProbe:
 @pytest.fixture(scope="session")
 def probe() -> PageProbe:
     return PageProbe()
+
+
+OpenPage = Callable[..., AbstractContextManager[Page]]
+
+
+@pytest.fixture(scope="module")
+def open_page(browser: Browser) -> OpenPage:
+    """A context manager: a page of the display at ``url`` with its probe (``params`` go in
+    the address: ``token``, ``stream``), in a browser context of its own closed on exit, its
+    script's errors appended to ``errors``, yielded once frames have reached it."""
+
+    @contextmanager
+    def open_(
+        url: str, errors: list[str], *, viewport: ViewportSize = VIEWPORT, **params: str
+    ) -> Iterator[Page]:
+        context = browser.new_context(viewport=viewport)
+        try:
+            page = context.new_page()
+            page.on("pageerror", lambda err: errors.append(str(err)))
+            PageProbe.goto(page, url, **params)
+            page.wait_for_function("() => window.overplot && overplot.stats.frames > 5")
+            yield page
+        finally:
+            context.close()
+
+    return open_
 
 
 @pytest.fixture(scope="module")

@@ -11,12 +11,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from playwright.sync_api import Browser, ViewportSize
 
 from overplot.bank.bank import ModelBank
 
 ARTIFACTS = Path(__file__).parent / "artifacts"  # screenshots for a person to look at
-VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 
 PANEL = """(i) => { const p = overplot.panels[i]; const y = p.plot.scales.y;
@@ -41,18 +39,13 @@ def columns(page: Any, *names: str) -> list[list[float | None]]:
 
 
 def test_a_derived_panel_and_the_limit_lines(
-    browser: Browser, running: Any, probe: Any, bank: ModelBank
+    open_page: Callable[..., Any], running: Any, bank: ModelBank
 ) -> None:
     cards = bank.cards(TESTPOINT).values()
     limits = {s: lim for card in cards for s, lim in card.limits.items()}
     tolerances = {c: tol for card in cards for c, tol in card.tolerances.items()}
-    context = browser.new_context(viewport=VIEWPORT)
     errors: list[str] = []
-    try:
-        page = context.new_page()
-        page.on("pageerror", lambda err: errors.append(str(err)))
-        probe.goto(page, running.url, token=running.token)
-        page.wait_for_function("() => window.overplot && overplot.stats.frames > 5")
+    with open_page(running.url, errors, token=running.token) as page:
         page.wait_for_selector("#derived-form", state="visible")
         # a wrong one is refused with the server's line, and nothing changes
         page.fill("#derived-name", "x_dps")
@@ -118,5 +111,3 @@ def test_a_derived_panel_and_the_limit_lines(
         page.wait_for_timeout(1500)
         page.screenshot(path=str(ARTIFACTS / "derived-limits.png"))
         assert errors == []
-    finally:
-        context.close()

@@ -12,10 +12,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from playwright.sync_api import Browser, ViewportSize
 
 ARTIFACTS = Path(__file__).parent / "artifacts"  # screenshots for a person to look at
-VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
 ENGINEER = "engineer-secret-2"
 TEXT = "buffet onset"
 
@@ -34,24 +32,18 @@ def maneuvers(running: Any) -> list[dict[str, Any]]:
 
 
 def test_markers_reach_every_page_and_a_maneuver_reopens_beside_the_live_view(
-    browser: Browser, running: Any, probe: Any, wait: Callable[..., None]
+    open_page: Callable[..., Any], running: Any, wait: Callable[..., None]
 ) -> None:
-    context = browser.new_context(viewport=VIEWPORT)
     errors: list[str] = []
-    try:
-        engineer, viewer = context.new_page(), browser.new_page(viewport=VIEWPORT)
-        for page in (engineer, viewer):
-            page.on("pageerror", lambda err: errors.append(str(err)))
-        probe.goto(engineer, running.url, token=ENGINEER)
-        probe.goto(viewer, running.url)
-        for page in (engineer, viewer):
-            page.wait_for_function("() => window.overplot && overplot.stats.frames > 5")
+    with (
+        open_page(running.url, errors, token=ENGINEER) as engineer,
+        open_page(running.url, errors) as viewer,
+    ):
         engineer.wait_for_selector("#marker-form", state="visible")
         assert viewer.locator("#marker-form").is_hidden()  # a viewer has no form
         assert engineer.inner_text("#role") == "Engineer"
 
-        running.initialize_when_quiet()
-        running.feeder.release()  # the doublets from 5 s to 15 s
+        running.fly_doublets()
         wait(lambda: running.status()["maneuver"]["state"] == "active", timeout_s=10.0,
              what="maneuver 1")  # fmt: skip
         engineer.fill("#marker-text", TEXT)
@@ -107,7 +99,4 @@ def test_markers_reach_every_page_and_a_maneuver_reopens_beside_the_live_view(
         viewer.wait_for_function("(n) => overplot.stats.frames > n + 40", arg=frames_before)
         assert running.status()["maneuver"]["number"] == 2  # still flying the next one
         viewer.screenshot(path=str(ARTIFACTS / "history-replay.png"))
-    finally:
-        context.close()
-        viewer.close()
     assert errors == []

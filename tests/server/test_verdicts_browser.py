@@ -10,10 +10,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from playwright.sync_api import Browser, ViewportSize
 
 ARTIFACTS = Path(__file__).parent / "artifacts"  # screenshots for a person to look at
-VIEWPORT: ViewportSize = {"width": 1600, "height": 1000}
 
 
 @pytest.fixture(scope="module")
@@ -23,17 +21,11 @@ def running(start_display: Callable[..., Any]) -> Iterator[Any]:
 
 
 def test_the_quick_look_shows_each_channels_verdict(
-    browser: Browser, running: Any, probe: Any, wait: Callable[..., None]
+    open_page: Callable[..., Any], running: Any, wait: Callable[..., None]
 ) -> None:
-    context = browser.new_context(viewport=VIEWPORT)
     errors: list[str] = []
-    try:
-        page = context.new_page()
-        page.on("pageerror", lambda err: errors.append(str(err)))
-        probe.goto(page, running.url, token=running.token)
-        page.wait_for_function("() => window.overplot && overplot.stats.frames > 5")
-        running.initialize_when_quiet()
-        running.feeder.release()  # the doublets from 5 s to 15 s
+    with open_page(running.url, errors, token=running.token) as page:
+        running.fly_doublets()
         # Trimmed again before the rap (18 s): the maneuver ends 3 s after the doublets, and
         # its quick look is the only one printed (a rap in progress would be printed at the
         # server's stop).
@@ -56,6 +48,4 @@ def test_the_quick_look_shows_each_channels_verdict(
         assert "Maneuver 1" in page.inner_text("#quicklook-title")
         ARTIFACTS.mkdir(exist_ok=True)
         page.locator("#quicklook-box").screenshot(path=str(ARTIFACTS / "quicklook-verdicts.png"))
-    finally:
-        context.close()
     assert errors == []
