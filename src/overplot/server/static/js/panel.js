@@ -330,7 +330,8 @@ export class Panel {
   }
 
   // One label per event of this panel's channel, at the top of its span; labels that would
-  // overlap the one before go a line lower (three lines at most, then they reuse the first).
+  // overlap the one before go a line lower, three lines at most: one with no room left is
+  // not written (its span is still shaded; written over another, both were unreadable).
   drawLabels(u) {
     const { ctx, bbox } = u;
     const newest = this.store.newestTime() ?? 0;
@@ -352,8 +353,8 @@ export class Panel {
         : DETAILED_EVENTS.has(e.kind) && e.detail ? e.detail : name;
       const width = ctx.measureText(what).width;
       const x = Math.max(bbox.left + 2, Math.min(span[0] + 3 * px(u), bbox.left + bbox.width - width - 2));
-      let row = rightEnds.findIndex((end) => end < x);
-      if (row < 0) row = 0;
+      const row = rightEnds.findIndex((end) => end < x);
+      if (row < 0) continue;
       rightEnds[row] = x + width + 4 * px(u);
       ctx.fillStyle = "rgba(255, 255, 255, 0.75)";
       ctx.fillRect(x - 1, bbox.top + 1 + row * line, width + 2, line);
