@@ -18,13 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
-import queue
 import re
-import signal
-import subprocess
-import sys
-import threading
 import time
 import urllib.request
 from collections.abc import Iterator
@@ -43,6 +37,7 @@ from playwright.sync_api import Error as PlaywrightError
 
 from overplot.bank.bank import ModelBank
 from overplot.server.messages import DECIMALS
+from processes import Process
 
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 TOKEN = "serve-sim-operator-token"
@@ -66,79 +61,13 @@ CH10 = Transport("ch10-udp", "--ch10-udp")
 DATAGRAM = Transport("udp", "--udp")
 
 
-class Command:
-    """One ``overplot`` command in a subprocess: its stdout lines arrive in a queue (read by a
-    thread, so that waiting for a line is bounded), its stderr goes to a file."""
-
-    def __init__(self, args: list[str], log_dir: Path, name: str) -> None:
-        self.name = name
-        self.stderr_path = log_dir / f"{name}.stderr"
-        self.lines: list[str] = []
-        self._queue: queue.Queue[str | None] = queue.Queue()
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-        env.pop("OVERPLOT_OPERATOR_TOKEN", None)
-        with self.stderr_path.open("wb") as stderr:
-            self.process = subprocess.Popen(
-                [sys.executable, "-m", "overplot.cli", *args],
-                stdout=subprocess.PIPE,
-                stderr=stderr,
-                stdin=subprocess.DEVNULL,
-                text=True,
-                env=env,
-            )
-        self._reader = threading.Thread(target=self._read, name=f"{name}-stdout", daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        assert self.process.stdout is not None
-        for line in self.process.stdout:
-            self._queue.put(line.rstrip("\n"))
-        self._queue.put(None)
-
-    def stderr(self) -> str:
-        return self.stderr_path.read_text(errors="replace")
-
-    def wait_line(self, pattern: str, *, timeout_s: float) -> re.Match[str]:
-        """The first stdout line (from where the last wait stopped) that ``pattern`` matches."""
-        deadline = time.monotonic() + timeout_s
-        while (left := deadline - time.monotonic()) > 0:
-            try:
-                line = self._queue.get(timeout=left)
-            except queue.Empty:
-                break
-            if line is None:
-                raise AssertionError(
-                    f"{self.name} exited ({self.process.wait()}) before printing {pattern!r}; "
-                    f"stdout {self.lines}, stderr:\n{self.stderr()}"
-                )
-            self.lines.append(line)
-            if found := re.search(pattern, line):
-                return found
-        raise AssertionError(
-            f"{self.name} printed no line matching {pattern!r} in {timeout_s} s: {self.lines}"
-        )
-
-    def stop(self, timeout_s: float = 10.0) -> None:
-        """Ctrl-C, as a user stops it; killed if it does not stop in ``timeout_s``."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout_s)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait(timeout_s)
-        self._reader.join(timeout_s)
-        if self.process.stdout is not None and not self._reader.is_alive():
-            self.process.stdout.close()
-
-
 @dataclass
 class Live:
     """A running ``serve`` and ``sim`` and the page watching them."""
 
     url: str
-    serve: Command
-    sim: Command
+    serve: Process
+    sim: Process
     page: Page
     errors: list[str] = field(default_factory=list)
 
@@ -155,10 +84,10 @@ def live(
     ``overplot sim`` streaming x29-fig6 into it, paced in real time. Yields once the page has
     its first frames; stops the simulator, the page and the server on the way out."""
     with contextlib.ExitStack() as stack:
-        serve = Command(
+        serve = Process(
             ["serve", "--models", str(bank.folder), transport.flag, "0", "--port", "0",
              "--token", TOKEN, "--testpoint", TESTPOINT, "--reports", str(tmp_path / "reports")],
-            tmp_path, "serve",
+            tmp_path / "serve.stderr",
         )  # fmt: skip
         stack.callback(serve.stop)
         url = serve.wait_line(r"^overplot display: (http://127\.0\.0\.1:\d+/) ", timeout_s=30)[1]
@@ -181,9 +110,9 @@ def live(
         probe.goto(page, url)
         page.wait_for_function("() => window.overplot !== undefined", timeout=10_000)
 
-        sim = Command(  # seed 0: fly()'s default, as conftest's ``flown`` flies it
+        sim = Process(  # seed 0: fly()'s default, as conftest's ``flown`` flies it
             ["sim", "--script", "x29-fig6", "--seed", "0", transport.flag, f"127.0.0.1:{port}"],
-            tmp_path, "sim",
+            tmp_path / "sim.stderr",
         )  # fmt: skip
         stack.callback(sim.stop)
         try:
