@@ -33,6 +33,7 @@ export class Controls {
     this.messages = messages;
     this.token = null;
     this.operator = false;
+    this.engineer = false;
     this.session = null;
     this.takeTokenFromUrl();
     const el = this.el;
@@ -123,9 +124,11 @@ export class Controls {
     this.el.halt.disabled = !this.operator || !selected || !this.session.initialized;
   }
 
-  // Post an action; true when the server took it (a refusal's line goes to the messages).
-  async post(path, body, done) {
-    if (!this.operator) return false;
+  // Post an action ``role`` may take ("operator", or "engineer": markers, derived channels,
+  // control.ENGINEER_ACTIONS); true when the server took it (a refusal's line goes to the
+  // messages).
+  async post(path, body, done, role = "operator") {
+    if (!(role === "engineer" ? this.engineer : this.operator)) return false;
     try {
       const answer = await fetch(this.path(path), {
         method: "POST",

@@ -1,7 +1,7 @@
 // The derived-channel form: a name that states the unit (``nz_minus_1_g``, the channel-name
 // rule) and an expression over channels (``nz_g - 1``). The server checks both and computes the
 // channel once for every viewer (POST /api/derived, server/derived_columns.py); what it says
-// of a wrong one is shown in the message line. Only the operator sees the form.
+// of a wrong one is shown in the message line. An engineer (the operator is one) sees the form.
 
 // ``elements``: the ``form``, its ``name``, ``expression`` and ``panel`` fields (the panel the
 // new channel goes on); ``controls`` (js/controls.js) posts with the token; ``onAdded(panel
@@ -23,7 +23,7 @@ export class DerivedForm {
 
   // Define (or replace) one on the server; true when it took it.
   define(name, expression) {
-    return this.controls.post("/api/derived", { name, expression }, `derived channel ${name} = ${expression}`);
+    return this.controls.post("/api/derived", { name, expression }, `derived channel ${name} = ${expression}`, "engineer");
   }
 
   // The layout's derived channels the server does not have yet (a layout loaded from a file).
