@@ -57,54 +57,81 @@ def maneuvers(url: str) -> list[dict[str, Any]]:
 def test_a_day_of_flying_in_the_live_demo(
     open_page: Callable[..., Any], demo_cards: dict[str, ModelCard], tmp_path: Path
 ) -> None:
-    elevator = {s: lim for c in demo_cards.values() for s, lim in c.limits.items()}[
-        "elevator_deg"
-    ]
+    elevator = {s: lim for c in demo_cards.values() for s, lim in c.limits.items()}["elevator_deg"]
     errors: list[str] = []
-    with (
-        demo(tmp_path) as url,
-        open_page(url, errors, token=ENGINEER) as engineer,
-        open_page(url, errors) as watcher,
-    ):
-        until(lambda: status(url)["maneuver"]["state"] == "active", timeout_s=60, say="maneuver 1")
-
-        # a marker, on the other page within 1 s
-        engineer.fill("#marker-text", TEXT)
-        engineer.click("#marker-form button[type=submit]")
-        watcher.wait_for_function(
-            "(text) => overplot.store.markers.some((m) => m.text === text)", arg=TEXT, timeout=1000
-        )
-
-        # nz_g - 1 as a panel, from the engineer's page
-        engineer.wait_for_selector("#derived-form", state="visible", timeout=2000)
-        engineer.fill("#derived-name", "nz_minus_1_g")
-        engineer.fill("#derived-expression", "nz_g - 1")
-        engineer.click("#derived-form button")  # onto panel 8, the form's default
-        engineer.wait_for_function(
-            """() => overplot.panels[7].channel === 'nz_minus_1_g'
-                && overplot.store.t.length > 40 && overplot.store.session.initialized"""
-        )
-        nz, derived, trim = engineer.evaluate(
-            """() => { const s = overplot.store, k = (n) => s.flight[s.channelIndex(n)].slice(-40);
-                       return [k('nz_g'), k('nz_minus_1_g'), s.session.trim]; }"""
-        )
-        for a, d in zip(nz, derived, strict=True):  # absolute: the trim added back
-            assert d + trim["nz_minus_1_g"] == pytest.approx(
-                a + trim["nz_g"] - 1.0, abs=0.5 * 10**-G_DECIMALS
+    with demo(tmp_path) as url:
+        with (
+            open_page(url, errors, token=ENGINEER) as engineer,
+            open_page(url, errors) as watcher,
+        ):
+            until(
+                lambda: status(url)["maneuver"]["state"] == "active", timeout_s=60, say="maneuver 1"
             )
-        watcher.wait_for_function(  # computed on the server, for every viewer
-            "() => overplot.store.channelIndex('nz_minus_1_g') >= 0", timeout=2000
-        )
 
-        # the elevator's travel limits, labelled at the card's values
-        engineer.wait_for_function("() => overplot.panels[4].limits.length === 2")
-        assert engineer.evaluate("() => overplot.panels[4].channel") == "elevator_deg"
-        labels = engineer.evaluate("() => overplot.panels[4].limits.map((l) => l.label)")
-        said = {m[1]: float(m[2]) for m in (re.match(r"(max|min) (\S+) deg", x) for x in labels) if m}
-        assert said == pytest.approx({"max": elevator.max, "min": elevator.min}, abs=0.05)
-        watcher.close()  # one page drawing at 40 Hz is enough for the niced printer
+            # a marker, on the other page within 1 s
+            engineer.fill("#marker-text", TEXT)
+            engineer.click("#marker-form button[type=submit]")
+            watcher.wait_for_function(
+                "(text) => overplot.store.markers.some((m) => m.text === text)",
+                arg=TEXT,
+                timeout=1000,
+            )
 
-        # maneuver 1's hard copy, the marker's text in it
+            # nz_g - 1 as a panel, from the engineer's page
+            engineer.wait_for_selector("#derived-form", state="visible", timeout=2000)
+            engineer.fill("#derived-name", "nz_minus_1_g")
+            engineer.fill("#derived-expression", "nz_g - 1")
+            engineer.click("#derived-form button")  # onto panel 8, the form's default
+            engineer.wait_for_function(
+                """() => overplot.panels[7].channel === 'nz_minus_1_g'
+                    && overplot.store.t.length > 40 && overplot.store.session.initialized"""
+            )
+            nz, derived, trim = engineer.evaluate(
+                """() => { const s = overplot.store, k = (n) => s.flight[s.channelIndex(n)].slice(-40);
+                           return [k('nz_g'), k('nz_minus_1_g'), s.session.trim]; }"""
+            )
+            for a, d in zip(nz, derived, strict=True):  # absolute: the trim added back
+                assert d + trim["nz_minus_1_g"] == pytest.approx(
+                    a + trim["nz_g"] - 1.0, abs=0.5 * 10**-G_DECIMALS
+                )
+            watcher.wait_for_function(  # computed on the server, for every viewer
+                "() => overplot.store.channelIndex('nz_minus_1_g') >= 0", timeout=2000
+            )
+
+            # the elevator's travel limits, labelled at the card's values
+            engineer.wait_for_function("() => overplot.panels[4].limits.length === 2")
+            assert engineer.evaluate("() => overplot.panels[4].channel") == "elevator_deg"
+            labels = engineer.evaluate("() => overplot.panels[4].limits.map((l) => l.label)")
+            said = {
+                m[1]: float(m[2])
+                for m in (re.match(r"(max|min) (\S+) deg", x) for x in labels)
+                if m
+            }
+            assert said == pytest.approx({"max": elevator.max, "min": elevator.min}, abs=0.05)
+            watcher.close()  # one page drawing at 40 Hz is enough for the niced printer
+
+            # maneuver 2 reopened while maneuver 4 runs
+            running = until(lambda: (m := status(url)["maneuver"])["number"] >= RUNNING
+                            and m["state"] == "active" and m["number"],
+                            timeout_s=90, say=f"maneuver {RUNNING}")  # fmt: skip
+            row = next(r for r in maneuvers(url) if r["number"] == REOPENED)
+            engineer.click(
+                f'#maneuver-list li[data-number="{REOPENED}"] .maneuver-open', timeout=5000
+            )
+            engineer.wait_for_function("() => overplot.replay.store.t.length > 100", timeout=5000)
+            shown = engineer.evaluate(
+                "() => [overplot.replay.store.t[0], overplot.replay.store.t.at(-1), overplot.stats.frames]"
+            )
+            assert shown[0] <= row["t_start_s"] and shown[1] == pytest.approx(
+                row["t_end_s"], abs=0.05
+            )
+            engineer.wait_for_function("(n) => overplot.stats.frames > n + 40", arg=shown[2])
+            assert status(url)["maneuver"]["number"] == running  # the live one goes on
+            ARTIFACTS.mkdir(exist_ok=True)
+            engineer.screenshot(path=str(ARTIFACTS / "day-of-flying.png"))
+
+        # maneuver 1's hard copy, the marker's text in it (the pages closed: the niced
+        # printer's turn)
         until(lambda: (rows := maneuvers(url)) and rows[0]["report"], timeout_s=120,
               say="maneuver 1's hard copy")  # fmt: skip
         pdf = tmp_path / "reports" / maneuvers(url)[0]["report"].removeprefix("/reports/")
@@ -112,19 +139,4 @@ def test_a_day_of_flying_in_the_live_demo(
                               text=True, check=True).stdout  # fmt: skip
         assert TEXT in text
 
-        # maneuver 2 reopened while maneuver 4 runs
-        running = until(lambda: (m := status(url)["maneuver"])["number"] >= RUNNING
-                        and m["state"] == "active" and m["number"],
-                        timeout_s=90, say=f"maneuver {RUNNING}")  # fmt: skip
-        row = next(r for r in maneuvers(url) if r["number"] == REOPENED)
-        engineer.click(f'#maneuver-list li[data-number="{REOPENED}"] .maneuver-open', timeout=5000)
-        engineer.wait_for_function("() => overplot.replay.store.t.length > 100", timeout=5000)
-        shown = engineer.evaluate(
-            "() => [overplot.replay.store.t[0], overplot.replay.store.t.at(-1), overplot.stats.frames]"
-        )
-        assert shown[0] <= row["t_start_s"] and shown[1] == pytest.approx(row["t_end_s"], abs=0.05)
-        engineer.wait_for_function("(n) => overplot.stats.frames > n + 40", arg=shown[2])
-        assert status(url)["maneuver"]["number"] == running  # the live one goes on
-        ARTIFACTS.mkdir(exist_ok=True)
-        engineer.screenshot(path=str(ARTIFACTS / "day-of-flying.png"))
     assert errors == []
