@@ -13,6 +13,7 @@ And the x29like's demo: its default layout shows its own surfaces, never an empt
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 from collections.abc import Callable, Iterator
@@ -22,6 +23,7 @@ from typing import Any
 
 import pytest
 
+from overplot.channels import SURFACES
 from overplot.lti.card import ModelCard
 from processes import Process, free_port, get, status, until
 
@@ -139,4 +141,39 @@ def test_a_day_of_flying_in_the_live_demo(
                               text=True, check=True).stdout  # fmt: skip
         assert TEXT in text
 
+    assert errors == []
+
+
+SURFACE_PANEL = 4  # the default layout's: the demo's elevator (layout.js DEFAULT_CHANNELS)
+SHOWN = """() => overplot.panels.map((p) => { const s = overplot.store, k = s.channelIndex(p.channel);
+    return [p.channel, k < 0 ? 0 : s.flight[k].filter((v) => v !== null).length]; })"""
+
+
+def test_the_x29like_demo_shows_its_own_surfaces(
+    open_page: Callable[..., Any], tmp_path: Path
+) -> None:
+    """The x29like has canard, flaperon and strake, no elevator: the default layout's surface
+    panel shows one it has, also in a layout whose other channels leave an unused one first."""
+    layout = tmp_path / "layout.json"
+    errors: list[str] = []
+    with demo(tmp_path, "--aircraft", "x29like") as url, open_page(url, errors) as page:
+        session = page.evaluate("() => overplot.store.session.channels.map((c) => c.name)")
+        surfaces = [c for c in session if c in SURFACES]
+        assert "canard_deg" in surfaces and "elevator_deg" not in session
+        page.wait_for_function("() => overplot.store.t.length > 40")
+        shown = page.evaluate(SHOWN)
+        assert shown[SURFACE_PANEL][0] == "canard_deg"
+        for channel, samples in shown:  # no panel without data, surfaces or others
+            assert channel in session and samples > 40, shown
+        # a layout of the demo's, phi in theta's place: theta is unused, the surface panel
+        # still shows a surface
+        panels = page.evaluate(
+            "async () => (await import('/static/js/layout.js')).DEFAULT_CHANNELS"
+        )
+        panels[panels.index("theta_deg")] = "phi_deg"
+        layout.write_text(json.dumps({"version": 1, "panels": panels, "window_s": 20,
+                                      "scale": "auto"}))  # fmt: skip
+        page.set_input_files("#layout-load", str(layout))
+        page.wait_for_function("() => overplot.panels[3].channel === 'phi_deg'")
+        assert page.evaluate(SHOWN)[SURFACE_PANEL][0] in surfaces
     assert errors == []

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
-from overplot.channels import NAME_PATTERN, STANDARD_CHANNELS
+from overplot.channels import NAME_PATTERN, STANDARD_CHANNELS, SURFACES
 from overplot.units import DIMENSIONLESS, UNITS, unit_of
 
 # Titles of the standard channels, as an engineer names them (the unit comes from units.py).
@@ -93,5 +93,6 @@ def describe() -> dict[str, Any]:
         ],
         "floor_half_range_default": FLOOR_HALF_RANGE_DEFAULT,
         "standard": standard,
+        "surfaces": list(SURFACES),
         "fixed_half_range_default": FIXED_HALF_RANGE_DEFAULT,
     }

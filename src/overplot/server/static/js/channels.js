@@ -13,6 +13,7 @@ export class ChannelCatalog {
     this.floorDefault = description.floor_half_range_default;
     this.fixed = new Map(description.standard.map((c) => [c.name, c.fixed_half_range]));
     this.fixedDefault = description.fixed_half_range_default;
+    this.surfaces = new Set(description.surfaces);
   }
 
   // The description from the server; tried again every second until it comes (``onWait`` is
@@ -46,6 +47,11 @@ export class ChannelCatalog {
   // channel does not fill the panel.
   floor(name) {
     return this.dimensionless.has(name) ? this.floorDefault : this.unitOf(name)?.floor_half_range ?? this.floorDefault;
+  }
+
+  // A control surface's position (channels.SURFACES), whichever aircraft has it.
+  isSurface(name) {
+    return this.surfaces.has(name);
   }
 
   // The fixed scale's half-range (about zero) of a channel, where the layout gives none.
