@@ -22,6 +22,21 @@ export function defaultLayout() {
   return { version: VERSION, panels: [...DEFAULT_CHANNELS], window_s: 20, scroll: "page", scale: "auto", fixed: {}, derived: [] };
 }
 
+// The channel each panel shows of ``wanted`` (a layout's panels, or the live view's for a
+// maneuver reopened) where the session's channels ``names`` have it; where they lack it, the
+// first unused one of its kind: a surface's panel a surface this aircraft has (``catalog``:
+// the x29like's canard in the demo's elevator's place), any other panel the first unused.
+export function channelsShown(wanted, names, catalog) {
+  const chosen = wanted.map((name) => (names.includes(name) ? name : null));
+  const unused = (kind) => names.find((n) => kind(n) && !chosen.includes(n));
+  for (let i = 0; i < chosen.length; i++) {
+    if (chosen[i] !== null) continue;
+    const surface = catalog.isSurface(wanted[i]) ? unused((n) => catalog.isSurface(n)) : undefined;
+    chosen[i] = surface ?? unused(() => true) ?? names[0];
+  }
+  return chosen;
+}
+
 // Check a layout read from storage or a file, its channel names by the server's rule
 // (``catalog``, js/channels.js); returns it cleaned, or throws an Error that says what is wrong.
 export function checkLayout(raw, catalog) {

@@ -109,19 +109,9 @@ function applyLayout(next) {
   scheduleDraw();
 }
 
-// The layout's channel for each panel or, where this session lacks it, the first unused one
-// of its kind: a surface's panel shows a surface this aircraft has (the x29like's canard in the
-// demo's elevator's place), any other panel the first channel unused.
+// The layout's channel for each panel, of those this session has (js/layout.js).
 function panelChannels() {
-  const names = store.session.channels.map((c) => c.name);
-  const chosen = layout.panels.map((name) => (names.includes(name) ? name : null));
-  const unused = (kind) => names.find((n) => kind(n) && !chosen.includes(n));
-  for (let i = 0; i < chosen.length; i++) {
-    if (chosen[i] !== null) continue;
-    const surface = catalog.isSurface(layout.panels[i]) ? unused((n) => catalog.isSurface(n)) : undefined;
-    chosen[i] = surface ?? unused(() => true) ?? names[0];
-  }
-  return chosen;
+  return layouts.channelsShown(layout.panels, store.session.channels.map((c) => c.name), catalog);
 }
 
 function configurePanels() {

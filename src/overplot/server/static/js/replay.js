@@ -4,6 +4,7 @@
 
 import { Store } from "./store.js";
 import { Panel } from "./panel.js";
+import { channelsShown } from "./layout.js";
 
 const ROOM_S = 1.0;  // past the maneuver's end: the charts end where a live one's pen would
 
@@ -45,17 +46,17 @@ export class ReplayView {
     this.body.classList.remove("replaying");
   }
 
-  // Draw the maneuver whole in the live view's channels (where the recording has them).
+  // Draw the maneuver whole in the live view's channels (where the recording lacks one, by
+  // the live view's own rule: js/layout.js channelsShown).
   draw(channels, layout, markers) {
     if (!this.row || !this.store.session) return;
     this.store.markers = markers;
-    const names = this.store.session.channels.map((c) => c.name);
+    const shown = channelsShown(channels, this.store.session.channels.map((c) => c.name), this.options.catalog);
     const t = this.store.t;
     const span = t.length ? t[t.length - 1] - t[0] + ROOM_S : layout.window_s;
     const whole = { ...layout, window_s: span };
     this.panels.forEach((panel, i) => {
-      const name = names.includes(channels[i]) ? channels[i] : names[i % names.length];
-      panel.configure(this.store, name);
+      panel.configure(this.store, shown[i]);
       panel.resize();
       panel.update(whole);
     });
