@@ -109,14 +109,9 @@ function applyLayout(next) {
   scheduleDraw();
 }
 
-// The layout's channel for each panel, or (where this session lacks it) the first unused one.
+// The layout's channel for each panel, of those this session has (js/layout.js).
 function panelChannels() {
-  const names = store.session.channels.map((c) => c.name);
-  const chosen = layout.panels.map((name) => (names.includes(name) ? name : null));
-  for (let i = 0; i < chosen.length; i++) {
-    if (chosen[i] === null) chosen[i] = names.find((n) => !chosen.includes(n)) ?? names[0];
-  }
-  return chosen;
+  return layouts.channelsShown(layout.panels, store.session.channels.map((c) => c.name), catalog);
 }
 
 function configurePanels() {
