@@ -53,3 +53,21 @@ def test_runs_are_the_stepped_detectors(kind: str, seed: int) -> None:
     got = span_events(make(kind), ticks, active)
     assert [(i, e.to_dict()) for i, e in got] == [(i, e.to_dict()) for i, e in want]
     assert want
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_resets_are_a_fresh_detector_per_segment(seed: int) -> None:
+    """One call over segments (``resets``) gives what a fresh detector per segment gives,
+    each finished at its segment's end, the ticks counted over the whole."""
+    rng = np.random.default_rng(100 + seed)
+    n = 1500
+    ticks = np.round(12.3 + np.arange(n) * DT_S, 9)
+    lengths = rng.integers(1, 16, size=n)
+    active = np.repeat(np.arange(lengths.size) % 2 == 1, lengths)[:n]
+    starts = [0, *sorted(rng.choice(np.arange(1, n), size=12, replace=False).tolist())]
+    want = []
+    for a, b in zip(starts, [*starts[1:], n], strict=True):
+        want += [(a + i, e) for i, e in stepped(make("divergence"), ticks[a:b], active[a:b])]
+    got = span_events(make("divergence"), ticks, active, starts)
+    assert [(i, e.to_dict()) for i, e in got] == [(i, e.to_dict()) for i, e in want]
+    assert len(want) > 10

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
-from overplot.compare.batch_events import SegmentTicks, segment_events
+from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
 from overplot.compare.batch_rules import maneuver_spans, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.detection import surface_noise
@@ -284,6 +284,7 @@ def _assemble(
         )
         for axis, card in cards.items()
     }
+    every: list[dict[str, dict[str, FloatArray]]] = []
     for index, (seg, delta) in enumerate(zip(segments, deltas, strict=True)):
         size = seg.ticks.size
         predicted: dict[str, dict[str, FloatArray]] = {}
@@ -293,15 +294,10 @@ def _assemble(
             out.update({c: y[:, i] for i, c in enumerate(card.model.outputs)})
         for predictor in stepped:
             predicted.setdefault(predictor.source, {}).update(_stepped(predictor, seg, delta))
+        every.append(predicted)
         number = np.zeros(size, dtype=np.int64)
         for m, (s, e) in zip(seg.maneuvers, seg.spans, strict=True):
             number[s:e] = m.number
-        events += segment_events(
-            session,
-            SegmentTicks(seg.ticks, seg.measured, delta, predicted, seg.trim, seg.spans),
-            seg.noise,
-            seg.surface_noise,
-        )
         maneuvers += seg.maneuvers
         spans += [(offset + s, offset + e) for s, e in seg.spans]
         offset += size
@@ -316,6 +312,29 @@ def _assemble(
                 got = predicted.get(source, {})
                 parts_pred[source][c].append(got.get(c, np.full(size, nan)))
     cat = _concatenate
+    flight_delta = {c: cat(v) for c, v in parts_flight.items()}
+    flight_pred = {s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()}
+    starts = np.cumsum([0] + [seg.ticks.size for seg in segments[:-1]]).tolist()
+    if segments:  # the divergences of every segment at once, then each one's surfaces
+        have = (deltas[0], every[0])  # the channels and predictions every segment has
+        diverged = flight_divergences(
+            session, cat(parts_t),
+            {c: flight_delta[c] for c in flight_channels if c in have[0]},
+            {s: {c: flight_pred[s][c] for c in per if c in channels} for s, per in have[1].items()},
+            starts, [s for s, _ in spans], [seg.noise for seg in segments],
+        )  # fmt: skip
+        index_of = np.searchsorted(starts, [i for i, _, _ in diverged], side="right") - 1
+        per_segment: list[list[tuple[int, int, Event]]] = [[] for _ in segments]
+        for k, (i, sub, event) in zip(index_of.tolist(), diverged, strict=True):
+            per_segment[k].append((i - starts[k], sub, event))
+    for k, seg in enumerate(segments):
+        events += segment_events(
+            session,
+            SegmentTicks(seg.ticks, seg.measured, every[k], seg.trim),
+            seg.noise,
+            seg.surface_noise,
+            per_segment[k],
+        )
     run = BatchRun(
         metrics={},
         events=events,
@@ -323,9 +342,9 @@ def _assemble(
         initializations=[seg.t_init for seg in segments],
         t_s=cat(parts_t),
         number=np.concatenate(parts_n) if parts_n else np.zeros(0, dtype=np.int64),
-        flight={c: cat(v) for c, v in parts_flight.items()},
+        flight=flight_delta,
         measured={c: cat(v) for c, v in parts_measured.items()},
-        predicted={s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()},
+        predicted=flight_pred,
         spans=spans,
         dt_s=session.dt_s,
     )

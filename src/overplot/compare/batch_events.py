@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from overplot.compare.batch_kernels import restarted_peak
 from overplot.compare.detection import demand_watch
 from overplot.compare.detectors import Event, SpanDetector, on_position_limit
 from overplot.compare.noise import BAND_NOISE_SIGMA, widened
@@ -37,10 +38,8 @@ class SegmentTicks:
 
     ticks: FloatArray
     measured: Mapping[str, FloatArray]  # absolute
-    delta: Mapping[str, FloatArray]  # minus trim
     predicted: Mapping[str, Mapping[str, FloatArray]]
     trim: Mapping[str, float]
-    spans: Sequence[tuple[int, int]]  # each maneuver's first tick and ending tick
 
 
 def _fed(true: np.ndarray[Any, np.dtype[np.bool_]], before: int, after: int) -> list[int]:
@@ -54,14 +53,19 @@ def _fed(true: np.ndarray[Any, np.dtype[np.bool_]], before: int, after: int) -> 
 
 
 def span_events(
-    detector: SpanDetector, ticks: FloatArray, active: np.ndarray[Any, np.dtype[np.bool_]]
+    detector: SpanDetector,
+    ticks: FloatArray,
+    active: np.ndarray[Any, np.dtype[np.bool_]],
+    resets: Sequence[int] = (),
 ) -> list[tuple[int, Event]]:
     """``detector`` (fresh) fed every tick's condition and finished: each event with the tick
     it opened on, found from the runs of the condition, not tick by tick. The live rules: a
     run starts where the condition holds again more than ``bridge_s`` after it last held; an
     event opens on a run's first tick ``hold_s`` (less 1e-9) after the run's start, unless one
     is open; an open event closes at its last true tick once a false tick comes more than
-    ``bridge_s`` after it (a true one does not close it: the runs merge), or at the end."""
+    ``bridge_s`` after it (a true one does not close it: the runs merge), or at the end.
+    ``resets``: the ticks where the detector is reset (``finish`` then fresh: an initialize),
+    so that one call covers every segment of a flight."""
     at = np.flatnonzero(active)
     if not at.size:
         return []
@@ -72,6 +76,11 @@ def span_events(
     closes = np.concatenate(
         ([True], (np.diff(at) > 1) & (ticks[at[1:] - 1] - t[:-1] > detector.bridge_s))
     )
+    if len(resets):  # a reset between two true ticks: a new run, the open event closed
+        segment = np.searchsorted(np.asarray(resets), at, side="right")
+        new = np.concatenate(([False], segment[1:] != segment[:-1]))
+        split |= new
+        closes |= new
     first = np.flatnonzero(split)
     run = np.cumsum(split) - 1
     held = t - t[first[run]] >= detector.hold_s - 1e-9
@@ -102,8 +111,11 @@ def segment_events(
     seg: SegmentTicks,
     channel_noise: Mapping[str, float],
     surface_noise: Mapping[str, PositionNoise],
+    diverged: Sequence[tuple[int, int, Event]] = (),
 ) -> list[Event]:
-    """The events of one segment, in the order the live session lists them."""
+    """The events of one segment, in the order the live session lists them: the surfaces'
+    found here, the divergences' given (``flight_divergences``' of the segment: its tick,
+    the detector's place, the event)."""
     det = session.detection
     det.reset(seg.trim, surface_noise, channel_noise)
     dt = session.dt_s
@@ -168,36 +180,43 @@ def segment_events(
             if (event := detector.finish()) is not None:
                 demands(event, surface, "demanded_travel", delivered, size, sub)
         sub += 1
-    _divergences(det._bands, det._divergence, seg, found)
+    found += [(i, 2, s, event) for i, s, event in diverged]
     found.sort(key=lambda f: (f[0], f[1], f[2]))
     return [f[3] for f in found]
 
 
-def _divergences(
-    bands: Mapping[str, Any],
-    detectors: Mapping[tuple[str, str], SpanDetector],
-    seg: SegmentTicks,
-    found: list[tuple[int, int, int, Event]],
-) -> None:
-    """Each prediction against its channel's band (``Detection.diverge``), the band's peak
-    restarting with each maneuver (``restart_bands``)."""
-    size = seg.ticks.size
-    restarts = sorted({0, *(s for s, _ in seg.spans if s < size)})
+def flight_divergences(
+    session: ComparisonSession,
+    ticks: FloatArray,
+    delta: Mapping[str, FloatArray],
+    predicted: Mapping[str, Mapping[str, FloatArray]],
+    starts: Sequence[int],
+    restarts: Sequence[int],
+    channel_noise: Sequence[Mapping[str, float]],
+) -> list[tuple[int, int, Event]]:
+    """Each prediction against its channel's band (``Detection.diverge``) over every segment
+    of a flight at once: the tick, the detector's place in the live order and the event. The
+    segments (first ticks ``starts``, each with its trim window's ``channel_noise``) reset the
+    detectors; the band's peak restarts with each segment and maneuver (``restarts``)."""
+    det = session.detection
+    det.reset({})  # the bands' tolerances and fresh detectors (their rules, not their noise)
+    size = ticks.size
+    found: list[tuple[int, int, Event]] = []
+    lengths = np.diff(np.append(np.asarray(starts, dtype=np.int64), size))
+    bounds = np.asarray(sorted({*starts, *restarts}), dtype=np.int64)
     sub = 0
-    for channel, band in bands.items():
-        if channel not in seg.delta:
+    for channel, band in det._bands.items():
+        if channel not in delta:
             continue
-        m = seg.delta[channel]
+        m = delta[channel]
         magnitude = np.where(np.isfinite(m), np.abs(m), 0.0)
-        peak = np.empty(size)
-        for a, b in zip(restarts, [*restarts[1:], size], strict=True):
-            peak[a:b] = np.maximum.accumulate(magnitude[a:b]) if b > a else peak[a:b]
+        peak = restarted_peak(magnitude, bounds)
         tol = band.tolerance
         base = np.maximum(tol.abs, tol.rel * peak)
-        width = (
-            base if not math.isfinite(band.noise) else np.hypot(base, BAND_NOISE_SIGMA * band.noise)
-        )
-        for source, values in seg.predicted.items():
+        noise = np.repeat([c.get(channel, math.nan) for c in channel_noise], lengths)
+        with np.errstate(invalid="ignore"):
+            width = np.where(np.isfinite(noise), np.hypot(base, BAND_NOISE_SIGMA * noise), base)
+        for source, values in predicted.items():
             if channel not in values:
                 sub += 1
                 continue
@@ -207,7 +226,9 @@ def _divergences(
                 # where the test is within rounding of the band, the live scalar rule decides
                 close = np.flatnonzero(np.abs(error - width) <= 1e-12 * np.abs(width))
             for i in close.tolist():
-                outside[i] = float(error[i]) > widened(float(base[i]), band.noise)
-            for i, event in span_events(detectors[(source, channel)], seg.ticks, outside):
-                found.append((i, 2, sub, event))
+                outside[i] = float(error[i]) > widened(float(base[i]), float(noise[i]))
+            detector = det._divergence[(source, channel)]
+            for i, event in span_events(detector, ticks, outside, starts):
+                found.append((i, sub, event))
             sub += 1
+    return found

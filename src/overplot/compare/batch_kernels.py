@@ -101,6 +101,22 @@ def _percentile(sorted_finite: FloatArray, q: float) -> float:
 
 
 @compiled
+def restarted_peak(magnitude: FloatArray, restarts: IntArray) -> FloatArray:
+    """The running maximum of ``magnitude``, from 0 again at each tick of ``restarts``
+    (sorted): a band's peak over a flight's maneuvers (``ToleranceBand.reset``)."""
+    out = np.empty(magnitude.size)
+    peak, r = 0.0, 0
+    for k in range(magnitude.size):
+        while r < restarts.size and restarts[r] <= k:
+            if restarts[r] == k:
+                peak = 0.0
+            r += 1
+        peak = max(peak, magnitude[k])
+        out[k] = peak
+    return out
+
+
+@compiled
 def _residual(y: FloatArray) -> FloatArray:
     """``spikes.leave_one_out_residual`` of one trace."""
     r = np.full(y.size, np.nan)
