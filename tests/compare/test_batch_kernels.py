@@ -17,14 +17,6 @@ from overplot.telemetry.spikes import find_spikes
 DT_S = 0.025
 
 
-def test_the_median_of_quantized_data_is_numpys() -> None:
-    rng = np.random.default_rng(3)
-    for n in (1, 2, 7, 8, 1001):
-        x = np.round(rng.normal(size=n) * 2) / 4  # a few values, many times each
-        assert k._median(x) == np.median(x)
-    assert math.isnan(k._median(np.array([np.nan, np.nan])))
-
-
 def test_a_spike_on_a_smooth_trace_is_found_where_it_was_put() -> None:
     t = np.arange(400) * DT_S
     y = np.sin(2 * np.pi * 0.3 * t)

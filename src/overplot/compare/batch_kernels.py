@@ -7,9 +7,9 @@ is read in place from the flight's arrays (first tick, end tick, which channel, 
 prediction) and reduced in one loop: the spikes (``telemetry.spikes``' rule, pass by pass),
 the residual's noise (``compare.noise``), Theil's U, the rms, the longest run outside the band
 and the lag (the same correlation scores, summed directly over the +-0.5 s lags instead of by
-FFT). Medians are order statistics by selection (``np.partition``), not sorts: the same
-values. The summation order differs from numpy's pairwise sums: the figures agree to rounding
-(tests/compare/test_batch_kernels.py holds them to 1e-9 against ``agreement_rows``: a Theil
+FFT). Medians are order statistics by selection (``compare.batch_order``), not sorts: the
+same values. The summation order differs from numpy's pairwise sums: the figures agree to
+rounding (tests/compare/test_batch_kernels.py holds them to 1e-9 against ``agreement_rows``: a Theil
 proportion of ``1 - rho`` near 0 magnifies the last bits).
 
 Two passes, because the band is ``noise.widened`` of the noise (Python's ``math.hypot``, to
@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from overplot.aircraft.compiled import compiled
+from overplot.compare.batch_order import median, order_pair
 from overplot.compare.noise import CLIP_SIGMA, MIN_SAMPLES, SECOND_DIFFERENCE_GAIN
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.spikes import (
@@ -38,64 +39,12 @@ IntArray = np.ndarray  # int64 index arrays (numba takes no generic aliases)
 
 
 @compiled
-def _select(a: FloatArray, j: int) -> float:
-    """The ``j``-th smallest of ``a``, ``a`` reordered around it (smaller before, larger
-    after). Three-way partitions: numba's ``np.partition`` slows to quadratic on quantized
-    data, whose residuals repeat a few values."""
-    lo, hi = 0, a.size - 1
-    while lo < hi:
-        x, y, z = a[lo], a[(lo + hi) // 2], a[hi]
-        pivot = max(min(x, y), min(max(x, y), z))  # the median of three
-        lt, i, gt = lo, lo, hi
-        while i <= gt:
-            v = a[i]
-            if v < pivot:
-                a[i], a[lt] = a[lt], v
-                lt += 1
-                i += 1
-            elif v > pivot:
-                a[i], a[gt] = a[gt], v
-                gt -= 1
-            else:
-                i += 1
-        if j < lt:
-            hi = lt - 1
-        elif j > gt:
-            lo = gt + 1
-        else:
-            return float(pivot)
-    return float(a[j])
-
-
-@compiled
-def _order_pair(values: FloatArray, j: int) -> tuple[float, float]:
-    """The ``j``-th and ``j + 1``-th smallest of ``values`` (the second clipped to the last)."""
-    part = values.copy()
-    lo = _select(part, j)
-    hi = np.min(part[j + 1 :]) if j + 1 < part.size else lo
-    return lo, hi
-
-
-@compiled
-def _median(x: FloatArray) -> float:
-    """``np.median`` of the finite samples of ``x`` (NaN for none), as ``rows.row_median``."""
-    part = x[np.isfinite(x)]  # a copy
-    n = part.size
-    if n == 0:
-        return math.nan
-    hi = _select(part, n // 2)
-    lo = hi if n % 2 == 1 else np.max(part[: n // 2])
-    return (lo + hi) / 2.0
-
-
-@compiled
-def _percentile(sorted_finite: FloatArray, q: float) -> float:
-    """``rows.row_percentile`` (numpy's linear method) of finite samples."""
-    n = sorted_finite.size
+def _percentile(x: FloatArray, n: int, q: float) -> float:
+    """``rows.row_percentile`` (numpy's linear method) of the ``n`` finite samples of ``x``."""
     virtual = (n - 1) * (q / 100.0)
     lo = math.floor(virtual)
     t = virtual - lo
-    a, b = _order_pair(sorted_finite, int(lo))
+    a, b = order_pair(x, int(lo))
     diff = b - a
     return float(b - diff * (1.0 - t) if t >= 0.5 else a + diff * t)
 
@@ -131,16 +80,16 @@ def spikes_of(trace: FloatArray) -> np.ndarray:
     y = trace.copy()
     n = y.size
     spikes = np.zeros(n, dtype=np.bool_)
-    finite = y[np.isfinite(y)]
-    if finite.size < 8:
+    finite = int(np.count_nonzero(np.isfinite(y)))
+    if finite < 8:
         return spikes
-    spread = _percentile(finite, 99.5) - _percentile(finite, 0.5)
+    spread = _percentile(y, finite, 99.5) - _percentile(y, finite, 0.5)
     for _ in range(MAX_PASSES):
         r = _residual(y)
-        centre = _median(r)
+        centre = median(r)
         if math.isnan(centre):  # nothing judged
             break
-        scale = MAD_TO_SIGMA * _median(np.abs(r - centre))
+        scale = MAD_TO_SIGMA * median(np.abs(r - centre))
         limit = max(THRESHOLD_SIGMA * scale, FLOOR_FRACTION * spread)
         size = np.where(np.isfinite(r), np.abs(r), 0.0)
         found = np.zeros(n, dtype=np.bool_)
@@ -174,9 +123,9 @@ def noise_of(x: FloatArray) -> float:
         return math.nan
     d2 = x[2:] - 2.0 * x[1:-1] + x[:-2]
     finite = np.isfinite(d2)
-    centre = _median(d2)
+    centre = median(d2)
     off = np.abs(d2 - centre)
-    scale = MAD_TO_SIGMA * _median(off)
+    scale = MAD_TO_SIGMA * median(off)
     total, count = 0.0, 0
     for k in range(d2.size):
         if not finite[k]:

@@ -1,0 +1,47 @@
+"""The batch kernels' order statistics (``compare.batch_order``) against numpy's sorts: the
+same values, on traces that defeat a sampled bracket (sorted either way, a few values many
+times each, gaps of NaN) and on short ones."""
+
+import math
+
+import numpy as np
+import pytest
+
+from overplot.compare import batch_order as o
+
+
+def traces(seed: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for n in (1, 2, 7, 8, 255, 256, 1001, 4095, 4096, 5000, 30_011):
+        out += [
+            rng.normal(size=n),
+            np.round(rng.normal(size=n) * 2) / 4,  # a few values, many times each
+            rng.integers(0, 2, size=n).astype(float),
+            np.sort(rng.normal(size=n)),
+            np.sort(rng.normal(size=n))[::-1].copy(),
+            np.round(np.cumsum(rng.normal(size=n))),  # a quantized random walk
+            np.full(n, 0.5),
+        ]
+    for x in out[::3]:
+        x[rng.random(x.size) < 0.2] = np.nan
+    return out
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_order_pairs_and_medians_are_numpys(seed: int) -> None:
+    rng = np.random.default_rng(50 + seed)
+    for x in traces(seed):
+        finite = np.sort(x[np.isfinite(x)])
+        if not finite.size:
+            continue
+        before = x.copy()
+        ranks = {0, finite.size - 1, finite.size // 2, int(rng.integers(0, finite.size))}
+        for j in sorted(ranks):
+            assert o.order_pair(x, j) == (finite[j], finite[min(j + 1, finite.size - 1)])
+        assert o.median(x) == np.median(finite)
+        np.testing.assert_array_equal(x, before)  # left as it was
+
+
+def test_no_samples_no_median() -> None:
+    assert math.isnan(o.median(np.array([np.nan, np.nan])))
