@@ -9,7 +9,8 @@ Floyd and Rivest's select, a strided sample of the trace brackets the rank sough
 two of its values; one pass counts the samples below the bracket and gathers those inside it,
 with no branch on a sample's side (which a processor cannot predict), and the bracket's
 samples are narrowed again until they are few enough for a quickselect. A bracket that misses
-(a trace ordered against the stride) falls back to the quickselect: exact either way.
+(a trace ordered against the stride) falls back to the quickselect: exact either way. The
+quickselect too copies each partition's sides out without branching on them.
 
 Numba's on-disk cache of a kernel is not invalidated when a function it calls in another
 module changes: after editing this module, delete the ``batch_kernels`` entries of
@@ -25,39 +26,10 @@ import numpy as np
 from overplot.aircraft.compiled import compiled
 from overplot.lti.statespace import FloatArray
 
+INSERTION_BELOW = 16  # a quickselect's last samples: sorted
 SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
 SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
 BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
-
-
-@compiled
-def _select(a: FloatArray, j: int) -> float:
-    """The ``j``-th smallest of ``a``, ``a`` reordered around it (smaller before, larger
-    after). Three-way partitions: numba's ``np.partition`` slows to quadratic on quantized
-    data, whose residuals repeat a few values."""
-    lo, hi = 0, a.size - 1
-    while lo < hi:
-        x, y, z = a[lo], a[(lo + hi) // 2], a[hi]
-        pivot = max(min(x, y), min(max(x, y), z))  # the median of three
-        lt, i, gt = lo, lo, hi
-        while i <= gt:
-            v = a[i]
-            if v < pivot:
-                a[i], a[lt] = a[lt], v
-                lt += 1
-                i += 1
-            elif v > pivot:
-                a[i], a[gt] = a[gt], v
-                gt -= 1
-            else:
-                i += 1
-        if j < lt:
-            hi = lt - 1
-        elif j > gt:
-            lo = gt + 1
-        else:
-            return float(pivot)
-    return float(a[j])
 
 
 @compiled
@@ -74,13 +46,36 @@ def _finite(x: FloatArray, n: int) -> FloatArray:
 
 @compiled
 def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
-    """``order_pair`` by a quickselect of a finite copy; ``above``: the least sample above
-    those of ``x``, the second of the pair when ``j`` is the last (NaN: none)."""
-    part = x[np.isfinite(x)]
-    lo = _select(part, j)
-    if j + 1 < part.size:
-        return lo, np.min(part[j + 1 :])
-    return lo, lo if math.isnan(above) else above
+    """``order_pair`` by a quickselect of the finite samples of ``x`` that copies each
+    partition's two sides out without a branch on the side (a sample is written to both and
+    kept by one); ``above``: the least sample above those of ``x`` (NaN: none)."""
+    src = x[np.isfinite(x)]
+    n = src.size
+    left, right = np.empty(n + 1), np.empty(n + 1)
+    while n > INSERTION_BELOW:
+        a, b, c = src[0], src[n // 2], src[n - 1]
+        pivot = max(min(a, b), min(max(a, b), c))  # the median of three
+        below, over, least = 0, 0, math.inf
+        for i in range(n):
+            v = src[i]
+            left[below] = v
+            below += v < pivot
+            right[over] = v
+            over += v > pivot
+            least = min(least, v if v > pivot else math.inf)
+        if j < below:  # among the smaller: the pivot is the least above them
+            src, left, above, n = left, src, pivot, below
+        elif j < n - over:  # the pivot itself
+            if j + 1 < n - over:
+                return pivot, pivot
+            return pivot, least if over else pivot if math.isnan(above) else above
+        else:
+            src, right, j, n = right, src, j - (n - over), over
+    part = src[:n]
+    part.sort()  # an insertion sort, at this size
+    if j + 1 < n:
+        return part[j], part[j + 1]
+    return part[j], part[j] if math.isnan(above) else above
 
 
 @compiled
