@@ -168,6 +168,7 @@ class _Segment:
     maneuvers: list[Maneuver]
     spans: list[tuple[int, int]]  # each maneuver's first tick and its ending tick (excluded)
     next_init: int  # the frame of the next initialize (-1: none)
+    values: FloatArray  # every channel at the ticks (ticks, channels): ``measured``'s columns
     noise: dict[str, float] = field(default_factory=dict)
     surface_noise: dict[str, Any] = field(default_factory=dict)
 
@@ -186,8 +187,13 @@ def _at_ticks(
     j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
     j = np.maximum(j, first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
+    every = list(picked) == list(range(flight.values.shape[1]))
+    at = flight.values[j]  # whole rows gathered: an index pair a sample (np.ix_) is slower
+    at = at if every else at[:, picked]
+    if exact.all():  # ticks on the frames (a steady stream): nothing to interpolate
+        return ticks, at
     w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    at, before = flight.values[np.ix_(j, picked)], flight.values[np.ix_(j - 1, picked)]
+    before = flight.values[j - 1] if every else flight.values[j - 1][:, picked]
     values = np.where(exact[:, None], at, before + w * (at - before))
     return ticks, values
 
@@ -207,7 +213,9 @@ def _decide(
     t_init = float(t[k0])
     if k0 == len(t) - 1:  # initialized on the last frame: no tick follows
         empty = {c: np.zeros(0) for c in flight.names}
-        return _Segment(t_init, np.zeros(0), empty, dict(trim), [], [], -1)
+        return _Segment(
+            t_init, np.zeros(0), empty, dict(trim), [], [], -1, np.zeros((0, len(flight.names)))
+        )
     quiet_s = session.maneuvers.quiet_s
     triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
     watched = [c for c in triggers if c in trim]  # the decision's channels: only these
@@ -251,7 +259,7 @@ def _decide(
         kept.append((s, min(e, end)))
     _, values = _at_ticks(flight, t_init, dt, k0, end, list(range(len(flight.names))))
     cut = {c: values[:, i] for i, c in enumerate(flight.names)}
-    return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
+    return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init, values)
 
 
 def _assemble(
@@ -267,7 +275,6 @@ def _assemble(
     flight_channels = session.flight_channels
     parts_t, parts_n = [], []
     parts_flight: dict[str, list[FloatArray]] = {c: [] for c in flight_channels}
-    parts_measured: dict[str, list[FloatArray]] = {c: [] for c in flight.names}
     parts_pred: dict[str, dict[str, list[FloatArray]]] = {
         s: {c: [] for c in channels} for s in sources
     }
@@ -305,13 +312,13 @@ def _assemble(
         parts_n.append(number)
         for c in flight_channels:
             parts_flight[c].append(delta.get(c, np.full(size, nan)))
-        for c in flight.names:
-            parts_measured[c].append(seg.measured[c])
         for source in sources:
             for c in channels:
                 got = predicted.get(source, {})
                 parts_pred[source][c].append(got.get(c, np.full(size, nan)))
     cat = _concatenate
+    # every channel in one copy, not one a channel: rows of (channels, ticks), contiguous
+    rows = np.concatenate([seg.values.T for seg in segments], axis=1) if segments else None
     flight_delta = {c: cat(v) for c, v in parts_flight.items()}
     flight_pred = {s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()}
     starts = np.cumsum([0] + [seg.ticks.size for seg in segments[:-1]]).tolist()
@@ -343,7 +350,9 @@ def _assemble(
         t_s=cat(parts_t),
         number=np.concatenate(parts_n) if parts_n else np.zeros(0, dtype=np.int64),
         flight=flight_delta,
-        measured={c: cat(v) for c, v in parts_measured.items()},
+        measured=dict(
+            zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
+        ),
         predicted=flight_pred,
         spans=spans,
         dt_s=session.dt_s,
