@@ -22,11 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
+from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
-from overplot.compare.batch_rules import maneuver_spans, trimmed_frames
+from overplot.compare.batch_rules import at_ticks, maneuver_spans, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
-from overplot.compare.detection import surface_noise
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
     DEFAULT_THRESHOLDS,
@@ -39,6 +38,7 @@ from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.predictors import Predictor
 from overplot.compare.replay import TrimWatcher, at_trim
+from overplot.compare.saturation import PositionNoise
 from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
@@ -134,26 +134,30 @@ def batch_replay(
     trimmed = trimmed_frames(t, at_trim(columns), TrimWatcher().quiet_s)
     history = session.history.maxlen or 2
     segments: list[_Segment] = []
-    schema = Schema.of(list(flight.names))  # one for every frame (validating names is slow)
     count = 0
     k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
+    trim_names = [n for n in flight.names if n in wanted]
+    trim_at = [flight.names.index(n) for n in trim_names]
+    windows: list[FloatArray] = []
     while k0 >= 0:
         span = np.arange(max(0, k0 - history + 1), k0 + 1)
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
-        trim_names = [n for n in flight.names if n in wanted]
-        picked = flight.values[span][:, [flight.names.index(n) for n in trim_names]]
-        window = np.ascontiguousarray(picked.T)  # rows: each channel's 1-D sums, bit for bit
+        window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
         trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
-        noise = dict(zip(trim_names, noise_rms_rows(window).tolist(), strict=True))
         segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
-        segment.noise = noise
-        segment.surface_noise = surface_noise(
-            [Frame(float(t[j]), schema, flight.values[j]) for j in span],
-            session.rate_surfaces,
-        )
+        segment.surface_noise = {  # ``detection.surface_noise`` of the window's frames
+            s: PositionNoise.of(window[trim_names.index(s)].tolist() if s in trim_names else [])
+            for s in session.rate_surfaces
+        }
+        windows.append(window)
         count += len(segment.maneuvers)
         segments.append(segment)
         k0 = segment.next_init
+    for size in {w.shape[1] for w in windows}:  # the noise of windows alike in one call
+        alike = [k for k, w in enumerate(windows) if w.shape[1] == size]
+        noise = noise_rms_rows(np.vstack([windows[k] for k in alike])).reshape(len(alike), -1)
+        for k, row in zip(alike, noise.tolist(), strict=True):
+            segments[k].noise = dict(zip(trim_names, row, strict=True))
     return _assemble(session, cards, stepped, flight, segments)
 
 
@@ -171,31 +175,6 @@ class _Segment:
     values: FloatArray  # every channel at the ticks (ticks, channels): ``measured``'s columns
     noise: dict[str, float] = field(default_factory=dict)
     surface_noise: dict[str, Any] = field(default_factory=dict)
-
-
-def _at_ticks(
-    flight: FlightArrays, t_init: float, dt: float, first: int, n: int, picked: Sequence[int]
-) -> tuple[FloatArray, FloatArray]:
-    """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
-    frames after it, and the channels ``picked`` there as the session interpolates them."""
-    t = flight.t_s
-    ticks = np.round(t_init + np.arange(n) * dt, 9)
-    ticks = ticks[ticks <= t[-1] + 1e-9]
-    # the frame processing each tick, searched among the frames from ``first`` to the first
-    # one past the last tick (beyond it every frame qualifies), not over the whole flight
-    hi = int(np.searchsorted(t, ticks[-1], side="right")) + 1 if ticks.size else first
-    j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
-    j = np.maximum(j, first + 1)
-    exact = np.abs(t[j] - ticks) < 1e-9
-    every = list(picked) == list(range(flight.values.shape[1]))
-    at = flight.values[j]  # whole rows gathered: an index pair a sample (np.ix_) is slower
-    at = at if every else at[:, picked]
-    if exact.all():  # ticks on the frames (a steady stream): nothing to interpolate
-        return ticks, at
-    w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    before = flight.values[j - 1] if every else flight.values[j - 1][:, picked]
-    values = np.where(exact[:, None], at, before + w * (at - before))
-    return ticks, values
 
 
 def _decide(
@@ -221,9 +200,8 @@ def _decide(
     watched = [c for c in triggers if c in trim]  # the decision's channels: only these
     n = FIRST_TICKS
     while True:
-        ticks, values = _at_ticks(
-            flight, t_init, dt, k0, n, [flight.names.index(c) for c in watched]
-        )
+        picked = [flight.names.index(c) for c in watched]
+        ticks, values = at_ticks(t, flight.values, t_init, dt, k0, n, picked)
         delta = {c: values[:, i] - trim[c] for i, c in enumerate(watched)}
         moving = np.broadcast_to(
             np.asarray(any_moving(delta, DEFAULT_THRESHOLDS), dtype=bool), ticks.shape
@@ -257,7 +235,8 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
         kept.append((s, min(e, end)))
-    _, values = _at_ticks(flight, t_init, dt, k0, end, list(range(len(flight.names))))
+    every = list(range(len(flight.names)))
+    _, values = at_ticks(t, flight.values, t_init, dt, k0, end, every)
     cut = {c: values[:, i] for i, c in enumerate(flight.names)}
     return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init, values)
 
