@@ -7,13 +7,16 @@ point). Both paths run the linear models with their detectors and metrics (no no
 prediction). The live path is timed over ``LIVE_S`` of it (it is steady: its cost is per
 frame) and quoted per hour. Target (issue 18): >= 20,000x real time on one core. Beside the
 wall times, each path's CPU time (``time.process_time``, the best of the same runs): on a
-machine shared with other work the wall time is partly the scheduler's.
+machine shared with other work the wall time is partly the scheduler's. "On one core": the
+BLAS behind numpy is held to one thread (``ONE_THREAD``: the file runs itself again with it
+set, as it must be before numpy loads; a pool's idle threads spin, and their CPU time counts).
 Run: ``python bench/bench_campaign.py`` (``make bench``).
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import time
 from collections.abc import Callable
 from importlib import resources
@@ -37,6 +40,7 @@ from table import best_of, header, row
 HOUR_S = 3600.0
 LIVE_S = 300.0  # the live path's sample of the hour
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
+ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 def hour_of_flight(seconds: float) -> FlightArrays:
@@ -69,6 +73,8 @@ def cpu_best_of(repeats: int, run: Callable[[], object]) -> float:
 
 
 def main() -> None:
+    if any(os.environ.get(k) != v for k, v in ONE_THREAD.items()):
+        os.execve(sys.executable, [sys.executable, *sys.argv], {**os.environ, **ONE_THREAD})
     text = resources.files("overplot").joinpath("cards/demo.toml").read_text(encoding="utf-8")
     point = next(p for p in parse_cards(text, source="demo.toml") if p.name == TESTPOINT)
     with TemporaryDirectory() as folder:
@@ -81,7 +87,7 @@ def main() -> None:
         "live",
         f"one hour of the demo's 40 Hz flight ({flight.t_s.size} frames), {TESTPOINT}'s "
         f"{' and '.join(f'{c.model.order}-state' for c in cards.values())} cards; load "
-        f"{os.getloadavg()[0]:.1f}; {time.strftime('%Y-%m-%d')}",
+        f"{os.getloadavg()[0]:.1f}; BLAS on one thread; {time.strftime('%Y-%m-%d')}",
     )
     batch_s = best_of(2, lambda: batch_replay(flight, cards))
     batch_cpu_s = cpu_best_of(2, lambda: batch_replay(flight, cards))
