@@ -197,12 +197,13 @@ def _decide(
         )
     quiet_s = session.maneuvers.quiet_s
     triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
-    watched = [c for c in triggers if c in trim]  # the decision's channels: only these
+    watched = [c for c in triggers if c in trim]  # the decision's channels
     n = FIRST_TICKS
     while True:
-        picked = [flight.names.index(c) for c in watched]
-        ticks, values = at_ticks(t, flight.values, t_init, dt, k0, n, picked)
-        delta = {c: values[:, i] - trim[c] for i, c in enumerate(watched)}
+        # every channel at once: the segment's values are a prefix of these ticks' (the
+        # same arithmetic a sample), read once instead of again for the ticks kept
+        ticks, values = at_ticks(t, flight.values, t_init, dt, k0, n)
+        delta = {c: values[:, flight.names.index(c)] - trim[c] for c in watched}
         moving = np.broadcast_to(
             np.asarray(any_moving(delta, DEFAULT_THRESHOLDS), dtype=bool), ticks.shape
         )
@@ -235,8 +236,7 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
         kept.append((s, min(e, end)))
-    every = list(range(len(flight.names)))
-    _, values = at_ticks(t, flight.values, t_init, dt, k0, end, every)
+    values = values[:end]
     cut = {c: values[:, i] for i, c in enumerate(flight.names)}
     return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init, values)
 

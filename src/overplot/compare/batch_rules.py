@@ -6,7 +6,6 @@ maneuver starts and ends (``ManeuverTracker.update``'s, on ``maneuver.too_long``
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -64,17 +63,11 @@ def maneuver_spans(
 
 
 def at_ticks(
-    t: FloatArray,
-    frames: FloatArray,
-    t_init: float,
-    dt: float,
-    first: int,
-    n: int,
-    picked: Sequence[int],
+    t: FloatArray, frames: FloatArray, t_init: float, dt: float, first: int, n: int
 ) -> tuple[FloatArray, FloatArray]:
     """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
-    frames (times ``t``, values ``frames``) after it, and the channels ``picked`` there as
-    the session interpolates them."""
+    frames (times ``t``, values ``frames``) after it, and every channel there as the session
+    interpolates them (a prefix of the ticks has the prefix of the values, bit for bit)."""
     ticks = np.round(t_init + np.arange(n) * dt, 9)
     ticks = ticks[ticks <= t[-1] + 1e-9]
     # the frame processing each tick, searched among the frames from ``first`` to the first
@@ -83,12 +76,9 @@ def at_ticks(
     j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
     j = np.maximum(j, first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
-    every = list(picked) == list(range(frames.shape[1]))
     at = frames[j]  # whole rows gathered: an index pair a sample (np.ix_) is slower
-    at = at if every else at[:, picked]
     if exact.all():  # ticks on the frames (a steady stream): nothing to interpolate
         return ticks, at
     w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    before = frames[j - 1] if every else frames[j - 1][:, picked]
-    values = np.where(exact[:, None], at, before + w * (at - before))
-    return ticks, values
+    before = frames[j - 1]
+    return ticks, np.where(exact[:, None], at, before + w * (at - before))
