@@ -81,3 +81,14 @@ def test_spans_score_as_the_numpy_rows() -> None:
                         ), (s, c, key)
                     else:
                         assert x == y, (s, c, key)
+
+
+def test_the_restarted_peak_is_a_running_maximum_per_stretch() -> None:
+    rng = np.random.default_rng(7)
+    x = np.abs(rng.normal(size=500))
+    restarts = np.array([0, 3, 4, 100, 250, 499], dtype=np.int64)
+    want = np.concatenate([
+        np.maximum.accumulate(x[a:b])
+        for a, b in zip(restarts, [*restarts[1:], x.size], strict=True)
+    ])  # fmt: skip
+    np.testing.assert_array_equal(k.restarted_peak(x, restarts), want)
