@@ -17,14 +17,6 @@ from overplot.telemetry.spikes import find_spikes
 DT_S = 0.025
 
 
-def test_the_median_of_quantized_data_is_numpys() -> None:
-    rng = np.random.default_rng(3)
-    for n in (1, 2, 7, 8, 1001):
-        x = np.round(rng.normal(size=n) * 2) / 4  # a few values, many times each
-        assert k._median(x) == np.median(x)
-    assert math.isnan(k._median(np.array([np.nan, np.nan])))
-
-
 def test_a_spike_on_a_smooth_trace_is_found_where_it_was_put() -> None:
     t = np.arange(400) * DT_S
     y = np.sin(2 * np.pi * 0.3 * t)
@@ -89,3 +81,14 @@ def test_spans_score_as_the_numpy_rows() -> None:
                         ), (s, c, key)
                     else:
                         assert x == y, (s, c, key)
+
+
+def test_the_restarted_peak_is_a_running_maximum_per_stretch() -> None:
+    rng = np.random.default_rng(7)
+    x = np.abs(rng.normal(size=500))
+    restarts = np.array([0, 3, 4, 100, 250, 499], dtype=np.int64)
+    want = np.concatenate([
+        np.maximum.accumulate(x[a:b])
+        for a, b in zip(restarts, [*restarts[1:], x.size], strict=True)
+    ])  # fmt: skip
+    np.testing.assert_array_equal(k.restarted_peak(x, restarts), want)

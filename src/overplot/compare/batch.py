@@ -22,11 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from overplot.channels import PILOT_CONTROLS, SURFACES, Schema
-from overplot.compare.batch_events import SegmentTicks, segment_events
-from overplot.compare.batch_rules import maneuver_spans, trimmed_frames
+from overplot.channels import PILOT_CONTROLS, SURFACES
+from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
+from overplot.compare.batch_rules import at_ticks, maneuver_spans, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
-from overplot.compare.detection import surface_noise
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
     DEFAULT_THRESHOLDS,
@@ -39,6 +38,7 @@ from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.predictors import Predictor
 from overplot.compare.replay import TrimWatcher, at_trim
+from overplot.compare.saturation import PositionNoise
 from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
@@ -134,26 +134,30 @@ def batch_replay(
     trimmed = trimmed_frames(t, at_trim(columns), TrimWatcher().quiet_s)
     history = session.history.maxlen or 2
     segments: list[_Segment] = []
-    schema = Schema.of(list(flight.names))  # one for every frame (validating names is slow)
     count = 0
     k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
+    trim_names = [n for n in flight.names if n in wanted]
+    trim_at = [flight.names.index(n) for n in trim_names]
+    windows: list[FloatArray] = []
     while k0 >= 0:
         span = np.arange(max(0, k0 - history + 1), k0 + 1)
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
-        trim_names = [n for n in flight.names if n in wanted]
-        picked = flight.values[span][:, [flight.names.index(n) for n in trim_names]]
-        window = np.ascontiguousarray(picked.T)  # rows: each channel's 1-D sums, bit for bit
+        window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
         trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
-        noise = dict(zip(trim_names, noise_rms_rows(window).tolist(), strict=True))
         segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
-        segment.noise = noise
-        segment.surface_noise = surface_noise(
-            [Frame(float(t[j]), schema, flight.values[j]) for j in span],
-            session.rate_surfaces,
-        )
+        segment.surface_noise = {  # ``detection.surface_noise`` of the window's frames
+            s: PositionNoise.of(window[trim_names.index(s)].tolist() if s in trim_names else [])
+            for s in session.rate_surfaces
+        }
+        windows.append(window)
         count += len(segment.maneuvers)
         segments.append(segment)
         k0 = segment.next_init
+    for size in {w.shape[1] for w in windows}:  # the noise of windows alike in one call
+        alike = [k for k, w in enumerate(windows) if w.shape[1] == size]
+        noise = noise_rms_rows(np.vstack([windows[k] for k in alike])).reshape(len(alike), -1)
+        for k, row in zip(alike, noise.tolist(), strict=True):
+            segments[k].noise = dict(zip(trim_names, row, strict=True))
     return _assemble(session, cards, stepped, flight, segments)
 
 
@@ -168,28 +172,9 @@ class _Segment:
     maneuvers: list[Maneuver]
     spans: list[tuple[int, int]]  # each maneuver's first tick and its ending tick (excluded)
     next_init: int  # the frame of the next initialize (-1: none)
+    values: FloatArray  # every channel at the ticks (ticks, channels): ``measured``'s columns
     noise: dict[str, float] = field(default_factory=dict)
     surface_noise: dict[str, Any] = field(default_factory=dict)
-
-
-def _at_ticks(
-    flight: FlightArrays, t_init: float, dt: float, first: int, n: int, picked: Sequence[int]
-) -> tuple[FloatArray, FloatArray]:
-    """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
-    frames after it, and the channels ``picked`` there as the session interpolates them."""
-    t = flight.t_s
-    ticks = np.round(t_init + np.arange(n) * dt, 9)
-    ticks = ticks[ticks <= t[-1] + 1e-9]
-    # the frame processing each tick, searched among the frames from ``first`` to the first
-    # one past the last tick (beyond it every frame qualifies), not over the whole flight
-    hi = int(np.searchsorted(t, ticks[-1], side="right")) + 1 if ticks.size else first
-    j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
-    j = np.maximum(j, first + 1)
-    exact = np.abs(t[j] - ticks) < 1e-9
-    w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    at, before = flight.values[np.ix_(j, picked)], flight.values[np.ix_(j - 1, picked)]
-    values = np.where(exact[:, None], at, before + w * (at - before))
-    return ticks, values
 
 
 def _decide(
@@ -207,16 +192,18 @@ def _decide(
     t_init = float(t[k0])
     if k0 == len(t) - 1:  # initialized on the last frame: no tick follows
         empty = {c: np.zeros(0) for c in flight.names}
-        return _Segment(t_init, np.zeros(0), empty, dict(trim), [], [], -1)
+        return _Segment(
+            t_init, np.zeros(0), empty, dict(trim), [], [], -1, np.zeros((0, len(flight.names)))
+        )
     quiet_s = session.maneuvers.quiet_s
     triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
-    watched = [c for c in triggers if c in trim]  # the decision's channels: only these
+    watched = [c for c in triggers if c in trim]  # the decision's channels
     n = FIRST_TICKS
     while True:
-        ticks, values = _at_ticks(
-            flight, t_init, dt, k0, n, [flight.names.index(c) for c in watched]
-        )
-        delta = {c: values[:, i] - trim[c] for i, c in enumerate(watched)}
+        # every channel at once: the segment's values are a prefix of these ticks' (the
+        # same arithmetic a sample), read once instead of again for the ticks kept
+        ticks, values = at_ticks(t, flight.values, t_init, dt, k0, n)
+        delta = {c: values[:, flight.names.index(c)] - trim[c] for c in watched}
         moving = np.broadcast_to(
             np.asarray(any_moving(delta, DEFAULT_THRESHOLDS), dtype=bool), ticks.shape
         )
@@ -249,9 +236,9 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
         kept.append((s, min(e, end)))
-    _, values = _at_ticks(flight, t_init, dt, k0, end, list(range(len(flight.names))))
+    values = values[:end]
     cut = {c: values[:, i] for i, c in enumerate(flight.names)}
-    return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init)
+    return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init, values)
 
 
 def _assemble(
@@ -267,7 +254,6 @@ def _assemble(
     flight_channels = session.flight_channels
     parts_t, parts_n = [], []
     parts_flight: dict[str, list[FloatArray]] = {c: [] for c in flight_channels}
-    parts_measured: dict[str, list[FloatArray]] = {c: [] for c in flight.names}
     parts_pred: dict[str, dict[str, list[FloatArray]]] = {
         s: {c: [] for c in channels} for s in sources
     }
@@ -284,6 +270,7 @@ def _assemble(
         )
         for axis, card in cards.items()
     }
+    every: list[dict[str, dict[str, FloatArray]]] = []
     for index, (seg, delta) in enumerate(zip(segments, deltas, strict=True)):
         size = seg.ticks.size
         predicted: dict[str, dict[str, FloatArray]] = {}
@@ -293,15 +280,10 @@ def _assemble(
             out.update({c: y[:, i] for i, c in enumerate(card.model.outputs)})
         for predictor in stepped:
             predicted.setdefault(predictor.source, {}).update(_stepped(predictor, seg, delta))
+        every.append(predicted)
         number = np.zeros(size, dtype=np.int64)
         for m, (s, e) in zip(seg.maneuvers, seg.spans, strict=True):
             number[s:e] = m.number
-        events += segment_events(
-            session,
-            SegmentTicks(seg.ticks, seg.measured, delta, predicted, seg.trim, seg.spans),
-            seg.noise,
-            seg.surface_noise,
-        )
         maneuvers += seg.maneuvers
         spans += [(offset + s, offset + e) for s, e in seg.spans]
         offset += size
@@ -309,13 +291,36 @@ def _assemble(
         parts_n.append(number)
         for c in flight_channels:
             parts_flight[c].append(delta.get(c, np.full(size, nan)))
-        for c in flight.names:
-            parts_measured[c].append(seg.measured[c])
         for source in sources:
             for c in channels:
                 got = predicted.get(source, {})
                 parts_pred[source][c].append(got.get(c, np.full(size, nan)))
     cat = _concatenate
+    # every channel in one copy, not one a channel: rows of (channels, ticks), contiguous
+    rows = np.concatenate([seg.values.T for seg in segments], axis=1) if segments else None
+    flight_delta = {c: cat(v) for c, v in parts_flight.items()}
+    flight_pred = {s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()}
+    starts = np.cumsum([0] + [seg.ticks.size for seg in segments[:-1]]).tolist()
+    if segments:  # the divergences of every segment at once, then each one's surfaces
+        have = (deltas[0], every[0])  # the channels and predictions every segment has
+        diverged = flight_divergences(
+            session, cat(parts_t),
+            {c: flight_delta[c] for c in flight_channels if c in have[0]},
+            {s: {c: flight_pred[s][c] for c in per if c in channels} for s, per in have[1].items()},
+            starts, [s for s, _ in spans], [seg.noise for seg in segments],
+        )  # fmt: skip
+        index_of = np.searchsorted(starts, [i for i, _, _ in diverged], side="right") - 1
+        per_segment: list[list[tuple[int, int, Event]]] = [[] for _ in segments]
+        for k, (i, sub, event) in zip(index_of.tolist(), diverged, strict=True):
+            per_segment[k].append((i - starts[k], sub, event))
+    for k, seg in enumerate(segments):
+        events += segment_events(
+            session,
+            SegmentTicks(seg.ticks, seg.measured, every[k], seg.trim),
+            seg.noise,
+            seg.surface_noise,
+            per_segment[k],
+        )
     run = BatchRun(
         metrics={},
         events=events,
@@ -323,9 +328,11 @@ def _assemble(
         initializations=[seg.t_init for seg in segments],
         t_s=cat(parts_t),
         number=np.concatenate(parts_n) if parts_n else np.zeros(0, dtype=np.int64),
-        flight={c: cat(v) for c, v in parts_flight.items()},
-        measured={c: cat(v) for c, v in parts_measured.items()},
-        predicted={s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()},
+        flight=flight_delta,
+        measured=dict(
+            zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
+        ),
+        predicted=flight_pred,
         spans=spans,
         dt_s=session.dt_s,
     )

@@ -1,0 +1,129 @@
+"""Order statistics of the finite samples of a trace, for the batch path's kernels
+(``compare.batch_kernels``): the same values as numpy's sorts and ``np.partition``, found in
+about one pass over the samples, without copying the trace or reordering it.
+
+The spikes' and the noise's medians and percentiles are most of the metrics' work: six a span
+and pass, over an hour's maneuvers and the hour itself. A quickselect's partitions branch on
+every sample, unpredictably (half the samples each way): some 13 ns a sample. Here, as in
+Floyd and Rivest's select, a strided sample of the trace brackets the rank sought between
+two of its values; one pass counts the samples below the bracket and gathers those inside it,
+with no branch on a sample's side (which a processor cannot predict), and the bracket's
+samples are narrowed again until they are few enough for a quickselect. A bracket that misses
+(a trace ordered against the stride) falls back to the quickselect: exact either way. The
+quickselect too copies each partition's sides out without branching on them.
+
+Numba's on-disk cache of a kernel is not invalidated when a function it calls in another
+module changes: after editing this module, delete the ``batch_kernels`` entries of
+``__pycache__`` (``*.nbi``, ``*.nbc``) or touch ``batch_kernels.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from overplot.aircraft.compiled import compiled
+from overplot.lti.statespace import FloatArray
+
+INSERTION_BELOW = 16  # a quickselect's last samples: sorted
+SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
+SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
+BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
+
+
+@compiled
+def _finite(x: FloatArray, n: int) -> FloatArray:
+    """The ``n`` finite samples of ``x``, in order (a copy)."""
+    out = np.empty(n)
+    k = 0
+    for v in x:
+        if math.isfinite(v):
+            out[k] = v
+            k += 1
+    return out
+
+
+@compiled
+def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
+    """``order_pair`` by a quickselect of the finite samples of ``x`` that copies each
+    partition's two sides out without a branch on the side (a sample is written to both and
+    kept by one); ``above``: the least sample above those of ``x`` (NaN: none)."""
+    src = x[np.isfinite(x)]
+    n = src.size
+    left, right = np.empty(n + 1), np.empty(n + 1)
+    while n > INSERTION_BELOW:
+        a, b, c = src[0], src[n // 2], src[n - 1]
+        pivot = max(min(a, b), min(max(a, b), c))  # the median of three
+        below, over, least = 0, 0, math.inf
+        for i in range(n):
+            v = src[i]
+            left[below] = v
+            below += v < pivot
+            right[over] = v
+            over += v > pivot
+            least = min(least, v if v > pivot else math.inf)
+        if j < below:  # among the smaller: the pivot is the least above them
+            src, left, above, n = left, src, pivot, below
+        elif j < n - over:  # the pivot itself
+            if j + 1 < n - over:
+                return pivot, pivot
+            return pivot, least if over else pivot if math.isnan(above) else above
+        else:
+            src, right, j, n = right, src, j - (n - over), over
+    part = src[:n]
+    part.sort()  # an insertion sort, at this size
+    if j + 1 < n:
+        return part[j], part[j + 1]
+    return part[j], part[j] if math.isnan(above) else above
+
+
+@compiled
+def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
+    """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
+    clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
+    if x.size < SELECTED_BELOW:
+        return _selected_pair(x, j, math.nan)
+    src = x
+    n = int(np.count_nonzero(np.isfinite(x)))
+    above = math.nan  # the least sample above the samples in ``src`` (NaN: none)
+    while n >= SELECTED_BELOW:
+        m = SAMPLES_PER_ROOT * int(math.sqrt(n))
+        stride = max(1, src.size // m)
+        strided = src[::stride]
+        sample = _finite(strided, int(np.count_nonzero(np.isfinite(strided))))
+        sample.sort()
+        if sample.size < 2:
+            break
+        rank = (j + 0.5) * sample.size / n
+        half = BRACKET_SIGMA * math.sqrt(sample.size) + 1.0
+        lo_v = sample[max(0, int(rank - half))]
+        hi_v = sample[min(sample.size - 1, int(rank + half))]
+        inside = np.empty(src.size + 1)
+        below, count, over, least = 0, 0, 0, math.inf
+        for v in src:  # no branch at all (NaN is counted nowhere): six times the speed
+            below += v < lo_v
+            over += v > hi_v
+            least = min(least, v if v > hi_v else math.inf)
+            inside[count] = v  # kept only if inside: overwritten otherwise
+            count += (lo_v <= v) & (v <= hi_v)
+        if not (below <= j < below + count) or count == n:
+            break  # missed (or no narrower): the quickselect below
+        if over:
+            above = least
+        if lo_v == hi_v:  # every sample inside is the one value
+            return lo_v, lo_v if j + 1 < below + count or math.isnan(above) else above
+        src, j, n = inside[:count], j - below, count
+    return _selected_pair(src, j, above)
+
+
+@compiled
+def median(x: FloatArray) -> float:
+    """``np.median`` of the finite samples of ``x`` (NaN for none), as ``rows.row_median``."""
+    n = int(np.count_nonzero(np.isfinite(x)))
+    if n == 0:
+        return math.nan
+    if n % 2 == 1:
+        return order_pair(x, n // 2)[0]
+    lo, hi = order_pair(x, n // 2 - 1)
+    return (lo + hi) / 2.0
