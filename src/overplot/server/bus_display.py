@@ -9,6 +9,10 @@ bus (docs/bus.md). ``BusFollower`` is its host (``display.FeedHost``) and its re
   it follows the stream again from the sequence after the last it took (``_follow``): the
   client's ordered consumer does not outlive a restarted nats-server (its consumer is gone,
   and no heartbeat comes to say so).
+- a display answers its viewers only once that backfill is taken (``backfill``: the server
+  opens its port after it, ``bus_streams`` lists a stream found later after it): a viewer
+  let in before would be given a partial history and the rest as live frames, of which its
+  queue keeps the last few (``fanout``): a blank chart.
 - every message goes to its own ``ViewerFeed`` as the engine encoded it (``receive``).
 - the operator's actions are NATS requests to the engine with the token the page gave; the
   engine's answer, or its refusal, is the page's.
@@ -67,6 +71,8 @@ log = logging.getLogger(__name__)
 
 REQUEST_TIMEOUT_S = 5.0
 RETRY_S = 1.0  # while the engine has not made its stream yet
+BACKFILL_S = 15.0  # at most, the wait for the stream's history at start (60 s: ~10k messages)
+CAUGHT_UP_S = 0.1  # how often the backfill looks whether the consumer has delivered it all
 STATUS_INTERVAL_S = 0.25  # how often a display pushes the status to its viewers
 # taken first: the stream may hold them from long ago
 LATEST = ("session", "events", "markers", "maneuvers", "status")
@@ -91,8 +97,36 @@ class BusFollower:
 
     async def run(self) -> None:
         self.link.on_back.append(self._resume)
-        await self._follow()
+        if self._subscription is None:  # not followed yet by ``backfill``
+            await self._follow()
         await asyncio.Event().wait()  # until cancelled, as the app stops
+
+    async def backfill(self, timeout_s: float = BACKFILL_S) -> bool:
+        """Follow the stream and wait until the consumer has delivered what it held (the
+        last ``HISTORY_S``) and every message of it is taken; False when the stream is not
+        there yet (nothing to fill: ``run`` follows it when it comes) or it took longer than
+        ``timeout_s``. Done before the display lets a viewer in."""
+        js = self.link.client.jetstream()
+        try:
+            await js.stream_info(stream_name(self.stream))
+        except (NatsError, TimeoutError):
+            return False
+        await self._follow()
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            sub = self._subscription
+            with contextlib.suppress(NatsError, TimeoutError):
+                # none left at the server, none in the client's buffer
+                if (
+                    sub is not None
+                    and (await sub.consumer_info()).num_pending == 0
+                    and (sub.pending_msgs == 0)
+                ):
+                    return True
+            await asyncio.sleep(CAUGHT_UP_S)
+        log.warning("bus %s: the history of %s not taken within %g s", self.link.url,
+                    self.stream, timeout_s)  # fmt: skip
+        return False
 
     async def _follow(self) -> None:
         """Subscribe to the stream: at first from the latest messages and ``HISTORY_S`` ago,
@@ -291,6 +325,12 @@ def follower_display(link: BusLink, stream: str, report_dir: Path) -> Display:
     )  # fmt: skip
 
 
+def follower_of(display: Display) -> BusFollower:
+    """The follower of a display ``follower_display`` made."""
+    assert isinstance(display.host, BusFollower)
+    return display.host
+
+
 def serve_bus(
     *,
     url: str,
@@ -314,6 +354,7 @@ def serve_bus(
         link = BusLink(url, name=f"overplot-display-{stream}", announce=announce)
         await link.connect()
         display = follower_display(link, stream, report_dir)
+        await follower_of(display).backfill()  # before the port opens: no viewer before it
         shown = f"bus: stream {stream} on {url}; the operator's token goes to its engine"
         await serve_until_stopped(link, build_app(display), host, port, announce, shown)
 

@@ -22,7 +22,7 @@ from nats.errors import Error as NatsError
 from overplot.bus.link import BusLink
 from overplot.bus.subjects import STREAM_PREFIX, stream_name, stream_of
 from overplot.server.app import build_app, start, stop
-from overplot.server.bus_display import follower_display, serve_until_stopped
+from overplot.server.bus_display import follower_display, follower_of, serve_until_stopped
 from overplot.server.display import Display, stream_entry
 from overplot.server.messages import RequestError
 
@@ -49,18 +49,24 @@ class BusStreams:
         self.announce = announce
         self.displays: dict[str, Display] = {}
         self._running = False
-        for name in names:
-            if name != EVERY:
-                self.add(name)
+        self.names = [name for name in names if name != EVERY]
 
-    def add(self, stream: str) -> Display:
-        """The display of ``stream``, made (and started, if running) the first time."""
+    async def add(self, stream: str) -> Display:
+        """The display of ``stream``, made the first time, listed (and started, if running)
+        once it has taken the stream's history (``BusFollower.backfill``): no viewer is let
+        in before."""
         if stream not in self.displays:
             display = follower_display(self.link, stream, self.report_dir)
+            await follower_of(display).backfill()
             self.displays[stream] = display
             if self._running:
                 start(display)
         return self.displays[stream]
+
+    async def fill(self) -> None:
+        """The displays of the streams named at start, each with its history."""
+        for name in self.names:
+            await self.add(name)
 
     async def discover(self) -> list[str]:
         """Add the streams on the bus not shown yet; their names (none while it is down)."""
@@ -80,7 +86,7 @@ class BusStreams:
                     found.add(stream)
         new = sorted(found - self.displays.keys())
         for stream in new:
-            self.add(stream)
+            await self.add(stream)
             self.announce(f"bus: stream {stream} found")
         return new
 
@@ -143,6 +149,7 @@ def serve_streams(
         link = BusLink(url, name="overplot-display", announce=announce)
         await link.connect()
         displays = BusStreams(link, streams, report_dir=report_dir, announce=announce)
+        await displays.fill()
         if displays.every:
             await displays.discover()
         which = "every stream" if displays.every else "streams " + ", ".join(displays.displays)
