@@ -186,3 +186,24 @@ def test_a_lost_maneuver_is_said_lost_and_every_initialize_is_listed(
     first = text.splitlines()[0]
     assert f"initialized {len(times)} times, at " in first
     assert all(f"{t:.3f}" in first for t in times)
+
+
+def test_a_halted_maneuver_ends_at_its_last_paired_frame(
+    fig6: Flight, demo_cards: dict[str, ModelCard]
+) -> None:
+    """Halted (or ended by an initialize) on any frame, a maneuver ends at its last model
+    tick: a frame's time ``k * dt`` may lie an ulp beyond the tick at that time (rounded),
+    and a maneuver read back from its recording must hold its end (issue 17)."""
+    frames = frames_of(fig6)
+    for halt_k in range(210, 250):  # the input starts at 5 s (frame 200)
+        for end in ("halt", "initialize"):
+            session = make_session(demo_cards, nonlinear=False)
+            ticks: list[float] = []
+            for k, frame in enumerate(frames[:halt_k]):
+                ticks += [p.t_s for p in session.process(frame)]
+                if k == 40:
+                    session.initialize()
+            current = session.maneuvers.current
+            assert current is not None
+            session.halt() if end == "halt" else session.initialize()
+            assert current.t_end == ticks[-1], (halt_k, end)

@@ -160,7 +160,7 @@ class ComparisonSession:
         if not self.history:
             raise RuntimeError("no flight data yet to initialize from")
         self._close_events()  # the old models' comparisons end with them
-        self._finish(self.maneuvers.arm(self.history[-1].t_s))
+        self._finish(self.maneuvers.arm(self._ended_at()))
         t_s = self.history[-1].t_s if t_s is None else t_s
         span = [f for f in self.history if t_s - window_s - 1e-9 <= f.t_s <= t_s + 1e-9]
         if not span:
@@ -192,7 +192,16 @@ class ComparisonSession:
         """The operator halts the maneuver in progress."""
         if self._last is None:
             return None
-        return self._finish(self.maneuvers.halt(self._last.t_s))
+        return self._finish(self.maneuvers.halt(self._ended_at()))
+
+    def _ended_at(self) -> float:
+        """When a maneuver ended now ends: at its last paired frame, the last model tick (a
+        tick's time is rounded, a frame's is not: ``k * dt`` may lie an ulp beyond the tick of
+        its own time, and a maneuver read back must end at its last frame); the last frame's
+        time before any tick."""
+        if self.t_init is None or self._next_tick == 0:
+            return self.history[-1].t_s
+        return round(self.t_init + (self._next_tick - 1) * self.dt_s, 9)
 
     # -- per frame -------------------------------------------------------------------------
     def process(self, frame: Frame) -> list[PairedFrame]:
