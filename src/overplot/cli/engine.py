@@ -15,6 +15,7 @@ from overplot.cli.live import (
     EngineerTokenOpt,
     MapOpt,
     ModelsOpt,
+    NoReportsOpt,
     RecordOpt,
     ReplayOpt,
     ReportsOpt,
@@ -55,12 +56,7 @@ def engine(
     token: TokenOpt = None,
     engineer_token: EngineerTokenOpt = None,
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
-    no_reports: Annotated[
-        bool,
-        typer.Option(
-            "--no-reports", help="Print no hard copies (the quick looks are still published)."
-        ),
-    ] = False,
+    no_reports: NoReportsOpt = False,
 ) -> None:
     """Run the comparison engine on live telemetry and publish it to the bus.
 
@@ -70,30 +66,15 @@ def engine(
     import asyncio
 
     from overplot.bus.subjects import check_stream
-    from overplot.server.bus_engine import run_engine
+    from overplot.server.bus_engine import aircraft_of, run_engine
 
     if udp is None and ch10_udp is None and replay is None:
         fail("engine needs telemetry: --udp PORT, --ch10-udp PORT or --replay FILE")
-    bank, telemetry, make_session = live_setup(
+    run = live_setup(
         models, max_maneuver, host=host, udp=udp, ch10_udp=ch10_udp, replay=replay,
-        speed=speed, channel_map=channel_map,
+        speed=speed, channel_map=channel_map, token=token, engineer_token=engineer_token,
+        reports=reports, no_reports=no_reports, testpoint=testpoint, record=record,
     )  # fmt: skip
     if stream is None:
-        aircraft = [e.get("aircraft") for e in bank.entries if e["testpoint"] == testpoint]
-        stream = str(aircraft[0]) if aircraft and aircraft[0] else DEFAULT_STREAM
-    asyncio.run(
-        run_engine(
-            bank=bank,
-            url=bus,
-            stream=check_stream(stream),
-            history_s=history_s,
-            telemetry=telemetry,
-            operator_token=token,
-            engineer_token=engineer_token,
-            report_dir=None if no_reports else reports,
-            testpoint=testpoint,
-            record_dir=record,
-            make_session=make_session,
-            announce=typer.echo,
-        )
-    )
+        stream = aircraft_of(run["bank"], testpoint) or DEFAULT_STREAM
+    asyncio.run(run_engine(url=bus, stream=check_stream(stream), history_s=history_s, **run))

@@ -13,9 +13,7 @@ from overplot.cli.app import MaxManeuverOpt, app, fail, non_negative, valid_port
 from overplot.compare.maneuver import MAX_MANEUVER_S
 
 if TYPE_CHECKING:
-    from overplot.bank.bank import ModelBank
-    from overplot.server.live_options import SessionFactory
-    from overplot.telemetry.sources import TelemetryIn
+    from overplot.server.live_options import LiveRun
 
 
 @app.command()
@@ -92,6 +90,13 @@ MapOpt = Annotated[
 ]
 TestpointOpt = Annotated[str | None, typer.Option(help="The test point selected at start.")]
 ReportsOpt = Annotated[Path, typer.Option(help="Folder of the hard copies.")]
+NoReportsOpt = Annotated[
+    bool,
+    typer.Option(
+        "--no-reports",
+        help="Print no hard copies: no PDF is written (the quick looks are still shown).",
+    ),
+]
 RecordOpt = Annotated[Path | None, typer.Option(help="Record the sessions to this folder.")]
 TokenOpt = Annotated[
     str | None,
@@ -116,9 +121,16 @@ def live_setup(
     replay: Path | None,
     speed: float,
     channel_map: Path | None,
-) -> tuple[ModelBank, TelemetryIn, SessionFactory]:
-    """The bank, the telemetry from the flags (its channel map read before anything is
-    served) and the session maker that ``serve`` and ``engine`` share."""
+    token: str | None,
+    engineer_token: str | None,
+    reports: Path,
+    no_reports: bool,
+    testpoint: str | None,
+    record: Path | None,
+) -> LiveRun:
+    """What ``serve`` and ``engine`` run from their shared flags: the bank, the telemetry
+    (its channel map read before anything is served), the tokens, the hard copies, the
+    session's options (``server.live_options.LiveRun``)."""
     from functools import partial
 
     from overplot.bank.bank import ModelBank
@@ -131,7 +143,18 @@ def live_setup(
     telemetry = TelemetryIn(host=host, udp_port=udp, ch10_udp_port=ch10_udp, channel_map=cmap,
                             replay_path=replay, replay_speed=speed)  # fmt: skip
     bank = ModelBank(models) if models is not None else demo_bank()
-    return bank, telemetry, partial(make_session, max_maneuver_s=max_maneuver_s)
+    return {
+        "bank": bank,
+        "telemetry": telemetry,
+        "operator_token": token,
+        "engineer_token": engineer_token,
+        "report_dir": reports,
+        "hard_copies": not no_reports,
+        "testpoint": testpoint,
+        "record_dir": record,
+        "make_session": partial(make_session, max_maneuver_s=max_maneuver_s),
+        "announce": typer.echo,
+    }
 
 
 @app.command()
@@ -150,6 +173,7 @@ def serve(
     token: TokenOpt = None,
     engineer_token: EngineerTokenOpt = None,
     max_maneuver: MaxManeuverOpt = MAX_MANEUVER_S,
+    no_reports: NoReportsOpt = False,
     bus: Annotated[
         str | None,
         typer.Option(
@@ -174,7 +198,7 @@ def serve(
         engine_only = {"--udp": udp, "--ch10-udp": ch10_udp, "--replay": replay,
                        "--map": channel_map, "--testpoint": testpoint, "--record": record,
                        "--token": token, "--engineer-token": engineer_token,
-                       "--models": models}  # fmt: skip
+                       "--models": models, "--no-reports": no_reports or None}  # fmt: skip
         given = [flag for flag, value in engine_only.items() if value is not None]
         if given:
             fail(f"serve --bus displays an engine's stream: {', '.join(given)} are the engine's")
@@ -193,20 +217,9 @@ def serve(
         return
     from overplot.server.run import serve as run_server
 
-    bank, telemetry, make_session = live_setup(
+    run = live_setup(
         models, max_maneuver, host=host, udp=udp, ch10_udp=ch10_udp, replay=replay,
-        speed=speed, channel_map=channel_map,
+        speed=speed, channel_map=channel_map, token=token, engineer_token=engineer_token,
+        reports=reports, no_reports=no_reports, testpoint=testpoint, record=record,
     )  # fmt: skip
-    run_server(
-        bank=bank,
-        telemetry=telemetry,
-        host=host,
-        port=port,
-        operator_token=token,
-        engineer_token=engineer_token,
-        report_dir=reports,
-        testpoint=testpoint,
-        record_dir=record,
-        make_session=make_session,
-        announce=typer.echo,
-    )
+    run_server(host=host, port=port, **run)

@@ -294,6 +294,10 @@ class BusFollower:
         return frames_of(reply)
 
     # -- bus_maneuvers.RemoteReports ---------------------------------------------------------
+    def printing(self) -> bool:
+        """Whether the engine prints hard copies (its status says; till then, yes)."""
+        return bool(((self._engine or {}).get("bus") or {}).get("printing", True))
+
     async def report_listing(self) -> list[dict[str, Any]]:
         js = self.link.client.jetstream()
         return await list_bucket(js, report_bucket(self.stream), self.stream)

@@ -277,10 +277,12 @@ async def run_engine(
     operator_token: str | None = None,
     engineer_token: str | None = None,
     report_dir: Path | None = None,
+    hard_copies: bool = True,
     announce: Callable[[str], None] = print,
     **options: Unpack[LiveOptions],
 ) -> None:
-    """Run the engine until SIGINT or SIGTERM (see the module's docstring).
+    """Run the engine until SIGINT or SIGTERM (see the module's docstring); its hard copies
+    in ``report_dir`` unless ``hard_copies`` is False (or ``report_dir`` None).
 
     Raises
     ------
@@ -296,8 +298,9 @@ async def run_engine(
     client = await link.connect()
     await ensure_stream(client, stream, history_s)
     live = LiveSession(
-        bank=bank, frames=pool, viewers=Broadcaster(), stats=stats, report_dir=report_dir, **options
-    )
+        bank=bank, frames=pool, viewers=Broadcaster(), stats=stats,
+        report_dir=report_dir if hard_copies else None, **options,
+    )  # fmt: skip
     live.feed.epoch = await last_epoch(client, stream)  # this run's first epoch is the next
     live.feed.new_epoch(lambda _epoch: live.description())
     publisher = BusPublisher(link, stream, history_s)
@@ -318,7 +321,10 @@ async def run_engine(
 
     def status() -> None:
         body = live.status()
-        body["bus"] = publisher.status() | {"aircraft": aircraft_of(bank, body.get("testpoint"))}
+        body["bus"] = publisher.status() | {
+            "aircraft": aircraft_of(bank, body.get("testpoint")),
+            "printing": live.report_dir is not None,
+        }
         publisher.publish("status", messages.encode(body))
 
     async def maneuver(msg: Msg) -> None:

@@ -44,10 +44,16 @@ async def maneuver_frames(request: Request) -> Response:
 
 
 async def reports(request: Request) -> Response:
+    """``{"reports": [...], "printing": bool}``: ``printing`` false when the engine prints no
+    hard copies (``--no-reports``), and then none is listed: the page says so."""
     display = display_of(request)
     if isinstance(display.remote, RemoteReports):  # a bus-fed display: the engine's bucket
-        return JSONResponse({"reports": await display.remote.report_listing()})
-    return JSONResponse({"reports": list_reports(display.report_dir)})
+        printing = display.remote.printing()
+        listed = await display.remote.report_listing() if printing else []
+    else:
+        printing = display.live is None or display.live.report_dir is not None
+        listed = list_reports(display.report_dir) if printing else []
+    return JSONResponse({"reports": listed, "printing": printing})
 
 
 async def hard_copy(request: Request) -> Response:

@@ -146,10 +146,12 @@ export class Controls {
     try {
       const answer = await fetch(this.path("/api/reports"));
       if (!answer.ok) return;
-      const { reports } = await answer.json();
+      const { reports, printing } = await answer.json();
       const list = this.el.reports;
       if (!reports.length) {
-        list.textContent = "none yet (each maneuver's hard copy appears here once it is halted)";
+        list.textContent = printing === false
+          ? "none: this server prints no hard copies (--no-reports)"
+          : "none yet (each maneuver's hard copy appears here once it is halted)";
         return;
       }
       list.replaceChildren(...reports.map((r) => {
