@@ -55,7 +55,7 @@ from overplot.server.app import build_app
 from overplot.server.bus_maneuvers import (
     MANEUVER,
     fetch_report,
-    frames_of,
+    fetch_view,
     list_bucket,
     listing_of,
 )
@@ -281,17 +281,24 @@ class BusFollower:
         return self._maneuvers
 
     async def maneuver_frames(self, session: str, number: int) -> bytes:
-        """The engine's view of its recorded maneuver (``RequestError`` as it refuses)."""
-        data = messages.encode({"session": session, "number": number})
-        try:
-            reply = await self.link.request(
-                query_subject(self.stream, MANEUVER), data, timeout_s=REQUEST_TIMEOUT_S
-            )
-        except NoRespondersError:
-            raise RequestError(f"no engine answers on stream {self.stream}", status=503) from None
-        except NatsTimeout:
-            raise RequestError(f"the engine of {self.stream} did not answer", status=504) from None
-        return frames_of(reply)
+        """The engine's view of its recorded maneuver, in as many parts as it says
+        (``RequestError`` as it refuses)."""
+
+        async def ask(data: bytes) -> Msg:
+            try:
+                return await self.link.request(
+                    query_subject(self.stream, MANEUVER), data, timeout_s=REQUEST_TIMEOUT_S
+                )
+            except NoRespondersError:
+                raise RequestError(
+                    f"no engine answers on stream {self.stream}", status=503
+                ) from None
+            except NatsTimeout:
+                raise RequestError(
+                    f"the engine of {self.stream} did not answer", status=504
+                ) from None
+
+        return await fetch_view(ask, session, number)
 
     # -- bus_maneuvers.RemoteReports ---------------------------------------------------------
     def printing(self) -> bool:

@@ -56,7 +56,7 @@ from overplot.pool import DataPool, Subscription
 from overplot.server import incoming, messages
 from overplot.server.bus_maneuvers import (
     MANEUVER,
-    answer_maneuver,
+    ManeuverAnswers,
     publish_maneuvers,
     put_hard_copies,
 )
@@ -327,8 +327,10 @@ async def run_engine(
         }
         publisher.publish("status", messages.encode(body))
 
+    maneuvers = ManeuverAnswers(live.maneuvers)
+
     async def maneuver(msg: Msg) -> None:
-        await answer_maneuver(client, live.maneuvers, msg)
+        await maneuvers.respond(client, msg)
 
     await client.subscribe(control_subject(stream, "*"), cb=control)
     await client.subscribe(query_subject(stream, MANEUVER), cb=maneuver)

@@ -12,7 +12,11 @@
   (``ManeuverHistory.frames``, the one code path of the embedded server), asked as a NATS
   request on ``overplot.NAME.query.maneuver``: any display may ask (a viewers-only bus user
   too), no token. The display could not serve them itself: it holds the last
-  ``viewer_feed.HISTORY_S`` of the stream, no recording and no model bank.
+  ``viewer_feed.HISTORY_S`` of the stream, no recording and no model bank. The view of a
+  long maneuver is larger than a NATS message may be (nats-server's ``max_payload``, 1 MB by
+  default: ~40 s at 40 Hz), so it goes in parts of ``PART_BYTES``: the answer's ``PARTS``
+  header says how many, and the display asks for each (``{..., "part": k}``); the engine
+  keeps the view it read last (``ManeuverAnswers``), so the recording is read once a view.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from __future__ import annotations
 import asyncio
 import json
 import time
+from collections.abc import Awaitable, Callable
 from typing import Any, Protocol, runtime_checkable
 
 from nats.aio.client import Client
@@ -36,6 +41,8 @@ from overplot.server.messages import RequestError
 MANEUVER = "maneuver"  # the query's name: ``overplot.NAME.query.maneuver``
 STATUS = "Overplot-Status"  # the answer's header: 200 and the view's bytes, else the error's
 CHECK_S = 0.25  # how often the engine looks for a change in its listing
+PARTS = "Overplot-Parts"  # the answer's header: how many parts the view is in
+PART_BYTES = 512 * 1024  # a part of a view: well under nats-server's default max_payload, 1 MB
 
 
 class Publishes(Protocol):
@@ -75,20 +82,58 @@ async def publish_maneuvers(
         await asyncio.sleep(CHECK_S)
 
 
-async def answer_maneuver(client: Client, history: ManeuverHistory, msg: Msg) -> None:
-    """Answer a query ``{"session": S, "number": N}``: the view's bytes (``STATUS`` 200) or
-    ``{"error": ...}`` under the error's status."""
-    try:
-        request = json.loads(msg.data)
-        session, number = request["session"], request["number"]
-        if not isinstance(session, str) or not isinstance(number, int):
-            raise RequestError("a maneuver query is {session: string, number: integer}")
-        data, code = history.frames(session, number), 200
-    except (json.JSONDecodeError, KeyError, TypeError):
-        data, code = messages.encode({"error": "a maneuver query is JSON"}), 400
-    except RequestError as exc:
-        data, code = messages.encode({"error": str(exc)}), exc.status
-    await client.publish(msg.reply, data, headers={STATUS: str(code)})
+class ManeuverAnswers:
+    """The engine's answers to the maneuver queries of ``history`` (the module's docstring)."""
+
+    def __init__(self, history: ManeuverHistory, part_bytes: int = PART_BYTES) -> None:
+        self.history = history
+        self.part_bytes = part_bytes
+        self._last: tuple[tuple[str, int], bytes] | None = None  # the view read last
+
+    def view(self, session: str, number: int) -> bytes:
+        if self._last is None or self._last[0] != (session, number):
+            self._last = ((session, number), self.history.frames(session, number))
+        return self._last[1]
+
+    def answer(self, data: bytes) -> tuple[bytes, dict[str, str]]:
+        """The answer to a query ``{"session": S, "number": N, "part": k}`` (``part`` 0 when
+        not given): part ``k`` of the view (``STATUS`` 200, ``PARTS`` their number), or
+        ``{"error": ...}`` under the error's status."""
+        try:
+            request = json.loads(data)
+            session, number = request["session"], request["number"]
+            part = request.get("part", 0)
+            if not isinstance(session, str) or not all(isinstance(n, int) for n in (number, part)):
+                raise RequestError("a maneuver query is {session: string, number: integer}")
+            view = self.view(session, number)
+            parts = max(1, -(-len(view) // self.part_bytes))
+            if not 0 <= part < parts:
+                raise RequestError(f"the view has {parts} parts, no part {part}", status=404)
+            chunk = view[part * self.part_bytes : (part + 1) * self.part_bytes]
+            return chunk, {STATUS: "200", PARTS: str(parts)}
+        except (json.JSONDecodeError, KeyError, TypeError, AttributeError):
+            return messages.encode({"error": "a maneuver query is JSON"}), {STATUS: "400"}
+        except RequestError as exc:
+            return messages.encode({"error": str(exc)}), {STATUS: str(exc.status)}
+
+    async def respond(self, client: Client, msg: Msg) -> None:
+        data, headers = self.answer(msg.data)
+        await client.publish(msg.reply, data, headers=headers)
+
+
+Ask = Callable[[bytes], Awaitable[Msg]]
+
+
+async def fetch_view(ask: Ask, session: str, number: int) -> bytes:
+    """A maneuver's view from the engine, part after part (``ask``: one request's reply), or
+    its refusal (``RequestError``, its status)."""
+    query = {"session": session, "number": number}
+    first = await ask(messages.encode(query))
+    chunks = [frames_of(first)]
+    parts = int((first.headers or {}).get(PARTS, 1))
+    for part in range(1, parts):
+        chunks.append(frames_of(await ask(messages.encode(query | {"part": part}))))
+    return b"".join(chunks)
 
 
 async def bucket(js: JetStreamContext, name: str, *, make: bool = False) -> ObjectStore | None:
