@@ -20,6 +20,7 @@ import asyncio
 import contextlib
 import os
 import time
+import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,7 @@ import pytest
 from bus_helpers import (
     TESTPOINT,
     TOKEN,
+    get,
     post,
     sim,
     start_display,
@@ -39,6 +41,9 @@ from bus_helpers import (
     until,
 )
 from overplot.bank.bank import ModelBank
+from overplot.record import read_recording
+from overplot.report.maneuver import from_recording
+from overplot.server.maneuver_history import maneuver_view
 from overplot_command import overplot
 
 CONFIG = Path(__file__).parents[2] / "tools" / "nats" / "overplot.conf"
@@ -63,7 +68,8 @@ def running(
     with contextlib.ExitStack() as stack:
         url, server = start_nats(folder, config=CONFIG, env=NATS_ENV)
         stack.callback(server.stop)
-        engine, port = start_engine(bank, url, folder, env=as_user("engine"))
+        engine, port = start_engine(bank, url, folder, "--record", str(folder / "rec"),
+                                    env=as_user("engine"))  # fmt: skip
         stack.callback(engine.stop)
         with_password = url.replace("nats://", f"nats://display:{PASSWORDS['display']}@")
         display, operated = start_display(with_password, stream, folder / "display.stderr")
@@ -111,6 +117,34 @@ def test_c_a_display_user_requests_control_and_the_engine_judges_the_token(
           say="the engine logs the refusal")  # fmt: skip
     code, body = post(operated, "api/initialize", token=TOKEN)
     assert code == 200 and body["initialized"] is True, body
+
+
+def test_c2_a_viewers_display_lists_reopens_and_prints_the_maneuvers(
+    running: dict[str, Any], stream: str
+) -> None:
+    """What a viewer needs of the engine's maneuvers, with the ``viewer`` user: the listing
+    (the stream's ``maneuvers``), a maneuver's traces (the ``query.maneuver`` request) and its
+    hard copy (the stream's Object Store bucket); its control requests stay refused."""
+    operated, watched = running["operated"], running["watched"]
+    until(lambda: status(operated)["maneuver"]["state"] == "active", timeout_s=30,
+          say="a maneuver (initialized by test_c)")  # fmt: skip
+    assert post(operated, "api/halt", token=TOKEN)[0] == 200
+
+    def printed() -> dict[str, Any] | None:
+        rows = get(watched, "api/maneuvers")[1]["maneuvers"]
+        return rows[0] if rows and rows[0]["report"] else None
+
+    row = until(printed, timeout_s=90, say="the maneuver and its hard copy at the viewer's")
+    (folder,) = [p for p in (running["folder"] / "rec").iterdir() if p.is_dir()]
+    assert row["frames"] == f"/api/maneuvers/{folder.name}/1?stream={stream}"
+    with urllib.request.urlopen(watched + row["frames"].lstrip("/"), timeout=10) as got:
+        assert got.read() == maneuver_view(from_recording(read_recording(folder), 1))
+    pdf = running["folder"] / "reports" / row["report"].split("?")[0].removeprefix("/reports/")
+    with urllib.request.urlopen(watched + row["report"].lstrip("/"), timeout=10) as got:
+        assert got.read() == pdf.read_bytes()
+    assert {r["name"] for r in get(watched, "api/reports")[1]["reports"]} >= {pdf.name}
+    code, body = post(watched, "api/halt", token=TOKEN)
+    assert code == 403 and body["error"].startswith("this display server may not send control")
 
 
 @pytest.mark.parametrize("user", ["viewer", "display"])
