@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import nats
+import nats.js.errors
 from nats.js.api import DeliverPolicy
 from websockets.sync.client import ClientConnection
 
@@ -116,6 +117,24 @@ def published(url: str, stream: str) -> list[tuple[str, bytes]]:
     return asyncio.run(read())
 
 
+def stream_messages(url: str, stream: str) -> int:
+    """How many messages the stream holds now (0: no such stream yet)."""
+
+    async def count() -> int:
+        client = await nats.connect(url)
+        try:
+            info = await client.jetstream().stream_info(
+                "OVERPLOT_" + stream.upper().replace("-", "_")
+            )
+            return int(info.state.messages)
+        except nats.js.errors.NotFoundError:
+            return 0
+        finally:
+            await client.close()
+
+    return asyncio.run(count())
+
+
 def frames_since_session(held: list[tuple[str, bytes]]) -> list[bytes]:
     last = max(i for i, (kind, _) in enumerate(held) if kind == "session")
     return [data for kind, data in held[last:] if kind in ("frames", "paired")]
@@ -168,7 +187,7 @@ def two_streams(bank: ModelBank, folder: Path) -> Iterator[dict[str, Any]]:
         for name, testpoint in STREAMS.items():
             (folder / name).mkdir()
             engines[name], ports[name] = start_engine(
-                bank, url, folder / name, "--stream", name, testpoint=testpoint
+                bank, url, folder / name, "--stream", name, "--no-reports", testpoint=testpoint
             )
             stack.callback(engines[name].stop)
         two_process, two = start_display(url, "alpha", folder / "two.stderr", "--stream", "bravo")

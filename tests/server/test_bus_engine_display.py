@@ -45,6 +45,7 @@ from bus_helpers import (
     start_engine,
     start_nats,
     status,
+    stream_messages,
     until,
 )
 from overplot.bank.bank import ModelBank
@@ -61,7 +62,7 @@ def running(
     with contextlib.ExitStack() as stack:
         url, server = start_nats(folder)
         stack.callback(server.stop)
-        engine, port = start_engine(bank, url, folder)
+        engine, port = start_engine(bank, url, folder, "--no-reports")  # its stop waits for none
         stack.callback(engine.stop)
         assert any(
             line.startswith(f"overplot engine: stream {stream} on ") for line in engine.lines
@@ -151,16 +152,19 @@ def test_d_the_engine_with_the_bus_down_is_one_line(bank: ModelBank, tmp_path: P
 
 
 def test_d_nats_killed_mid_run_the_engine_records_on_and_counts_the_loss(
-    bank: ModelBank, tmp_path: Path
+    bank: ModelBank, tmp_path: Path, stream: str
 ) -> None:
     with contextlib.ExitStack() as stack:
         url, server = start_nats(tmp_path)
         stack.callback(server.stop)
         engine, port = start_engine(bank, url, tmp_path, "--record", str(tmp_path / "rec"))
         stack.callback(engine.stop)
-        flying = sim(port, tmp_path / "sim.stderr", "--out", str(tmp_path / "sent.csv"))
+        flying = sim(
+            port, tmp_path / "sim.stderr", "--out", str(tmp_path / "sent.csv"), script="x29-fig7"
+        )  # fmt: skip  (12 s: the shortest with a maneuver)
         stack.callback(flying.stop)
-        time.sleep(4.0)  # the engine publishes for a while
+        until(lambda: stream_messages(url, stream) >= 40, timeout_s=30,
+              say="the engine publishes")  # fmt: skip
         server.stop(how=signal.SIGKILL)
         engine.wait_line(r"^bus: lost nats://", timeout_s=10)
         assert flying.process.wait(60) == 0  # the rest of the flight, sent with the bus down
@@ -174,4 +178,4 @@ def test_d_nats_killed_mid_run_the_engine_records_on_and_counts_the_loss(
         sent = [float(row["t"]) for row in csv.DictReader(sent_file)]
     (folder,) = [p for p in (tmp_path / "rec").iterdir() if p.is_dir()]
     recorded = read_recording(folder).frames["t"]
-    assert len(sent) > 800 and list(recorded) == pytest.approx(sent, abs=1e-6)
+    assert len(sent) >= 12 * 40 and list(recorded) == pytest.approx(sent, abs=1e-6)

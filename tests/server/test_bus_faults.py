@@ -185,10 +185,11 @@ def test_b_nats_restarted_the_page_says_bus_lost_resumes_and_marks_the_gap(
           say="the engine's late publishes in the display's status")  # fmt: skip
     assert status(address)["bus"]["engine"]["failed"] == 0
     assert flying.process.wait(60) == 0  # the rest of the flight
-    time.sleep(1.0)  # the last datagrams reach the engine
-    assert engine.stop() == 0
     with (tmp_path / "sent.csv").open() as sent_file:
         sent = [float(row["t"]) for row in csv.DictReader(sent_file)]
+    until(lambda: frames_at(address) >= len(sent), timeout_s=10,
+          say="the last datagrams reach the engine")  # fmt: skip
+    assert engine.stop() == 0
     (folder,) = [p for p in (tmp_path / "rec").iterdir() if p.is_dir()]
     recorded = read_recording(folder).frames["t"]
     assert len(sent) >= 12 * 40 and list(recorded) == pytest.approx(sent, abs=1e-6)

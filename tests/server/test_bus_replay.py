@@ -30,6 +30,7 @@ from overplot.record import read_recording
 from overplot_command import overplot
 
 NOW = datetime(2026, 12, 17, 10, 30, 0, tzinfo=UTC)
+SCRIPT = "x29-fig7"  # 12 s in real time, a maneuver in it: the shortest flight that has one
 
 
 @pytest.mark.parametrize(
@@ -63,7 +64,8 @@ def session(bank: ModelBank, tmp_path_factory: pytest.TempPathFactory) -> Iterat
         engine, port = start_engine(bank, url, folder, "--record", str(folder / "rec"))
         stack.callback(engine.stop)
         started = datetime.now(UTC)
-        flying = sim(port, folder / "sim.stderr", "--out", str(folder / "sent.csv"))
+        flying = sim(port, folder / "sim.stderr", "--out", str(folder / "sent.csv"),
+                     script=SCRIPT)  # fmt: skip
         stack.callback(flying.stop)
         assert flying.process.wait(90) == 0
         ended = datetime.now(UTC)
