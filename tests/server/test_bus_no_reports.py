@@ -32,9 +32,9 @@ def test_a_serve_with_no_reports_writes_no_pdf_and_says_so(
         wait(lambda: running.status()["maneuver"]["state"] == "active", timeout_s=20,
              what="a maneuver")  # fmt: skip
         assert running.post("/api/halt", {}, token=running.token)[0] == 200
+        running.feeder.quiet()  # trimmed from now: no maneuver more to draw at the end
         wait(lambda: running.get("/api/maneuvers")[1]["maneuvers"], timeout_s=20,
              what="the halted maneuver listed")  # fmt: skip
-        running.feeder.quiet()  # no maneuver more
         with connect(running.url.replace("http", "ws") + "ws", open_timeout=5) as ws:
             deadline = time.monotonic() + 60  # the quick look is drawn: the printer is done
             while json.loads(ws.recv(timeout=60))["type"] != "quicklook":
