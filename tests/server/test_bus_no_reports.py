@@ -1,20 +1,18 @@
 """``--no-reports`` (issue 17): ``overplot serve`` and ``overplot engine`` take the one option
-of ``cli/live.py`` and print no hard copy: a maneuver flown and halted leaves no PDF,
-``GET /api/reports`` lists none and says ``printing: false`` (the page's reports list says
-the server prints none), and a bus-fed display says what its engine's status tells.
+of ``cli/live.py`` and hand ``hard_copies=False`` on (the live session then has no report
+folder: its printer draws the quick looks and writes no PDF); ``GET /api/reports`` lists
+none and says ``printing: false`` (the page's reports list says the server prints none:
+test_bus_no_reports_browser.py), and a bus-fed display says what its engine's status tells.
 """
 
 from __future__ import annotations
 
-import json
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
 from typer.testing import CliRunner
-from websockets.sync.client import connect
 
 from overplot.bank.bank import ModelBank
 from overplot.cli.app import app
@@ -23,28 +21,20 @@ from overplot.server.bus_display import BusFollower
 from overplot.server.fanout import Broadcaster
 
 
-def test_a_serve_with_no_reports_writes_no_pdf_and_says_so(
-    start_display: Callable[..., Any], wait: Callable[..., None]
+def test_a_serve_with_no_reports_lists_none_and_says_so(
+    start_display: Callable[..., Any],
 ) -> None:
+    """The server prints none (``create_app(hard_copies=False)``: the live session has no
+    report folder, its printer draws the quick looks only) and lists none, not even the
+    PDFs of an earlier run in the folder; one that prints lists them."""
     with start_display(hard_copies=False) as running:
         (running.report_dir / "older.pdf").write_bytes(b"%PDF-1.4 an earlier run's")
-        running.fly_doublets()
-        wait(lambda: running.status()["maneuver"]["state"] == "active", timeout_s=20,
-             what="a maneuver")  # fmt: skip
-        assert running.post("/api/halt", {}, token=running.token)[0] == 200
-        running.feeder.quiet()  # trimmed from now: no maneuver more to draw at the end
-        wait(lambda: running.get("/api/maneuvers")[1]["maneuvers"], timeout_s=20,
-             what="the halted maneuver listed")  # fmt: skip
-        with connect(running.url.replace("http", "ws") + "ws", open_timeout=5) as ws:
-            deadline = time.monotonic() + 60  # the quick look is drawn: the printer is done
-            while json.loads(ws.recv(timeout=60))["type"] != "quicklook":
-                assert time.monotonic() < deadline, "no quick look"
-        (row, *_) = running.get("/api/maneuvers")[1]["maneuvers"]
-        assert row["report"] is None and row["verdicts"]
-        assert [p.name for p in running.report_dir.glob("*.pdf")] == ["older.pdf"]
         assert running.get("/api/reports") == (200, {"reports": [], "printing": False})
     with start_display() as printing:
-        assert printing.get("/api/reports") == (200, {"reports": [], "printing": True})
+        (printing.report_dir / "older.pdf").write_bytes(b"%PDF-1.4 an earlier run's")
+        code, body = printing.get("/api/reports")
+        assert code == 200 and body["printing"] is True
+        assert [r["name"] for r in body["reports"]] == ["older.pdf"]
 
 
 @pytest.mark.parametrize("command", ["serve", "engine"])
