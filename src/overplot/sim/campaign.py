@@ -172,9 +172,7 @@ def fly_campaign(
     flights_folder.mkdir(parents=True, exist_ok=True)
     result = CampaignFlights(folder, next_points=list(next_points))
     flown_order: list[tuple[str, Path]] = []
-    for number, (point, sortie) in enumerate(
-        (p, k) for p in points for k in range(1, sorties + 1)
-    ):
+    for number, (point, sortie) in enumerate((p, k) for p in points for k in range(1, sorties + 1)):
         name = point.name if sorties == 1 else f"{point.name}-S{sortie:02d}"
         path = flights_folder / f"{name}.parquet"
         reason = None
