@@ -223,6 +223,9 @@ class Running:
 
 
 StartDisplay = Callable[..., AbstractContextManager[Running]]
+# A display stops once its printer has finished the hard copies it queued (nothing is lost):
+# a few seconds each, more on a loaded machine.
+STOP_S = 60.0
 
 
 @pytest.fixture(scope="session")
@@ -254,7 +257,7 @@ def start_display(
         finally:
             feeder.stop()
             sinks.close()
-            thread.stop()
+            thread.stop(timeout_s=STOP_S)
 
     return start
 
