@@ -88,7 +88,7 @@ def live(
     with contextlib.ExitStack() as stack:
         serve = Process(
             ["serve", "--models", str(bank.folder), transport.flag, "0", "--port", "0",
-             "--token", TOKEN, "--testpoint", TESTPOINT, "--reports", str(tmp_path / "reports")],
+             "--token", TOKEN, "--testpoint", TESTPOINT, "--no-reports"],  # hard copies: elsewhere
             tmp_path / "serve.stderr",
         )  # fmt: skip
         stack.callback(serve.stop)
