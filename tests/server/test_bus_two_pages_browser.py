@@ -30,7 +30,7 @@ def room(
     with contextlib.ExitStack() as stack:
         url, server = start_nats(folder)
         stack.callback(server.stop)
-        engine, port = start_engine(bank, url, folder)
+        engine, port = start_engine(bank, url, folder, "--no-reports")  # its stop waits for none
         stack.callback(engine.stop)
         displays = []
         for k in range(2):
