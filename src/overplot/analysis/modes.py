@@ -31,12 +31,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
-from scipy.signal import lfilter
 
-from overplot.analysis.hold import triangle_hold
 from overplot.analysis.information import fit_sigmas
+from overplot.analysis.mode_kernels import best_start, design_columns
+from overplot.analysis.mode_kernels import residual as basis_residual
 from overplot.errors import ModelError
-from overplot.lti.statespace import FloatArray, StateSpace
+from overplot.lti.statespace import FloatArray
 
 METHODS = ("fit", "log_decrement", "auto")
 WN_RANGE_RADPS = (0.3, 30.0)
@@ -93,81 +93,6 @@ def _sample_interval(t_s: FloatArray) -> float:
     return dt
 
 
-def _basis(wn: float, zeta: float, pole: float | None, dt: float) -> StateSpace:
-    """States ``x1 = u / (s^2 + 2 zeta wn s + wn^2)``, ``x2 = s x1`` (and ``x3 = u / (s +
-    pole)``), all observed: any proper numerator over these poles is a sum of them."""
-    n = 2 if pole is None else 3
-    A = np.zeros((n, n))
-    A[0, 1] = 1.0
-    A[1, 0], A[1, 1] = -(wn**2), -2.0 * zeta * wn
-    B = np.zeros((n, 1))
-    B[1, 0] = 1.0
-    if pole is not None:
-        A[2, 2], B[2, 0] = -pole, 1.0
-    names = [f"x{i}" for i in range(n)]
-    continuous = StateSpace(A, B, np.eye(n), np.zeros((n, 1)), states=names, inputs=["u"],
-                            outputs=[f"y{i}" for i in range(n)])  # fmt: skip
-    return triangle_hold(continuous, dt)
-
-
-def _block_responses(phi: FloatArray, now: FloatArray, following: FloatArray,
-                     u: FloatArray) -> list[FloatArray]:  # fmt: skip
-    """The states of ``x[k+1] = phi x[k] + now u[k] + following u[k+1]`` (x[0] = 0) for a
-    2x2 or 1x1 block, as recursive filters with the closed-form transfer functions
-    ``adj(zI - phi) b / det(zI - phi)`` (``scipy.signal.lfilter``)."""
-    if phi.shape == (1, 1):
-        den = np.array([1.0, -phi[0, 0]])
-        return [np.asarray(lfilter([following[0], now[0]], den, u), dtype=np.float64)]
-    (a, b), (c, d) = phi
-    den = np.array([1.0, -(a + d), a * d - b * c])
-    # adj(zI - phi) = [[z - d, b], [c, z - a]]; applied to a vector v, as polynomials in z
-    # (highest power first): state 0 gets [v0, b v1 - d v0], state 1 [v1, c v0 - a v1].
-
-    def numerator(state: int, v: FloatArray) -> FloatArray:
-        if state == 0:
-            return np.array([v[0], b * v[1] - d * v[0]])
-        return np.array([v[1], c * v[0] - a * v[1]])
-
-    # "following" acts one sample ahead: its numerator times z.
-    return [
-        np.asarray(
-            lfilter(
-                np.append(numerator(i, following), 0.0) + np.append(0.0, numerator(i, now)), den, u
-            ),
-            dtype=np.float64,
-        )
-        for i in range(2)
-    ]
-
-
-def _design(u: FloatArray, wn: float, zeta: float, pole: float | None, dt: float,
-            free: bool) -> FloatArray:  # fmt: skip
-    """The fit's columns: each basis state's forced response, (its free responses,) and 1.
-
-    The basis model is block diagonal (the oscillatory pair, the real pole), so its
-    responses are small recursive filters: the fit evaluates hundreds of candidate modes,
-    and a filter per column is far quicker than a general state-space simulation."""
-    discrete = _basis(wn, zeta, pole, dt)
-    phi, now, following = discrete.A, discrete.B[:, 0], discrete.B[:, 1]
-    blocks = [slice(0, 2)] + ([slice(2, 3)] if pole is not None else [])
-    impulse = np.zeros(u.size + 1)
-    impulse[0] = 1.0
-    columns = []
-    for block in blocks:
-        columns += _block_responses(phi[block, block], now[block], following[block], u)
-    if free:
-        for block in blocks:
-            size = block.stop - block.start
-            for j in range(size):
-                # x[k] = phi^k e_j: the response to an impulse entering x[1], one sample on.
-                unit = np.zeros(size)
-                unit[j] = 1.0
-                responses = _block_responses(phi[block, block], unit, np.zeros(size), impulse)
-                columns += [r[1:] for r in responses]
-    columns.append(np.ones(u.size))
-    return np.column_stack(columns)
-
-
 def fit_second_order(
     t_s: ArrayLike,
     u: ArrayLike,
@@ -214,20 +139,22 @@ def fit_second_order(
         return math.exp(x[0]), float(x[1]), (math.exp(x[2]) if real_pole else None)
 
     def residual(x: FloatArray) -> FloatArray:
-        wn, zeta, pole = unpack(x)
-        design = _design(inputs, wn, zeta, pole, dt, initial_condition)[keep]
-        coefficients = np.linalg.lstsq(design, target, rcond=None)[0]
-        out: FloatArray = design @ coefficients - target
+        out: FloatArray = basis_residual(
+            np.asarray(x, dtype=np.float64), inputs, keep, target, dt, real_pole,
+            initial_condition,
+        )  # fmt: skip
         return out
 
     poles = (0.5, 1.5, 4.0, 10.0) if real_pole else (1.0,)
-    grid: list[FloatArray] = [
-        np.array([math.log(wn), zeta, math.log(pole)][: 3 if real_pole else 2])
-        for wn in np.geomspace(*WN_RANGE_RADPS, 24)
-        for zeta in (0.05, 0.15, 0.3, 0.5, 0.7, 1.0)
-        for pole in poles
-    ]
-    start = min(grid, key=lambda x: float(np.sum(residual(x) ** 2)))
+    grid = np.array(
+        [
+            [math.log(wn), zeta, math.log(pole)][: 3 if real_pole else 2]
+            for wn in np.geomspace(*WN_RANGE_RADPS, 24)
+            for zeta in (0.05, 0.15, 0.3, 0.5, 0.7, 1.0)
+            for pole in poles
+        ]
+    )
+    start = grid[best_start(grid, inputs, keep, target, dt, real_pole, initial_condition)]
     lower = [math.log(WN_RANGE_RADPS[0]), ZETA_RANGE[0]] + ([math.log(0.05)] if real_pole else [])
     upper = [math.log(WN_RANGE_RADPS[1]), ZETA_RANGE[1]] + ([math.log(100.0)] if real_pole else [])
     solution = least_squares(residual, start, bounds=(lower, upper), x_scale=1.0)
@@ -237,7 +164,7 @@ def fit_second_order(
     pinned = (solution.x <= np.asarray(lower) + edge) | (solution.x >= np.asarray(upper) - edge)
     names = ("wn", "zeta", "pole")[: pinned.size]
     at_bound = tuple(name for name, hit in zip(names, pinned, strict=True) if hit)
-    columns = _design(inputs, wn, zeta, pole, dt, initial_condition).shape[1]
+    columns = design_columns(real_pole, initial_condition)
     wn_sigma, zeta_sigma = fit_sigmas(solution.jac, final, wn, linear_parameters=columns)
     return ModeEstimate(
         wn_radps=wn,

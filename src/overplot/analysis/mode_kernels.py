@@ -1,0 +1,170 @@
+"""The second-order fit's residual, compiled (``modes.fit_second_order``'s inner loop).
+
+The fit evaluates its variable-projection residual some 150 to 600 times a trace (a grid for
+the start, then ``least_squares``); each evaluation discretizes the basis modes under the
+triangle hold (``hold.triangle_hold``: Van Loan's block exponential), runs the basis states'
+forced and free responses over the window and solves the linear part by least squares. In
+numpy that is a ``StateSpace``, a ``scipy.linalg.expm`` and a dozen ``lfilter`` calls an
+evaluation, and a campaign's maneuvers spent nearly all their time there. Here one call
+evaluates a candidate (or the whole grid): the block exponential by scaling and squaring of
+its Taylor series (the matrices are 3x3 and 4x4), the responses by their recursions, the
+linear part by ``np.linalg.lstsq`` (LAPACK's ``gelsd``, as numpy's, with numpy's default
+``rcond``). The same residual as the numpy formulation to rounding
+(tests/analysis/test_analysis_mode_kernels.py holds it against one).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from overplot.aircraft.compiled import compiled
+from overplot.lti.statespace import FloatArray
+
+TAYLOR_TERMS = 18
+"""Terms of the exponential's series once scaled to a 1-norm of at most ``SCALED_NORM``:
+the first term left out is below 1e-30 of the sum."""
+SCALED_NORM = 0.25
+
+
+@compiled
+def _matmul(a: FloatArray, b: FloatArray) -> FloatArray:
+    n, m, p = a.shape[0], a.shape[1], b.shape[1]
+    out = np.zeros((n, p))
+    for i in range(n):
+        for k in range(m):
+            aik = a[i, k]
+            for j in range(p):
+                out[i, j] += aik * b[k, j]
+    return out
+
+
+@compiled
+def _expm(m: FloatArray) -> FloatArray:
+    """``e^m`` of a small matrix: scaling and squaring of the Taylor series."""
+    n = m.shape[0]
+    norm = 0.0
+    for j in range(n):
+        norm = max(norm, np.sum(np.abs(m[:, j])))
+    squarings = 0
+    while norm > SCALED_NORM:
+        norm /= 2.0
+        squarings += 1
+    scaled = m / 2.0**squarings
+    result = np.eye(n)
+    term = np.eye(n)
+    for k in range(1, TAYLOR_TERMS + 1):
+        term = _matmul(term, scaled) / k
+        result += term
+    for _ in range(squarings):
+        result = _matmul(result, result)
+    return result
+
+
+@compiled
+def _hold(a: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``phi``, ``now`` and ``following`` of ``x' = a x + e_last u`` under the triangle hold:
+    ``x[k+1] = phi x[k] + now u[k] + following u[k+1]`` (``hold.triangle_hold``'s ``B``)."""
+    n = a.shape[0]
+    block = np.zeros((n + 2, n + 2))
+    block[:n, :n] = a * dt
+    block[n - 1, n] = dt
+    block[n, n + 1] = 1.0
+    exponential = _expm(block)
+    following = exponential[:n, n + 1].copy()
+    return exponential[:n, :n].copy(), exponential[:n, n].copy() - following, following
+
+
+@compiled
+def design_columns(real_pole: bool, free: bool) -> int:
+    """The fit's linear parameters: each basis state's forced response (2, 3 with the real
+    pole), its free responses from each state (4, 5), and a constant."""
+    states = 3 if real_pole else 2
+    return states + ((5 if real_pole else 4) if free else 0) + 1
+
+
+@compiled
+def _step(phi: FloatArray, x: FloatArray, scratch: FloatArray) -> None:
+    """``x = phi x`` in place (``scratch`` of x's size): no array made per sample."""
+    n = x.size
+    for i in range(n):
+        total = 0.0
+        for k in range(n):
+            total += phi[i, k] * x[k]
+        scratch[i] = total
+    x[:] = scratch
+
+
+@compiled
+def _free(design: FloatArray, column: int, phi: FloatArray, frames: int) -> int:
+    """The free responses ``x[k] = phi^k e_j`` of a block, state ``i`` of start ``j`` in
+    column ``column + j * n + i``; return the next column."""
+    n: int = phi.shape[0]
+    x, scratch = np.zeros(n), np.zeros(n)
+    for j in range(n):
+        x[:] = 0.0
+        x[j] = 1.0
+        for k in range(frames):
+            for i in range(n):
+                design[k, column + j * n + i] = x[i]
+            _step(phi, x, scratch)
+    return column + n * n
+
+
+@compiled
+def residual(x: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray, dt: float,
+             real_pole: bool, free: bool) -> FloatArray:  # fmt: skip
+    """The fit's residual at ``x = (ln wn, zeta[, ln pole])``: the best linear combination
+    of the basis responses (forced, free when ``free``, a constant) minus ``target`` (the
+    trace's samples where ``keep``)."""
+    wn, zeta = math.exp(x[0]), x[1]
+    design = np.zeros((u.size, design_columns(real_pole, free)))
+    oscillatory = np.zeros((2, 2))
+    oscillatory[0, 1] = 1.0
+    oscillatory[1, 0], oscillatory[1, 1] = -(wn**2), -2.0 * zeta * wn
+    phi, now, following = _hold(oscillatory, dt)
+    column = _forced(design, 0, phi, now, following, u)
+    # The real pole's block (computed either way: numba types a name bound on one branch).
+    phi1, now1, following1 = _hold(np.full((1, 1), -math.exp(x[-1])), dt)
+    if real_pole:
+        column = _forced(design, column, phi1, now1, following1, u)
+    if free:
+        column = _free(design, column, phi, u.size)
+        if real_pole:
+            column = _free(design, column, phi1, u.size)
+    design[:, column] = 1.0
+    kept = design[keep]
+    rcond = np.finfo(np.float64).eps * max(kept.shape[0], kept.shape[1])
+    coefficients = np.linalg.lstsq(kept, target, rcond=rcond)[0]
+    out: FloatArray = kept @ coefficients - target
+    return out
+
+
+@compiled
+def _forced(design: FloatArray, first: int, phi: FloatArray, now: FloatArray,
+            following: FloatArray, u: FloatArray) -> int:  # fmt: skip
+    """A block's forced states in ``design``'s columns from ``first`` (``x[k] = phi x[k-1] +
+    now u[k-1] + following u[k]``, nothing before the window); return the next column."""
+    n: int = phi.shape[0]
+    x, scratch = np.zeros(n), np.zeros(n)
+    previous = 0.0
+    for k in range(u.size):
+        _step(phi, x, scratch)
+        for i in range(n):
+            x[i] += now[i] * previous + following[i] * u[k]
+            design[k, first + i] = x[i]
+        previous = u[k]
+    return first + n
+
+
+@compiled
+def best_start(grid: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray,
+               dt: float, real_pole: bool, free: bool) -> int:  # fmt: skip
+    """The row of ``grid`` whose ``residual`` has the least sum of squares (the first such)."""
+    best, index = np.inf, 0
+    for row in range(grid.shape[0]):
+        cost = np.sum(residual(grid[row], u, keep, target, dt, real_pole, free) ** 2)
+        if cost < best:
+            best, index = cost, row
+    return index
