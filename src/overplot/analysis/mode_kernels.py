@@ -85,31 +85,50 @@ def design_columns(real_pole: bool, free: bool) -> int:
 
 
 @compiled
-def _step(phi: FloatArray, x: FloatArray, scratch: FloatArray) -> None:
-    """``x = phi x`` in place (``scratch`` of x's size): no array made per sample."""
-    n = x.size
-    for i in range(n):
-        total = 0.0
-        for k in range(n):
-            total += phi[i, k] * x[k]
-        scratch[i] = total
-    x[:] = scratch
+def _forced(design: FloatArray, first: int, phi: FloatArray, now: FloatArray,
+            following: FloatArray, u: FloatArray) -> int:  # fmt: skip
+    """A block's forced states in ``design``'s columns from ``first`` (``x[k] = phi x[k-1] +
+    now u[k-1] + following u[k]``, nothing before the window); return the next column. The
+    blocks are 2x2 or 1x1: their states are scalars here, not arrays (a call a sample)."""
+    previous = 0.0
+    if phi.shape[0] == 1:
+        a, b0, b1, x = phi[0, 0], now[0], following[0], 0.0
+        for k in range(u.size):
+            x = a * x + b0 * previous + b1 * u[k]
+            design[k, first] = x
+            previous = u[k]
+        return first + 1
+    a, b, c, d = phi[0, 0], phi[0, 1], phi[1, 0], phi[1, 1]
+    x0 = x1 = 0.0
+    for k in range(u.size):
+        x0, x1 = (
+            a * x0 + b * x1 + now[0] * previous + following[0] * u[k],
+            c * x0 + d * x1 + now[1] * previous + following[1] * u[k],
+        )
+        design[k, first] = x0
+        design[k, first + 1] = x1
+        previous = u[k]
+    return first + 2
 
 
 @compiled
 def _free(design: FloatArray, column: int, phi: FloatArray, frames: int) -> int:
-    """The free responses ``x[k] = phi^k e_j`` of a block, state ``i`` of start ``j`` in
-    column ``column + j * n + i``; return the next column."""
-    n: int = phi.shape[0]
-    x, scratch = np.zeros(n), np.zeros(n)
-    for j in range(n):
-        x[:] = 0.0
-        x[j] = 1.0
+    """The free responses ``x[k] = phi^k e_j`` of a 2x2 or 1x1 block, state ``i`` of start
+    ``j`` in column ``column + j * n + i``; return the next column."""
+    if phi.shape[0] == 1:
+        x = 1.0
         for k in range(frames):
-            for i in range(n):
-                design[k, column + j * n + i] = x[i]
-            _step(phi, x, scratch)
-    return column + n * n
+            design[k, column] = x
+            x *= phi[0, 0]
+        return column + 1
+    a, b, c, d = phi[0, 0], phi[0, 1], phi[1, 0], phi[1, 1]
+    for j in range(2):
+        x0, x1 = (1.0, 0.0) if j == 0 else (0.0, 1.0)
+        for k in range(frames):
+            design[k, column + 2 * j] = x0
+            design[k, column + 2 * j + 1] = x1
+            x0, x1 = a * x0 + b * x1, c * x0 + d * x1
+    return column + 4
 
 
 @compiled
@@ -139,23 +158,6 @@ def residual(x: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray,
     coefficients = np.linalg.lstsq(kept, target, rcond=rcond)[0]
     out: FloatArray = kept @ coefficients - target
     return out
-
-
-@compiled
-def _forced(design: FloatArray, first: int, phi: FloatArray, now: FloatArray,
-            following: FloatArray, u: FloatArray) -> int:  # fmt: skip
-    """A block's forced states in ``design``'s columns from ``first`` (``x[k] = phi x[k-1] +
-    now u[k-1] + following u[k]``, nothing before the window); return the next column."""
-    n: int = phi.shape[0]
-    x, scratch = np.zeros(n), np.zeros(n)
-    previous = 0.0
-    for k in range(u.size):
-        _step(phi, x, scratch)
-        for i in range(n):
-            x[i] += now[i] * previous + following[i] * u[k]
-            design[k, first + i] = x[i]
-        previous = u[k]
-    return first + n
 
 
 @compiled
