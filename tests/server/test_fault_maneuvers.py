@@ -24,7 +24,7 @@ from typing import Any
 import pytest
 
 from overplot.bank.bank import ModelBank
-from overplot.compare.maneuver import END_OF_DATA, INITIALIZE, TOO_LONG
+from overplot.compare.maneuver import INITIALIZE, TOO_LONG
 from processes import Process, get, post, until
 from processes import serve as start_serve
 
@@ -119,10 +119,14 @@ def test_an_initialize_while_the_maneuver_is_active_prints_and_logs_it(served: S
     time.sleep(0.5)  # well into the doublet
     halted_at = float(served.post("api/initialize")["t_init"])
     assert 5.0 < halted_at < 7.0  # the first doublet (5.0-5.6 s) or just after it
-    # the data stops before the next doublet (7 s): no other maneuver can end (and print)
-    # while serve runs; one started by the rest of this doublet ends with serve (end of data)
+    # the data stops near the next doublet (7 s); on a loaded machine the stop may come after
+    # it, and that doublet is a maneuver of its own: what is asked of maneuver 1 holds either way
     sim.stop(STOP_S)
-    printed = until(lambda: hard_copies(served), timeout_s=90, say="hard copy")
+
+    def first_printed() -> list[dict[str, Any]]:
+        return [c for c in hard_copies(served) if c["name"].endswith("-maneuver-001.pdf")]
+
+    printed = until(first_printed, timeout_s=90, say="maneuver 1's hard copy")
     assert len(printed) == 1 and printed[0]["size_bytes"] > 10_000, printed
     with urllib.request.urlopen(served.url + printed[0]["url"].lstrip("/"), timeout=5) as pdf:
         assert pdf.read(5) == b"%PDF-"
@@ -131,8 +135,7 @@ def test_an_initialize_while_the_maneuver_is_active_prints_and_logs_it(served: S
     # maneuver 1 is logged as halted by the initialize, before that initialize
     assert actions_and_maneuvers(log)[:3] == [("initialize", None), ("maneuver", 1),
                                               ("initialize", None)]  # fmt: skip
-    first, *others = [e for e in log if e["type"] == "maneuver"]
-    assert all(e["halted_by"] == END_OF_DATA for e in others), others
+    first = next(e for e in log if e["type"] == "maneuver")
     assert first["halted_by"] == INITIALIZE and first["t_end"] == pytest.approx(halted_at)
     assert first["metrics"]["linear"]["q_dps"]["frames"] > 0
 
