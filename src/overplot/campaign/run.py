@@ -76,8 +76,11 @@ def run_flights(
         }
         done: dict[str, FlightRun] = {}
         for future in as_completed(futures):  # type: ignore[no-untyped-call]
-            name = futures[future]
+            # Released as soon as taken: a worker keeps a task's result while a client holds
+            # its future, so holding them all kept every flight's rows in the workers' memory.
+            name = futures.pop(future)
             done[name] = future.result()
+            del future
             if on_done is not None:
                 on_done(name)
     finally:
