@@ -22,7 +22,9 @@ def test_the_fits_real_pole_is_the_roll_mode(tau_s: float) -> None:
     assert (found.input, found.channel) == ("aileron_deg", "p_dps")
     mode = found.modes["flight"]
     assert mode.pole_radps is not None
-    assert 1.0 / mode.pole_radps == pytest.approx(tau_s, rel=0.02)
+    # the fitted pole against the simulated system's own, as scipy computes it (-1/tau)
+    (true_pole,) = roll.poles
+    assert mode.pole_radps == pytest.approx(-true_pole.real, rel=0.02)
     assert mode.wn_radps == pytest.approx(wn, rel=0.02)
     assert mode.zeta == pytest.approx(zeta, abs=0.02)
 
