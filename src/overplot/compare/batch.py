@@ -1,12 +1,12 @@
 """The batch path: a whole flight at once, with the live path's results (``compare.replay``,
 the reference: the same predictions to rounding, events, maneuvers, metrics and verdicts).
 
-What the live engine decides frame by frame is found per initialize from arrays, with the
-same rules (``replay.at_trim`` for the trim, ``maneuver.any_moving``, ``too_long`` and
-``gone_quiet`` for a maneuver's start and end); each segment's linear predictions are one
-lifted batch simulation (``lti.simulate``); the detectors (``compare.batch_events``) are the
-live ones, fed only the ticks where their conditions can change; the metrics are the live
-ones' over arrays, in one compiled pass (``compare.batch_scores``).
+What the live engine decides frame by frame is found per initialize with the same rules
+(``replay.at_trim`` for the trim over the flight's arrays; a maneuver's start and end and the
+next initialize by one compiled walk of the ticks, ``batch_decisions``); each segment's
+linear predictions are one lifted batch simulation (``lti.simulate``); the detectors
+(``compare.batch_events``) are the live ones, fed only the ticks where their conditions can
+change; the metrics are the live ones' over arrays, in one compiled pass (``compare.batch_scores``).
 
 A flight the batch path does not cover (frames out of order or repeated, a new stream, a gap
 the live session would bridge or be lost in, more than one schema, a model input the flight
@@ -23,8 +23,9 @@ from typing import Any
 import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES
+from overplot.compare.batch_decisions import REASONS, decide_segment
 from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
-from overplot.compare.batch_rules import at_ticks, maneuver_spans, trimmed_frames
+from overplot.compare.batch_rules import at_ticks, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
@@ -32,7 +33,6 @@ from overplot.compare.maneuver import (
     END_OF_DATA,
     MAX_MANEUVER_S,
     Maneuver,
-    any_moving,
 )
 from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
@@ -47,7 +47,6 @@ from overplot.lti.statespace import FloatArray
 from overplot.telemetry.frame import Frame
 
 INIT_WINDOW_S = 0.5  # replay's initialize: the mean over the half second up to the frame
-FIRST_TICKS = 1024  # a segment's first look ahead, 25.6 s at 40 Hz (doubled until its end)
 
 
 class NotBatchableError(Exception):
@@ -144,7 +143,7 @@ def batch_replay(
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
         window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
         trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
-        segment = _decide(session, flight, columns, trimmed, k0, trim, count, max_maneuver_s)
+        segment = _decide(session, flight, trimmed, k0, trim, count, max_maneuver_s)
         segment.surface_noise = {  # ``detection.surface_noise`` of the window's frames
             s: PositionNoise.of(window[trim_names.index(s)].tolist() if s in trim_names else [])
             for s in session.rate_surfaces
@@ -180,7 +179,6 @@ class _Segment:
 def _decide(
     session: ComparisonSession,
     flight: FlightArrays,
-    columns: Mapping[str, FloatArray],
     trimmed: np.ndarray[Any, np.dtype[np.bool_]],
     k0: int,
     trim: Mapping[str, float],
@@ -195,50 +193,26 @@ def _decide(
         return _Segment(
             t_init, np.zeros(0), empty, dict(trim), [], [], -1, np.zeros((0, len(flight.names)))
         )
-    quiet_s = session.maneuvers.quiet_s
     triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
     watched = [c for c in triggers if c in trim]  # the decision's channels
-    n = FIRST_TICKS
-    while True:
-        # every channel at once: the segment's values are a prefix of these ticks' (the
-        # same arithmetic a sample), read once instead of again for the ticks kept
-        ticks, values = at_ticks(t, flight.values, t_init, dt, k0, n)
-        delta = {c: values[:, flight.names.index(c)] - trim[c] for c in watched}
-        moving = np.broadcast_to(
-            np.asarray(any_moving(delta, DEFAULT_THRESHOLDS), dtype=bool), ticks.shape
-        )
-        spans, reasons = maneuver_spans(ticks, moving, quiet_s, max_s)
-        # the last tick each frame after the initialize processed
-        reach = int(np.searchsorted(t, ticks[-1] + 1e-9, side="right")) + 1 if ticks.size else 0
-        frames = np.arange(k0 + 1, min(len(t), max(reach, k0 + 1)))
-        last = np.searchsorted(ticks, t[frames] + 1e-9, side="right") - 1
-        inside = np.zeros(ticks.size + 1, dtype=np.int64)
-        for s, e in spans:
-            inside[s] += 1
-            inside[min(e, ticks.size)] -= 1
-        busy = np.cumsum(inside)[np.maximum(last, 0)] > 0
-        ended = last >= spans[0][1] if spans else np.zeros(last.size, dtype=bool)
-        whole = ticks.size < n  # the ticks reach the end of the data
-        ok = trimmed[frames] & ended & ~busy & ((last < ticks.size - 1) | whole)
-        if ok.any() or whole:
-            break
-        n *= 2
-    next_init = int(frames[np.argmax(ok)]) if np.any(ok) else -1
-    end = int(last[np.argmax(ok)]) + 1 if np.any(ok) else ticks.size
+    size, next_init, found = decide_segment(
+        t, flight.values, np.array([flight.names.index(c) for c in watched], dtype=np.int64),
+        np.array([trim[c] for c in watched]),
+        np.array([DEFAULT_THRESHOLDS.get(c, math.inf) for c in watched]),
+        trimmed, k0, dt, session.maneuvers.quiet_s, max_s,
+    )  # fmt: skip
+    # the segment's ticks, every channel at once (the same arithmetic a sample)
+    ticks, values = at_ticks(t, flight.values, t_init, dt, k0, size)
     maneuvers: list[Maneuver] = []
-    kept: list[tuple[int, int]] = []
-    for (s, e), why in zip(spans, reasons, strict=True):
-        if s >= end:
-            break
+    for s, e, why in found.tolist():
         number = count + len(maneuvers) + 1
-        if e < end:
-            maneuvers.append(Maneuver(number, float(ticks[s]), float(ticks[e]), why))
+        if e < size:
+            maneuvers.append(Maneuver(number, float(ticks[s]), float(ticks[e]), REASONS[why]))
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
-        kept.append((s, min(e, end)))
-    values = values[:end]
+    kept = [(s, e) for s, e, _ in found.tolist()]
     cut = {c: values[:, i] for i, c in enumerate(flight.names)}
-    return _Segment(t_init, ticks[:end], cut, dict(trim), maneuvers, kept, next_init, values)
+    return _Segment(t_init, ticks, cut, dict(trim), maneuvers, kept, next_init, values)
 
 
 def _assemble(

@@ -1,16 +1,14 @@
 """The engine's decisions over a whole flight's arrays, by the live rules themselves: when
-the aircraft is trimmed (``TrimWatcher``'s rule, on ``replay.at_trim``) and where each
-maneuver starts and ends (``ManeuverTracker.update``'s, on ``maneuver.too_long`` and
-``gone_quiet``), and what the session sees at each tick (``at_ticks``)."""
+the aircraft is trimmed (``TrimWatcher``'s rule, on ``replay.at_trim``) and what the session
+sees at each tick (``at_ticks``); where each maneuver starts and ends and the next initialize
+comes is ``batch_decisions.decide_segment``'s compiled walk."""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from overplot.compare.maneuver import END_OF_DATA, QUIET, TOO_LONG, gone_quiet, too_long
 from overplot.lti.statespace import FloatArray
 
 
@@ -22,44 +20,6 @@ def trimmed_frames(
     starts = q & ~np.concatenate(([False], q[:-1]))
     first = np.maximum.accumulate(np.where(starts, np.arange(t.size), 0))
     return q & (t - t[first] >= quiet_s)
-
-
-def maneuver_spans(
-    ticks: FloatArray, moving: np.ndarray[Any, np.dtype[np.bool_]], quiet_s: float, max_s: float
-) -> tuple[list[tuple[int, int]], list[str]]:
-    """``ManeuverTracker.update`` over a segment's ticks, armed from the first: each
-    maneuver's start and ending tick (``ticks.size`` and beyond: still open), and why."""
-    size = ticks.size
-    last_input = np.maximum.accumulate(np.where(moving, np.arange(size), -1))
-    spans: list[tuple[int, int]] = []
-    reasons: list[str] = []
-    pos, held = 0, False
-    while pos < size:
-        if held:  # closed as too long with the input held: wait for the controls to centre
-            free = np.flatnonzero(~moving[pos:])
-            if not free.size:
-                break
-            pos += int(free[0]) + 1
-            held = False
-        starts = np.flatnonzero(moving[pos:])
-        if not starts.size:
-            break
-        s = pos + int(starts[0])
-        stop = min(size, s + 2 + math.ceil(max_s / (ticks[1] - ticks[0] if size > 1 else 1)))
-        after = np.arange(s + 1, stop)
-        long = too_long(ticks[after] - ticks[s], max_s)
-        quiet = gone_quiet(ticks[after] - ticks[last_input[after]], quiet_s)
-        hit = np.flatnonzero(long | quiet)
-        if not hit.size:
-            spans.append((s, size + 1))
-            reasons.append(END_OF_DATA)
-            break
-        e = int(after[hit[0]])
-        spans.append((s, e))
-        reasons.append(TOO_LONG if long[hit[0]] else QUIET)
-        held = bool(long[hit[0]] and moving[e])
-        pos = e + 1
-    return spans, reasons
 
 
 def at_ticks(

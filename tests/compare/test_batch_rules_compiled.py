@@ -1,0 +1,118 @@
+"""The compiled walk of an initialize's decisions (``batch_decisions.decide_segment``) against
+the live rules themselves: ``ManeuverTracker.update`` stepped over the ticks ``at_ticks``
+interpolates, and the next initialize taken on the first trimmed frame with a maneuver ended
+and none open, on random flights (frames off the tick grid, initializes at odd frames,
+inputs held too long, flights ending inside a maneuver, an initialize on the last frame)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from overplot.channels import MANEUVER_QUIET_S
+from overplot.compare.batch_decisions import REASONS, decide_segment, tick_at
+from overplot.compare.batch_rules import at_ticks
+from overplot.compare.maneuver import DEFAULT_THRESHOLDS, ManeuverTracker
+
+DT_S = 0.025
+NAMES = ("stick_pitch_in", "pedal_in", "alpha_deg")
+WATCHED = ("stick_pitch_in", "pedal_in")
+
+
+def live(
+    t: np.ndarray,
+    values: np.ndarray,
+    trim: dict[str, float],
+    trimmed: np.ndarray,
+    first: int,
+    max_s: float,
+) -> tuple[int, int, list[list[int]]]:
+    """The engine's decisions after an initialize at frame ``first``, by the live tracker."""
+    if first == t.size - 1:  # initialized on the last frame: no tick follows
+        return 0, -1, []
+    ticks, at = at_ticks(t, values, float(t[first]), DT_S, first, 4 * t.size + 8)
+    tracker = ManeuverTracker(quiet_s=MANEUVER_QUIET_S, max_s=max_s)
+    tracker.arm(float(t[first]))
+    spans: list[list[int]] = []
+    k, ended = 0, False
+    for f in range(first + 1, t.size):
+        while k < ticks.size and ticks[k] <= t[f] + 1e-9:
+            inputs = {c: float(at[k, NAMES.index(c)]) - trim[c] for c in WATCHED}
+            started, finished = tracker.update(float(ticks[k]), inputs)
+            if finished is not None:
+                spans[-1][1:] = [k, REASONS.index(finished.halted_by)]
+                ended = True
+            if started is not None:
+                spans.append([k, -1, -1])
+            k += 1
+        if trimmed[f] and ended and tracker.current is None:
+            return k, f, spans
+    if tracker.current is not None:
+        spans[-1][1:] = [k, REASONS.index("end of data")]
+    return k, -1, spans
+
+
+def compiled(t, values, trim, trimmed, first, max_s):  # type: ignore[no-untyped-def]
+    size, next_init, spans = decide_segment(
+        t, values, np.array([NAMES.index(c) for c in WATCHED], dtype=np.int64),
+        np.array([trim[c] for c in WATCHED]),
+        np.array([DEFAULT_THRESHOLDS[c] for c in WATCHED]),
+        trimmed, first, DT_S, MANEUVER_QUIET_S, max_s,
+    )  # fmt: skip
+    return size, next_init, spans.tolist()
+
+
+def random_flight(rng: np.random.Generator, on_grid: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Quiet stretches and pulses (some held past the maximum length), the last one maybe
+    running to the end of the data; frames on the 40 Hz grid or jittered off it."""
+    n = int(rng.integers(200, 1200))
+    steps = np.full(n - 1, DT_S) if on_grid else DT_S * rng.uniform(0.55, 1.45, n - 1)
+    t = np.round(12.3 + np.concatenate(([0.0], np.cumsum(steps))), 9)
+    values = rng.normal(0.0, 0.02, (n, len(NAMES)))
+    k = int(rng.integers(0, 60))
+    while k < n:
+        length = int(rng.integers(1, 300))
+        column = int(rng.integers(0, 2))
+        values[k : k + length, column] += rng.choice([-1.0, 1.0]) * rng.uniform(0.05, 0.6)
+        k += length + int(rng.integers(0, 250))
+    return t, values
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_walk_decides_as_the_live_tracker(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    t, values = random_flight(rng, on_grid=seed % 3 == 0)
+    trimmed = rng.random(t.size) < rng.uniform(0.05, 0.9)
+    trim = {c: float(rng.normal(0.0, 0.02)) for c in WATCHED}
+    max_s = float(rng.choice([1.0, 2.5, 120.0]))
+    for first in {0, int(rng.integers(0, t.size)), int(rng.integers(0, t.size)), t.size - 1}:
+        got = compiled(t, values, trim, trimmed, first, max_s)
+        assert got == live(t, values, trim, trimmed, first, max_s), first
+
+
+def test_a_flight_ending_inside_a_held_maneuver() -> None:
+    t = np.round(np.arange(400) * DT_S, 9)
+    values = np.zeros((t.size, len(NAMES)))
+    values[50:, 0] = 0.5  # held to the end: closed too long, never another while held
+    trimmed = np.ones(t.size, dtype=bool)
+    trim = dict.fromkeys(WATCHED, 0.0)
+    got = compiled(t, values, trim, trimmed, 0, 2.0)
+    assert got == live(t, values, trim, trimmed, 0, 2.0)
+    size, next_init, spans = got
+    assert spans == [[50, 130, REASONS.index("too long")]]  # 2 s = 80 ticks
+    assert next_init == 130 and size == 131  # tick 130 is processed by frame 130
+    values[300:, 0] = 0.0  # centred: a new one may start, and it runs to the end
+    values[320:, 1] = -0.3
+    got = compiled(t, values, trim, ~np.ones(t.size, dtype=bool), 0, 2.0)
+    assert got == live(t, values, trim, ~np.ones(t.size, dtype=bool), 0, 2.0)
+    assert got[2][-1] == [320, 400, REASONS.index("end of data")]
+
+
+def test_the_ticks_round_as_numpy_does() -> None:
+    rng = np.random.default_rng(7)
+    t_init = rng.uniform(0.0, 1e5, 2000)
+    k = rng.integers(0, 200_000, 2000)
+    dt = rng.choice([0.025, 0.01, 1 / 60, 0.02])
+    want = np.round(t_init + k * dt, 9)
+    got = np.array([tick_at(float(a), int(b), float(dt)) for a, b in zip(t_init, k, strict=True)])
+    assert np.array_equal(got, want)
