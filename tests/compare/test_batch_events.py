@@ -6,6 +6,7 @@ import pytest
 
 from overplot.compare.batch_events import span_events
 from overplot.compare.detectors import Event, SpanDetector, divergence, position_limit
+from overplot.compare.saturation import PositionNoise
 from overplot.lti.card import SurfaceLimits
 
 DT_S = 0.025
@@ -71,3 +72,19 @@ def test_resets_are_a_fresh_detector_per_segment(seed: int) -> None:
     got = span_events(make("divergence"), ticks, active, starts)
     assert [(i, e.to_dict()) for i, e in got] == [(i, e.to_dict()) for i, e in want]
     assert len(want) > 10
+
+
+@pytest.mark.parametrize("samples", [1, 2, 3, 4, 21, 200])
+def test_position_noise_rows_is_of_each_row(samples: int) -> None:
+    """The surfaces' trim-window noise as rows equals ``PositionNoise.of`` of each row: white
+    noise, quantized positions, a still surface, a NaN sample, a row all NaN."""
+    rng = np.random.default_rng(samples)
+    rows = rng.normal(0.0, 0.03, (12, samples)) + rng.uniform(-5.0, 5.0, (12, 1))
+    rows[1:4] = np.round(rows[1:4] / 0.05) * 0.05  # quantized to 0.05 deg
+    rows[4] = 1.5  # still: no step at all
+    rows[5, samples // 2] = np.nan
+    rows[6] = np.nan
+    got = PositionNoise.rows(rows)
+    assert got == [PositionNoise.of(row.tolist()) for row in rows]
+    if samples >= 21:
+        assert got[1].lsb == pytest.approx(0.05) and got[4] == PositionNoise(0.0, 0.0)

@@ -144,19 +144,25 @@ def batch_replay(
         window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
         trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
         segment = _decide(session, flight, trimmed, k0, trim, count, max_maneuver_s)
-        segment.surface_noise = {  # ``detection.surface_noise`` of the window's frames
-            s: PositionNoise.of(window[trim_names.index(s)].tolist() if s in trim_names else [])
-            for s in session.rate_surfaces
-        }
         windows.append(window)
         count += len(segment.maneuvers)
         segments.append(segment)
         k0 = segment.next_init
+    surfaces = [s for s in session.rate_surfaces if s in trim_names]
+    at_surface = [trim_names.index(s) for s in surfaces]
     for size in {w.shape[1] for w in windows}:  # the noise of windows alike in one call
         alike = [k for k, w in enumerate(windows) if w.shape[1] == size]
-        noise = noise_rms_rows(np.vstack([windows[k] for k in alike])).reshape(len(alike), -1)
-        for k, row in zip(alike, noise.tolist(), strict=True):
+        stacked = np.stack([windows[k] for k in alike])  # (windows, channels, samples)
+        noise = noise_rms_rows(stacked.reshape(-1, size)).reshape(len(alike), -1)
+        # ``detection.surface_noise`` of the windows' frames, a surface a row
+        position = PositionNoise.rows(stacked[:, at_surface].reshape(-1, size))
+        each = len(surfaces)
+        for i, (k, row) in enumerate(zip(alike, noise.tolist(), strict=True)):
             segments[k].noise = dict(zip(trim_names, row, strict=True))
+            got = dict(zip(surfaces, position[i * each : (i + 1) * each], strict=True))
+            segments[k].surface_noise = {
+                s: got.get(s, PositionNoise()) for s in session.rate_surfaces
+            }
     return _assemble(session, cards, stepped, flight, segments)
 
 

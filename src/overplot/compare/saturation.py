@@ -31,6 +31,7 @@ import numpy as np
 
 from overplot.compare.detectors import Event
 from overplot.lti.card import SurfaceLimits
+from overplot.lti.statespace import FloatArray
 
 # The events of a prediction past a limit the measured surface sat on: over the limit's own
 # event's span, which is shaded already; their words are what they add.
@@ -59,6 +60,26 @@ class PositionNoise:
         d = np.diff(x)
         steps = np.abs(d[np.abs(d) > 1e-12])
         return cls(float(np.std(d) / math.sqrt(2.0)), float(steps.min()) if steps.size else 0.0)
+
+    @classmethod
+    def rows(cls, windows: FloatArray) -> list[PositionNoise]:
+        """``of`` each row of ``windows`` (rows, samples), the rows without a NaN at once:
+        ``np.std`` of a row's differences reduces it as of one trace (the same sums), the
+        smallest step the least nonzero difference."""
+        x = np.asarray(windows, dtype=np.float64)
+        whole: list[bool] = np.all(np.isfinite(x), axis=1).tolist()
+        out = [cls() if whole[k] else cls.of(x[k].tolist()) for k in range(x.shape[0])]
+        kept = [k for k, w in enumerate(whole) if w]
+        if x.shape[1] < 3 or not kept:
+            return out
+        d = np.diff(x[kept], axis=1)
+        sigma = np.std(d, axis=1) / math.sqrt(2.0)
+        size = np.abs(d)
+        least = np.where(size > 1e-12, size, np.inf).min(axis=1)
+        lsb = np.where(np.isfinite(least), least, 0.0)
+        for k, a, b in zip(kept, sigma.tolist(), lsb.tolist(), strict=True):
+            out[k] = cls(a, b)
+        return out
 
 
 def limit_step_threshold(rate_limit_dps: float, dt_s: float, noise: PositionNoise) -> float | None:
