@@ -172,12 +172,11 @@ class _Segment:
 
     t_init: float
     ticks: FloatArray
-    measured: dict[str, FloatArray]
     trim: dict[str, float]
     maneuvers: list[Maneuver]
     spans: list[tuple[int, int]]  # each maneuver's first tick and its ending tick (excluded)
     next_init: int  # the frame of the next initialize (-1: none)
-    values: FloatArray  # every channel at the ticks (ticks, channels): ``measured``'s columns
+    values: FloatArray  # every channel at the ticks (ticks, channels)
     noise: dict[str, float] = field(default_factory=dict)
     surface_noise: dict[str, Any] = field(default_factory=dict)
 
@@ -195,10 +194,7 @@ def _decide(
     t, dt = flight.t_s, session.dt_s
     t_init = float(t[k0])
     if k0 == len(t) - 1:  # initialized on the last frame: no tick follows
-        empty = {c: np.zeros(0) for c in flight.names}
-        return _Segment(
-            t_init, np.zeros(0), empty, dict(trim), [], [], -1, np.zeros((0, len(flight.names)))
-        )
+        return _Segment(t_init, np.zeros(0), dict(trim), [], [], -1, flight.values[:0])
     triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
     watched = [c for c in triggers if c in trim]  # the decision's channels
     size, next_init, found = decide_segment(
@@ -217,8 +213,7 @@ def _decide(
         else:  # open at the end of the data
             maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
     kept = [(s, e) for s, e, _ in found.tolist()]
-    cut = {c: values[:, i] for i, c in enumerate(flight.names)}
-    return _Segment(t_init, ticks, cut, dict(trim), maneuvers, kept, next_init, values)
+    return _Segment(t_init, ticks, dict(trim), maneuvers, kept, next_init, values)
 
 
 def _assemble(
@@ -228,75 +223,67 @@ def _assemble(
     flight: FlightArrays,
     segments: list[_Segment],
 ) -> BatchRun:
-    """Predictions, events and metrics of every segment, put together as the live run's."""
-    nan = math.nan
-    channels, sources = session.channels, session.sources
-    flight_channels = session.flight_channels
-    parts_t, parts_n = [], []
-    parts_flight: dict[str, list[FloatArray]] = {c: [] for c in flight_channels}
-    parts_pred: dict[str, dict[str, list[FloatArray]]] = {
-        s: {c: [] for c in channels} for s in sources
-    }
-    events: list[Event] = []
-    maneuvers: list[Maneuver] = []
-    spans: list[tuple[int, int]] = []
-    offset = 0
-    deltas = [{c: seg.measured[c] - seg.trim[c] for c in seg.trim} for seg in segments]
-    outputs = {  # every segment of a card in one lifted run
-        axis: simulate_segments(
-            card.model,
-            [np.column_stack([d[i] for i in card.model.inputs]) for d in deltas],
-            deadbands=card.deadbands,
-        )
-        for axis, card in cards.items()
-    }
-    every: list[dict[str, dict[str, FloatArray]]] = []
-    for index, (seg, delta) in enumerate(zip(segments, deltas, strict=True)):
-        size = seg.ticks.size
-        predicted: dict[str, dict[str, FloatArray]] = {}
-        for axis, card in cards.items():
-            y = outputs[axis][index]
-            out = predicted.setdefault("linear", {})
-            out.update({c: y[:, i] for i, c in enumerate(card.model.outputs)})
-        for predictor in stepped:
-            predicted.setdefault(predictor.source, {}).update(_stepped(predictor, seg, delta))
-        every.append(predicted)
-        number = np.zeros(size, dtype=np.int64)
-        for m, (s, e) in zip(seg.maneuvers, seg.spans, strict=True):
-            number[s:e] = m.number
-        maneuvers += seg.maneuvers
-        spans += [(offset + s, offset + e) for s, e in seg.spans]
-        offset += size
-        parts_t.append(seg.ticks)
-        parts_n.append(number)
-        for c in flight_channels:
-            parts_flight[c].append(delta.get(c, np.full(size, nan)))
-        for source in sources:
-            for c in channels:
-                got = predicted.get(source, {})
-                parts_pred[source][c].append(got.get(c, np.full(size, nan)))
-    cat = _concatenate
+    """Predictions, events and metrics of every segment, put together as the live run's:
+    whole-flight arrays, each segment a slice of them."""
+    channels = session.channels
+    sizes = [seg.ticks.size for seg in segments]
+    starts = np.cumsum([0, *sizes[:-1]]).tolist()
+    cuts = [slice(a, a + n) for a, n in zip(starts, sizes, strict=True)]
+    total = sum(sizes)
+    t = _concatenate([seg.ticks for seg in segments])
     # every channel in one copy, not one a channel: rows of (channels, ticks), contiguous
     rows = np.concatenate([seg.values.T for seg in segments], axis=1) if segments else None
-    flight_delta = {c: cat(v) for c, v in parts_flight.items()}
-    flight_pred = {s: {c: cat(v) for c, v in per.items()} for s, per in parts_pred.items()}
-    starts = np.cumsum([0] + [seg.ticks.size for seg in segments[:-1]]).tolist()
+    measured = dict(
+        zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
+    )
+    names = list(segments[0].trim) if segments else []  # every segment trims the same channels
+    trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
+    # measured minus trim: each segment's trim repeated over its ticks (the same subtraction)
+    offsets = np.repeat(trims, sizes, axis=0).T
+    delta = {c: measured[c] - offsets[i] for i, c in enumerate(names)}
+    predicted: dict[str, dict[str, FloatArray]] = {}
+    for card in cards.values():  # every segment of a card in one lifted run
+        u = np.column_stack([delta[i] for i in card.model.inputs])
+        y = simulate_segments(card.model, [u[cut] for cut in cuts], deadbands=card.deadbands)
+        whole = np.concatenate(y) if y else np.zeros((0, len(card.model.outputs)))
+        predicted.setdefault("linear", {}).update(
+            {c: whole[:, i] for i, c in enumerate(card.model.outputs)}
+        )
+    for predictor in stepped:
+        parts = [_stepped(predictor, seg.trim, {c: v[cut] for c, v in delta.items()})
+                 for seg, cut in zip(segments, cuts, strict=True)]  # fmt: skip
+        predicted[predictor.source] = {
+            c: _concatenate([p[c] for p in parts]) for c in predictor.outputs
+        }
+    nan = np.full(total, math.nan)
+    flight_delta = {c: delta.get(c, nan) for c in session.flight_channels}
+    flight_pred = {
+        s: {c: predicted.get(s, {}).get(c, nan) for c in channels} for s in session.sources
+    }
+    number = np.zeros(total, dtype=np.int64)
+    maneuvers: list[Maneuver] = []
+    spans: list[tuple[int, int]] = []
+    for a, seg in zip(starts, segments, strict=True):
+        for m, (s, e) in zip(seg.maneuvers, seg.spans, strict=True):
+            number[a + s : a + e] = m.number
+            spans.append((a + s, a + e))
+        maneuvers += seg.maneuvers
+    events: list[Event] = []
     if segments:  # the divergences of every segment at once, then each one's surfaces
-        have = (deltas[0], every[0])  # the channels and predictions every segment has
         diverged = flight_divergences(
-            session, cat(parts_t),
-            {c: flight_delta[c] for c in flight_channels if c in have[0]},
-            {s: {c: flight_pred[s][c] for c in per if c in channels} for s, per in have[1].items()},
+            session, t, {c: flight_delta[c] for c in session.flight_channels if c in delta},
+            {s: {c: v for c, v in per.items() if c in channels} for s, per in predicted.items()},
             starts, [s for s, _ in spans], [seg.noise for seg in segments],
         )  # fmt: skip
         index_of = np.searchsorted(starts, [i for i, _, _ in diverged], side="right") - 1
         per_segment: list[list[tuple[int, int, Event]]] = [[] for _ in segments]
         for k, (i, sub, event) in zip(index_of.tolist(), diverged, strict=True):
             per_segment[k].append((i - starts[k], sub, event))
-    for k, seg in enumerate(segments):
+    for k, (seg, cut) in enumerate(zip(segments, cuts, strict=True)):
+        at = {s: {c: v[cut] for c, v in per.items()} for s, per in predicted.items()}
         events += segment_events(
             session,
-            SegmentTicks(seg.ticks, seg.measured, every[k], seg.trim),
+            SegmentTicks(seg.ticks, {c: v[cut] for c, v in measured.items()}, at, seg.trim),
             seg.noise,
             seg.surface_noise,
             per_segment[k],
@@ -306,12 +293,10 @@ def _assemble(
         events=events,
         maneuvers=maneuvers,
         initializations=[seg.t_init for seg in segments],
-        t_s=cat(parts_t),
-        number=np.concatenate(parts_n) if parts_n else np.zeros(0, dtype=np.int64),
+        t_s=t,
+        number=number,
         flight=flight_delta,
-        measured=dict(
-            zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
-        ),
+        measured=measured,
         predicted=flight_pred,
         spans=spans,
         dt_s=session.dt_s,
@@ -321,10 +306,10 @@ def _assemble(
 
 
 def _stepped(
-    predictor: Predictor, seg: _Segment, delta: Mapping[str, FloatArray]
+    predictor: Predictor, trim: Mapping[str, float], delta: Mapping[str, FloatArray]
 ) -> dict[str, FloatArray]:
     """A predictor with no batch form, stepped over a segment's ticks as the session does."""
-    predictor.reset(seg.trim)
+    predictor.reset(trim)
     columns = [delta[name].tolist() for name in predictor.inputs]
     rows = [
         predictor.step(dict(zip(predictor.inputs, values, strict=True)))
