@@ -11,7 +11,7 @@ import pytest
 
 from overplot.channels import MANEUVER_QUIET_S
 from overplot.compare.batch_decisions import REASONS, decide_segment, tick_at
-from overplot.compare.batch_rules import at_ticks
+from overplot.compare.batch_rules import at_ticks, segment_ticks
 from overplot.compare.maneuver import DEFAULT_THRESHOLDS, ManeuverTracker
 
 DT_S = 0.025
@@ -30,7 +30,7 @@ def live(
     """The engine's decisions after an initialize at frame ``first``, by the live tracker."""
     if first == t.size - 1:  # initialized on the last frame: no tick follows
         return 0, -1, []
-    ticks, at = at_ticks(t, values, float(t[first]), DT_S, first, 4 * t.size + 8)
+    ticks, at = at_ticks(t, values, first, DT_S, 4 * t.size + 8)
     tracker = ManeuverTracker(quiet_s=MANEUVER_QUIET_S, max_s=max_s)
     tracker.arm(float(t[first]))
     spans: list[list[int]] = []
@@ -116,3 +116,32 @@ def test_the_ticks_round_as_numpy_does() -> None:
     want = np.round(t_init + k * dt, 9)
     got = np.array([tick_at(float(a), int(b), float(dt)) for a, b in zip(t_init, k, strict=True)])
     assert np.array_equal(got, want)
+
+
+def scalar_ticks(t: np.ndarray, values: np.ndarray, first: int, n: int) -> np.ndarray:
+    """The session's ticks one at a time: the first frame after the initialize reaching the
+    tick (within 1e-9), the channels interpolated from the frame before unless on it."""
+    out = []
+    for k in range(n):
+        tick = float(np.round(t[first] + k * DT_S, 9))
+        j = first + 1
+        while t[j] + 1e-9 < tick:
+            j += 1
+        if abs(t[j] - tick) < 1e-9:
+            out.append([tick, *values[j]])
+        else:
+            w = (tick - t[j - 1]) / (t[j] - t[j - 1])
+            out.append([tick, *(values[j - 1] + w * (values[j] - values[j - 1]))])
+    return np.array(out).reshape(n, 1 + values.shape[1])
+
+
+@pytest.mark.parametrize("on_grid", [True, False])
+def test_every_segments_ticks_at_once_are_each_ones(on_grid: bool) -> None:
+    rng = np.random.default_rng(3)
+    t, values = random_flight(rng, on_grid=on_grid)
+    firsts = np.sort(rng.choice(t.size - 1, 6, replace=False))
+    sizes = np.array([min(int(rng.integers(0, 300)), int((t[-1] - t[f]) / DT_S)) for f in firsts])
+    sizes[2] = 0  # an initialize with no tick of its own
+    ticks, at = segment_ticks(t, values, firsts, sizes, DT_S)
+    want = [scalar_ticks(t, values, int(f), int(n)) for f, n in zip(firsts, sizes, strict=True)]
+    assert np.array_equal(np.column_stack([ticks, at]), np.vstack(want))

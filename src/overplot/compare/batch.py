@@ -25,7 +25,7 @@ import numpy as np
 from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_decisions import REASONS, decide_segment
 from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
-from overplot.compare.batch_rules import at_ticks, trimmed_frames
+from overplot.compare.batch_rules import segment_ticks, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
@@ -132,22 +132,37 @@ def batch_replay(
     t = flight.t_s
     trimmed = trimmed_frames(t, at_trim(columns), TrimWatcher().quiet_s)
     history = session.history.maxlen or 2
-    segments: list[_Segment] = []
-    count = 0
     k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
     trim_names = [n for n in flight.names if n in wanted]
     trim_at = [flight.names.index(n) for n in trim_names]
     windows: list[FloatArray] = []
+    trims: list[dict[str, float]] = []
+    decided: list[tuple[int, int, list[list[int]]]] = []  # first frame, ticks, maneuvers
     while k0 >= 0:
         span = np.arange(max(0, k0 - history + 1), k0 + 1)
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
         window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
         trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
-        segment = _decide(session, flight, trimmed, k0, trim, count, max_maneuver_s)
+        size, next_init, found = _decide(session, flight, trimmed, k0, trim, max_maneuver_s)
         windows.append(window)
-        count += len(segment.maneuvers)
-        segments.append(segment)
-        k0 = segment.next_init
+        trims.append(trim)
+        decided.append((k0, size, found))
+        k0 = next_init
+    firsts = np.array([k for k, _, _ in decided], dtype=np.int64)
+    sizes = np.array([n for _, n, _ in decided], dtype=np.int64)
+    ticks, values = segment_ticks(t, flight.values, firsts, sizes, dt)
+    segments: list[_Segment] = []
+    count, at = 0, 0
+    for (k, size, found), trim in zip(decided, trims, strict=True):
+        maneuvers = []
+        for s, e, why in found:
+            count += 1
+            t_end, ended = (ticks[at + e], REASONS[why]) if e < size else (t[-1], END_OF_DATA)
+            maneuvers.append(Maneuver(count, float(ticks[at + s]), float(t_end), ended))
+        spans = [(s, e) for s, e, _ in found]
+        cut = slice(at, at + size)
+        segments.append(_Segment(float(t[k]), ticks[cut], trim, maneuvers, spans, values[cut]))
+        at += size
     surfaces = [s for s in session.rate_surfaces if s in trim_names]
     at_surface = [trim_names.index(s) for s in surfaces]
     for size in {w.shape[1] for w in windows}:  # the noise of windows alike in one call
@@ -175,7 +190,6 @@ class _Segment:
     trim: dict[str, float]
     maneuvers: list[Maneuver]
     spans: list[tuple[int, int]]  # each maneuver's first tick and its ending tick (excluded)
-    next_init: int  # the frame of the next initialize (-1: none)
     values: FloatArray  # every channel at the ticks (ticks, channels)
     noise: dict[str, float] = field(default_factory=dict)
     surface_noise: dict[str, Any] = field(default_factory=dict)
@@ -187,33 +201,22 @@ def _decide(
     trimmed: np.ndarray[Any, np.dtype[np.bool_]],
     k0: int,
     trim: Mapping[str, float],
-    count: int,
     max_s: float,
-) -> _Segment:
-    """The maneuvers of one initialize and the frame of the next, as the engine decides."""
-    t, dt = flight.t_s, session.dt_s
-    t_init = float(t[k0])
-    if k0 == len(t) - 1:  # initialized on the last frame: no tick follows
-        return _Segment(t_init, np.zeros(0), dict(trim), [], [], -1, flight.values[:0])
+) -> tuple[int, int, list[list[int]]]:
+    """The initialize at frame ``k0``, as the engine decides: its number of ticks, the frame
+    of the next initialize (-1: none) and its maneuvers (first tick, ending tick, reason)."""
+    if k0 == flight.t_s.size - 1:  # initialized on the last frame: no tick follows
+        return 0, -1, []
     triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
     watched = [c for c in triggers if c in trim]  # the decision's channels
     size, next_init, found = decide_segment(
-        t, flight.values, np.array([flight.names.index(c) for c in watched], dtype=np.int64),
+        flight.t_s, flight.values,
+        np.array([flight.names.index(c) for c in watched], dtype=np.int64),
         np.array([trim[c] for c in watched]),
         np.array([DEFAULT_THRESHOLDS.get(c, math.inf) for c in watched]),
-        trimmed, k0, dt, session.maneuvers.quiet_s, max_s,
+        trimmed, k0, session.dt_s, session.maneuvers.quiet_s, max_s,
     )  # fmt: skip
-    # the segment's ticks, every channel at once (the same arithmetic a sample)
-    ticks, values = at_ticks(t, flight.values, t_init, dt, k0, size)
-    maneuvers: list[Maneuver] = []
-    for s, e, why in found.tolist():
-        number = count + len(maneuvers) + 1
-        if e < size:
-            maneuvers.append(Maneuver(number, float(ticks[s]), float(ticks[e]), REASONS[why]))
-        else:  # open at the end of the data
-            maneuvers.append(Maneuver(number, float(ticks[s]), float(t[-1]), END_OF_DATA))
-    kept = [(s, e) for s, e, _ in found.tolist()]
-    return _Segment(t_init, ticks, dict(trim), maneuvers, kept, next_init, values)
+    return size, next_init, found.tolist()
 
 
 def _assemble(
@@ -239,7 +242,7 @@ def _assemble(
     names = list(segments[0].trim) if segments else []  # every segment trims the same channels
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
     # measured minus trim: each segment's trim repeated over its ticks (the same subtraction)
-    offsets = np.repeat(trims, sizes, axis=0).T
+    offsets = np.repeat(trims.T, sizes, axis=1)
     delta = {c: measured[c] - offsets[i] for i, c in enumerate(names)}
     predicted: dict[str, dict[str, FloatArray]] = {}
     for card in cards.values():  # every segment of a card in one lifted run

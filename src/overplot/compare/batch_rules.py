@@ -11,6 +11,8 @@ import numpy as np
 
 from overplot.lti.statespace import FloatArray
 
+IntArray = np.ndarray[Any, np.dtype[np.int64]]
+
 
 def trimmed_frames(
     t: FloatArray, quiet: Any, quiet_s: float
@@ -23,18 +25,30 @@ def trimmed_frames(
 
 
 def at_ticks(
-    t: FloatArray, frames: FloatArray, t_init: float, dt: float, first: int, n: int
+    t: FloatArray, frames: FloatArray, first: int, dt: float, n: int
 ) -> tuple[FloatArray, FloatArray]:
-    """Ticks 0..n-1 of an initialize at ``t_init`` (frame ``first``), processed by the
-    frames (times ``t``, values ``frames``) after it, and every channel there as the session
-    interpolates them (a prefix of the ticks has the prefix of the values, bit for bit)."""
-    ticks = np.round(t_init + np.arange(n) * dt, 9)
-    ticks = ticks[ticks <= t[-1] + 1e-9]
-    # the frame processing each tick, searched among the frames from ``first`` to the first
-    # one past the last tick (beyond it every frame qualifies), not over the whole flight
-    hi = int(np.searchsorted(t, ticks[-1], side="right")) + 1 if ticks.size else first
-    j = first + np.searchsorted(t[first : hi + 1] + 1e-9, ticks, side="left")
-    j = np.maximum(j, first + 1)
+    """Ticks 0..n-1 of an initialize at frame ``first`` (those up to the last frame),
+    processed by the frames (times ``t``, values ``frames``) after it, and every channel
+    there as the session interpolates them (``segment_ticks`` of one segment)."""
+    ticks = np.round(t[first] + np.arange(n) * dt, 9)
+    kept = int(np.count_nonzero(ticks <= t[-1] + 1e-9))
+    return segment_ticks(t, frames, np.array([first]), np.array([kept]), dt)
+
+
+def segment_ticks(
+    t: FloatArray, frames: FloatArray, firsts: IntArray, sizes: IntArray, dt: float
+) -> tuple[FloatArray, FloatArray]:
+    """The ticks of every initialize (frames ``firsts``, ``sizes`` ticks each) end to end,
+    and every channel at them as the session interpolates: tick k of an initialize at
+    ``t_init`` is ``np.round(t_init + k dt, 9)``, processed by the first frame after the
+    initialize whose time reaches it (within 1e-9), the channels interpolated between that
+    frame and the one before unless it is on the tick. A segment's values are the same,
+    bit for bit, whichever ticks are computed with it."""
+    starts = np.cumsum(sizes) - sizes
+    first = np.repeat(firsts, sizes)
+    k = np.arange(first.size) - np.repeat(starts, sizes)
+    ticks: FloatArray = np.round(t[first] + k.astype(np.float64) * dt, 9)
+    j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
     at = frames[j]  # whole rows gathered: an index pair a sample (np.ix_) is slower
     if exact.all():  # ticks on the frames (a steady stream): nothing to interpolate
