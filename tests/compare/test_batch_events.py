@@ -4,16 +4,10 @@
 import numpy as np
 import pytest
 
-from overplot.compare.batch_events import (
-    SegmentTicks,
-    segment_events,
-    span_events,
-    surfaces_may_act,
-)
+from overplot.compare.batch_events import span_events
 from overplot.compare.detectors import Event, SpanDetector, divergence, position_limit
 from overplot.compare.saturation import PositionNoise
-from overplot.compare.session import ComparisonSession
-from overplot.lti.card import ModelCard, SurfaceLimits
+from overplot.lti.card import SurfaceLimits
 
 DT_S = 0.025
 
@@ -94,37 +88,3 @@ def test_position_noise_rows_is_of_each_row(samples: int) -> None:
     assert got == [PositionNoise.of(row.tolist()) for row in rows]
     if samples >= 21:
         assert got[1].lsb == pytest.approx(0.05) and got[4] == PositionNoise(0.0, 0.0)
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_a_segment_no_surface_can_act_on_has_no_surface_event(
-    seed: int, demo_cards: dict[str, ModelCard]
-) -> None:
-    """Where ``surfaces_may_act`` says no, the live detectors stepped over the segment find
-    nothing: a quiet segment (steps to half the rate limit, noise up to the widest margin),
-    one with a burst on the rate limit, one that touches the travel."""
-    session = ComparisonSession(demo_cards)
-    limits = {s: lim for s, lim in session.detection.limits.items() if lim.rate_dps}
-    rng = np.random.default_rng(seed)
-    size, starts = 300, [0, 100, 200]
-    ticks = np.round(50.0 + np.arange(size) * DT_S, 9)
-    measured = {}
-    for s, lim in limits.items():
-        step = lim.rate_dps * DT_S  # type: ignore[operator]
-        steps = rng.uniform(0.0, 0.499, size) * step * (-1.0) ** np.arange(size)  # zigzag
-        steps[140:145] = step  # five steps on the limit: a rate saturation
-        x = np.cumsum(steps)
-        x[250] = lim.max
-        measured[s] = x
-    assert surfaces_may_act(session, measured, starts) == [False, True, True]
-    noise = {  # a rate detector's margin up to its widest: 5 sqrt(2) sigma near half a step
-        s: PositionNoise(sigma=0.07 * rng.random() * lim.rate_dps * DT_S)  # type: ignore[operator]
-        for s, lim in limits.items()
-    }
-    found = []
-    for k, a in enumerate(starts):
-        cut = slice(a, [*starts, size][k + 1])
-        seg = SegmentTicks(ticks[cut], {s: x[cut] for s, x in measured.items()}, {}, {})
-        found.append(segment_events(session, seg, {}, noise))
-    assert found[0] == []
-    assert {e.kind for e in found[1]} == {"rate_saturation"}

@@ -24,12 +24,7 @@ import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_decisions import REASONS, decide_segment
-from overplot.compare.batch_events import (
-    SegmentTicks,
-    flight_divergences,
-    segment_events,
-    surfaces_may_act,
-)
+from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
 from overplot.compare.batch_rules import segment_ticks, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.detectors import Event
@@ -287,11 +282,7 @@ def _assemble(
         per_segment: list[list[tuple[int, int, Event]]] = [[] for _ in segments]
         for k, (i, sub, event) in zip(index_of.tolist(), diverged, strict=True):
             per_segment[k].append((i - starts[k], sub, event))
-    acting = surfaces_may_act(session, measured, starts)
     for k, (seg, cut) in enumerate(zip(segments, cuts, strict=True)):
-        if not acting[k]:  # the divergences alone, in the live order
-            events += [e for _, _, e in sorted(per_segment[k], key=lambda f: (f[0], f[1]))]
-            continue
         at = {s: {c: v[cut] for c, v in per.items()} for s, per in predicted.items()}
         events += segment_events(
             session,

@@ -25,7 +25,7 @@ from overplot.compare.batch_kernels import restarted_peak
 from overplot.compare.detection import demand_watch
 from overplot.compare.detectors import Event, SpanDetector, on_position_limit
 from overplot.compare.noise import BAND_NOISE_SIGMA, widened
-from overplot.compare.saturation import MAX_RATE_MARGIN, PositionNoise
+from overplot.compare.saturation import PositionNoise
 from overplot.compare.session import ComparisonSession
 from overplot.lti.statespace import FloatArray
 
@@ -183,34 +183,6 @@ def segment_events(
     found += [(i, 2, s, event) for i, s, event in diverged]
     found.sort(key=lambda f: (f[0], f[1], f[2]))
     return [f[3] for f in found]
-
-
-def surfaces_may_act(
-    session: ComparisonSession, measured: Mapping[str, FloatArray], starts: Sequence[int]
-) -> list[bool]:
-    """Whether each segment (first ticks ``starts`` of the flight's ticks) has a tick where
-    a surface detector can act: a position on its travel, or a step past the least rate
-    threshold any trim noise allows (``limit_step_threshold`` is above
-    ``(1 - MAX_RATE_MARGIN)`` of the limit step, else no rate detector): elsewhere
-    ``segment_events`` finds no surface event, and the detectors need not be set up."""
-    dt, size = session.dt_s, 0
-    acts = np.zeros(0, dtype=bool)
-    for surface, limits in session.detection.limits.items():
-        x = measured.get(surface)
-        if x is None:
-            continue
-        size = x.size
-        near = np.asarray(on_position_limit(x, limits), dtype=bool)
-        if limits.rate_dps is not None:
-            least = (1.0 - MAX_RATE_MARGIN) * limits.rate_dps * dt
-            with np.errstate(invalid="ignore"):
-                near[1:] |= np.abs(np.diff(x)) > least  # NaN: no step
-        acts = near if not acts.size else acts | near
-    if not acts.size:
-        return [False] * len(starts)
-    count = np.concatenate(([0], np.cumsum(acts)))
-    bounds = np.append(np.asarray(starts, dtype=np.int64), size)
-    return (count[bounds[1:]] > count[bounds[:-1]]).tolist()  # type: ignore[no-any-return]
 
 
 def flight_divergences(
