@@ -51,8 +51,9 @@ def segment_ticks(
     j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
     exact = np.abs(t[j] - ticks) < 1e-9
     at = frames[j]  # whole rows gathered: an index pair a sample (np.ix_) is slower
-    if exact.all():  # ticks on the frames (a steady stream): nothing to interpolate
-        return ticks, at
-    w = ((ticks - t[j - 1]) / (t[j] - t[j - 1]))[:, None]
-    before = frames[j - 1]
-    return ticks, np.where(exact[:, None], at, before + w * (at - before))
+    off = np.flatnonzero(~exact)  # interpolated: only the ticks between frames
+    if off.size:
+        w = ((ticks[off] - t[j[off] - 1]) / (t[j[off]] - t[j[off] - 1]))[:, None]
+        before = frames[j[off] - 1]
+        at[off] = before + w * (at[off] - before)
+    return ticks, at
