@@ -287,7 +287,6 @@ def _assemble(
         events += segment_events(
             session,
             SegmentTicks(seg.ticks, {c: v[cut] for c, v in measured.items()}, at, seg.trim),
-            seg.noise,
             seg.surface_noise,
             per_segment[k],
         )

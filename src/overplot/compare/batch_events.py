@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from overplot.compare.batch_kernels import restarted_peak
-from overplot.compare.detection import demand_watch
+from overplot.compare.detection import demand_watch, surface_detectors
 from overplot.compare.detectors import Event, SpanDetector, on_position_limit
 from overplot.compare.noise import BAND_NOISE_SIGMA, widened
 from overplot.compare.saturation import PositionNoise
@@ -109,16 +109,15 @@ def span_events(
 def segment_events(
     session: ComparisonSession,
     seg: SegmentTicks,
-    channel_noise: Mapping[str, float],
     surface_noise: Mapping[str, PositionNoise],
     diverged: Sequence[tuple[int, int, Event]] = (),
 ) -> list[Event]:
     """The events of one segment, in the order the live session lists them: the surfaces'
     found here, the divergences' given (``flight_divergences``' of the segment: its tick,
     the detector's place, the event)."""
-    det = session.detection
-    det.reset(seg.trim, surface_noise, channel_noise)
-    dt = session.dt_s
+    limits, dt = session.detection.limits, session.dt_s
+    # the surfaces' detectors as ``Detection.reset`` makes them (the rest it resets is unused)
+    bursts, positions = surface_detectors(limits, surface_noise, dt)
     size = seg.ticks.size
     ticks = seg.ticks.tolist()
     found: list[tuple[int, int, int, Event]] = []  # tick, phase, detector, event
@@ -136,17 +135,17 @@ def segment_events(
                     continue
                 asked = seg.trim.get(surface, 0.0) + values[surface]
             else:
-                if surface not in det._rate_detectors or rate_name not in values:
+                if surface not in bursts or rate_name not in values:
                     continue
                 asked = values[rate_name]
-            watch = demand_watch(kind, surface, source, det.limits[surface], dt)
+            watch = demand_watch(kind, surface, source, limits[surface], dt)
             for i in span:
                 watch.note(ticks[i], float(asked[i]), event.t_start)
             if (demand := watch.closed(event, delivered)) is not None:
                 found.append((at, 0, sub, demand))
 
     sub = 0
-    for surface, burst in det._rate_detectors.items():
+    for surface, burst in bursts.items():
         x = seg.measured.get(surface)
         if x is not None:
             d = np.diff(x)
@@ -164,10 +163,10 @@ def segment_events(
             if (event := burst.finish()) is not None:
                 demands(event, surface, "demanded_rate", burst.delivered_dps, size, sub)
         sub += 1
-    for surface, detector in det._position_detectors.items():
+    for surface, detector in positions.items():
         x = seg.measured.get(surface)
         if x is not None:
-            stopped = np.asarray(on_position_limit(x, det.limits[surface]), dtype=bool)
+            stopped = np.asarray(on_position_limit(x, limits[surface]), dtype=bool)
             delivered = math.nan
             for i in _fed(stopped, 0, FOLLOW):
                 if stopped[i]:

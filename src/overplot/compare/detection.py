@@ -74,16 +74,9 @@ class Detection:
         self._trim = dict(trim)
         self._channel_noise = dict(channel_noise or {})
         self._rate_estimators = {s: SlopeEstimator(dt_s=dt) for s in self.limits}
-        self._rate_detectors: dict[str, BurstDetector] = {}
-        for s, lim in self.limits.items():
-            measured = (noise or {}).get(s, PositionNoise())
-            if lim.rate_dps is not None and (
-                threshold := limit_step_threshold(lim.rate_dps, dt, measured)
-            ):
-                self._rate_detectors[s] = BurstDetector(s, lim, threshold=threshold, dt_s=dt)
-        self._position_detectors = {
-            s: position_limit(s, lim, dt_s=dt) for s, lim in self.limits.items()
-        }
+        self._rate_detectors, self._position_detectors = surface_detectors(
+            self.limits, noise or {}, dt
+        )
         self._stopped_at = dict.fromkeys(self.limits, math.nan)
         # the predicted rate of each surface: elevator_deg -> elevator_rate_dps
         self._rate_names = {s: s.removesuffix("_deg") + "_rate_dps" for s in self.limits}
@@ -227,6 +220,21 @@ def demand_watch(
 def _keep(found: list[Event | None], events: list[Event]) -> None:
     """The events that opened (a closing one is already in ``events``, now with its end)."""
     events.extend(e for e in found if e is not None and e.t_end is None)
+
+
+def surface_detectors(
+    limits: Mapping[str, SurfaceLimits], noise: Mapping[str, PositionNoise], dt_s: float
+) -> tuple[dict[str, BurstDetector], dict[str, SpanDetector]]:
+    """Fresh surface detectors: a rate saturation's where the limit step is outside the
+    surface's measured ``noise`` (``limit_step_threshold``), a position limit's on each."""
+    bursts: dict[str, BurstDetector] = {}
+    for s, lim in limits.items():
+        measured = noise.get(s, PositionNoise())
+        if lim.rate_dps is not None and (
+            threshold := limit_step_threshold(lim.rate_dps, dt_s, measured)
+        ):
+            bursts[s] = BurstDetector(s, lim, threshold=threshold, dt_s=dt_s)
+    return bursts, {s: position_limit(s, lim, dt_s=dt_s) for s, lim in limits.items()}
 
 
 def surface_noise(span: Sequence[Frame], surfaces: Sequence[str]) -> dict[str, PositionNoise]:
