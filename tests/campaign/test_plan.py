@@ -5,7 +5,13 @@ from pathlib import Path
 
 import pytest
 
-from overplot.campaign.plan import DEFAULT_MINIMUM_DAMPING, DEFAULT_ROLL_TAU_MAX_S, load_campaign
+from overplot.campaign.plan import (
+    DEFAULT_DUTCH_ROLL_WN_MIN_RADPS,
+    DEFAULT_MINIMUM_DAMPING,
+    DEFAULT_ROLL_TAU_MAX_S,
+    DEFAULT_SHORT_PERIOD_MAX,
+    load_campaign,
+)
 from overplot.errors import CardError
 
 GOOD = """
@@ -56,6 +62,9 @@ def test_the_agreed_format_is_read_with_paths_from_its_folder(folder: Path) -> N
     assert plan.minimum_damping == {**DEFAULT_MINIMUM_DAMPING, "dutch_roll": 0.08}
     assert plan.roll_tau_max_s == 1.4 != DEFAULT_ROLL_TAU_MAX_S
     assert plan.dutch_roll_zeta_wn_radps == 0.15
+    # not given: MIL-STD-1797A's level 1, class IV, Category A (docs/campaign.md)
+    assert (plan.dutch_roll_wn_min_radps, plan.short_period_max) == (1.0, 1.30)
+    assert (DEFAULT_DUTCH_ROLL_WN_MIN_RADPS, DEFAULT_SHORT_PERIOD_MAX) == (1.0, 1.30)
     first, second = plan.flights
     assert first.path == folder.resolve() / "flights" / "f1.parquet"
     assert first.channel_map == folder.resolve() / "map.toml"
@@ -88,6 +97,21 @@ def test_the_agreed_format_is_read_with_paths_from_its_folder(folder: Path) -> N
             "dutch_roll = 0.08",
             "dutch_rol = 0.08",
             "field campaign.minimum_damping.dutch_rol: unknown",
+        ),
+        (
+            "dutch_roll = 0.08",
+            "dutch_roll = 0.08\ndutch_roll_wn_min_radps = 0",
+            "field campaign.minimum_damping.dutch_roll_wn_min_radps: expected a positive number",
+        ),
+        (
+            "dutch_roll = 0.08",
+            'dutch_roll = 0.08\nshort_period_max = "1.3"',
+            "field campaign.minimum_damping.short_period_max: expected a positive number",
+        ),
+        (
+            "dutch_roll = 0.08",
+            "dutch_roll = 0.08\nshort_period_max = 0.3",
+            "field campaign.minimum_damping.short_period_max: 0.3 is not above the minimum 0.35",
         ),
         (
             'file = "flights/f1.parquet"',
@@ -134,6 +158,17 @@ def test_a_wrong_field_is_one_line_naming_it(
         load_campaign(path)
     text = str(caught.value)
     assert message in text and str(path) in text and "\n" not in text
+
+
+def test_the_frequency_floor_and_the_damping_maximum_are_read(folder: Path) -> None:
+    text = GOOD.replace(
+        "dutch_roll = 0.08",
+        "dutch_roll = 0.08\ndutch_roll_wn_min_radps = 0.8\nshort_period_max = 2",
+    )
+    (folder / "campaign.toml").write_text(text)
+    plan = load_campaign(folder / "campaign.toml")
+    assert (plan.dutch_roll_wn_min_radps, plan.short_period_max) == (0.8, 2.0)
+    assert plan.minimum_damping == {**DEFAULT_MINIMUM_DAMPING, "dutch_roll": 0.08}
 
 
 def test_a_missing_file_is_one_line(tmp_path: Path) -> None:

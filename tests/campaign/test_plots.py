@@ -35,3 +35,23 @@ def test_the_secondary_condition_is_rounded_to_its_step() -> None:
     assert secondary_label("mach", 9987.0) == "10000 ft"
     assert secondary_label("alt_ft", 0.612) == "Mach 0.60"
     assert secondary_label("mach", float("nan")) == ""
+
+
+def test_the_frequency_floor_and_the_damping_maximum_are_drawn() -> None:
+    """The Dutch roll's floor on the frequency panel, the short period's maximum on the
+    damping panel, each at its value; a flagged next point's prediction drawn in red."""
+    from overplot.analysis.card_modes import CardMode
+    from overplot.campaign.plots import FLAGGED
+    from overplot.campaign.trend import NextPoint
+
+    nxt = NextPoint("N", 0.9, CardMode(1.1, 0.4), 0.4, 0.0, 0.05, 0.4, 0.3, 0.19, True, 3,
+                    "frequency lower bound 0.9 rad/s below 1 rad/s", None, "", 0.5, 1.3, 1.1,
+                    0.9, 1.0)  # fmt: skip
+    figure = trend_figure(ModeTrend("dutch_roll", "zeta", "mach", [], None, [nxt]), "test")
+    top, bottom = figure.axes[:2]
+    floors = [line for line in top.get_lines() if line.get_label() == "requirement 1 rad/s"]
+    assert [list(line.get_ydata()) for line in floors] == [[1.0, 1.0]]
+    maxima = [line for line in bottom.get_lines() if line.get_label() == "maximum 1.3"]
+    assert [list(line.get_ydata()) for line in maxima] == [[1.3, 1.3]]
+    assert any(line.get_color() == FLAGGED and list(line.get_ydata()) == [1.1]
+               for line in top.get_lines())  # fmt: skip

@@ -1,5 +1,7 @@
 """The campaign file (CAMPAIGN.toml, docs/campaign.md): the flights, the test point of each
-maneuver, the planned next test points, and the damping minimums.
+maneuver, the planned next test points, and the modes' limits (the damping minimums, the
+roll mode's maximum time constant, the Dutch roll's frequency floor, the short period's
+damping maximum).
 
 Paths are relative to the campaign file's folder. This is the one reader of the format; a
 wrong field is refused with one line naming the file and the field, as the cards are.
@@ -27,10 +29,20 @@ DEFAULT_ROLL_TAU_MAX_S = 1.0
 """MIL-STD-1797A-style level 1 maximum roll-mode time constant, class IV, Category A, s."""
 DEFAULT_DUTCH_ROLL_ZETA_WN_RADPS = 0.35
 """MIL-STD-1797A-style level 1 minimum Dutch roll zeta times wn, class IV, Category A, rad/s."""
+DEFAULT_DUTCH_ROLL_WN_MIN_RADPS = 1.0
+"""MIL-STD-1797A-style level 1 minimum Dutch roll natural frequency, class IV, Category A."""
+DEFAULT_SHORT_PERIOD_MAX = 1.30
+"""MIL-STD-1797A-style level 1 maximum short-period damping ratio, class IV, Category A."""
 
 _CAMPAIGN_FIELDS = {"name", "cards", "models", "trend_against", "minimum_damping"}
 _FLIGHT_FIELDS = {"name", "recording", "file", "map", "testpoint", "maneuver"}
-_LIMIT_FIELDS = {*DEFAULT_MINIMUM_DAMPING, "roll_tau_max_s", "dutch_roll_zeta_wn_radps"}
+_LIMIT_FIELDS = {
+    *DEFAULT_MINIMUM_DAMPING,
+    "roll_tau_max_s",
+    "dutch_roll_zeta_wn_radps",
+    "dutch_roll_wn_min_radps",
+    "short_period_max",
+}
 
 
 @dataclass(frozen=True)
@@ -60,6 +72,8 @@ class Campaign:
     minimum_damping: dict[str, float]
     roll_tau_max_s: float
     dutch_roll_zeta_wn_radps: float
+    dutch_roll_wn_min_radps: float
+    short_period_max: float
     flights: tuple[Flight, ...]
     next_points: tuple[str, ...]
 
@@ -153,6 +167,16 @@ def parse_campaign(text: str, *, source: Path) -> Campaign:
     limits = _table(head, "minimum_damping", source, "campaign")
     _unknown(limits, _LIMIT_FIELDS, source, "campaign.minimum_damping")
     checked = {k: _positive(limits, k, source, "campaign.minimum_damping") for k in limits}
+    minimum_damping = {
+        **DEFAULT_MINIMUM_DAMPING,
+        **{k: v for k, v in checked.items() if k in DEFAULT_MINIMUM_DAMPING},
+    }
+    short_period_max = checked.get("short_period_max", DEFAULT_SHORT_PERIOD_MAX)
+    if short_period_max <= minimum_damping["short_period"]:
+        raise CardError(
+            f"{_where(source, 'campaign.minimum_damping', 'short_period_max')}: "
+            f"{short_period_max:g} is not above the minimum {minimum_damping['short_period']:g}"
+        )
     flights = tuple(
         _flight(f, i, folder, source) for i, f in enumerate(_list(data, "flight", source))
     )
@@ -171,14 +195,15 @@ def parse_campaign(text: str, *, source: Path) -> Campaign:
         cards=bank.get("cards"),
         models=bank.get("models"),
         trend_against=against,
-        minimum_damping={
-            **DEFAULT_MINIMUM_DAMPING,
-            **{k: v for k, v in checked.items() if k in DEFAULT_MINIMUM_DAMPING},
-        },
+        minimum_damping=minimum_damping,
         roll_tau_max_s=checked.get("roll_tau_max_s", DEFAULT_ROLL_TAU_MAX_S),
         dutch_roll_zeta_wn_radps=checked.get(
             "dutch_roll_zeta_wn_radps", DEFAULT_DUTCH_ROLL_ZETA_WN_RADPS
         ),
+        dutch_roll_wn_min_radps=checked.get(
+            "dutch_roll_wn_min_radps", DEFAULT_DUTCH_ROLL_WN_MIN_RADPS
+        ),
+        short_period_max=short_period_max,
         flights=flights,
         next_points=tuple(
             _str(entry, "testpoint", source, f"next[{k}]") for k, entry in enumerate(nexts)

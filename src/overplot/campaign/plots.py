@@ -1,8 +1,10 @@
 """The campaign's trend plots: per mode, frequency and damping (the roll mode: its time
 constant) against the abscissa; the flight's test points with their error bars (the standard
 error of the mean of the maneuvers there), each model's, the linear model at the planned next
-points and the flight predicted there with its 2-sigma bound, the requirement as a line, a
-flagged next point in red with its numbers. Into one PDF and the same figures as PNGs.
+points and the flight predicted there with its 2-sigma bound, the requirements as lines (the
+damping's minimum and maximum, the roll time constant's maximum, the Dutch roll's frequency
+floor on the frequency panel), a flagged next point in red with its numbers. Into one PDF
+and the same figures as PNGs.
 
 Each model is drawn as one line per secondary condition (``Point.group``: the altitude when
 the abscissa is Mach), so two altitudes give two lines, not one zigzag between them; a
@@ -93,6 +95,15 @@ def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
             color=TRACE_COLOURS["linear"],
             label="linear model, next points",
         )
+    floors = [n for n in nexts if n.wn_min_radps is not None]
+    floor = floors[0].wn_min_radps if floors else None
+    if frequency and floor is not None:  # the flight's frequency predicted there, against the floor
+        for n in floors:
+            spread = n.wn_predicted_radps - n.wn_bound_radps
+            ax.errorbar([n.x], [n.wn_predicted_radps], yerr=[[spread], [spread]], fmt="D",
+                        mfc="none", color=FLAGGED if n.flagged else TRACE_COLOURS["flight"],
+                        capsize=4)  # fmt: skip
+        ax.axhline(floor, color=FLAGGED, lw=0.8, ls=":", label=f"requirement {floor:g} rad/s")
     if not frequency:
         stacked = 0  # flagged labels, from the top right down: next points often share a Mach
         for n in nexts:
@@ -123,6 +134,9 @@ def _panel(ax: Axes, trend: ModeTrend, *, frequency: bool) -> None:
         limit = nexts[0].limit if nexts else None
         if limit is not None:
             ax.axhline(limit, color=FLAGGED, lw=0.8, ls=":", label=f"requirement {limit:g}")
+        maximum = nexts[0].maximum if nexts else None
+        if maximum is not None:
+            ax.axhline(maximum, color=FLAGGED, lw=0.8, ls="-.", label=f"maximum {maximum:g}")
     ax.set_ylabel(
         "natural frequency, rad/s"
         if frequency

@@ -15,7 +15,9 @@ than three test points there is no line: the weighted mean discrepancy is carrie
 interval from the test points' spread about it (none from one test point). The flight's
 predicted damping at a next point is the linear model's plus ``d(x0)``; it is flagged when its
 lower 2-sigma bound is below the minimum (for the roll mode: the upper bound of its time
-constant above the maximum).
+constant above the maximum), when its upper bound is above a maximum (the short period's), or
+when the frequency's lower bound (the model's frequency plus the frequency discrepancy's line,
+drawn alike) is below a floor (the Dutch roll's): each limit on its unsafe side.
 
 Like for like: the linear model at a next point is its card's simulated response to the
 script's input, fitted by the same second-order fit as the flight and the models at the flown
@@ -106,6 +108,7 @@ class Point:
     wn: dict[str, tuple[float, float]]
     value: dict[str, tuple[float, float]]
     group: str = ""  # its line (``secondary_label``)
+    # ``wn`` and ``value`` also hold ``"discrepancy"``: flight minus linear, maneuver by maneuver
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,11 @@ class NextPoint:
     why: str = ""  # what the flag is for, with the numbers ("" when clear)
     eigen: CardMode | None = None  # the card's eigenvalues there
     group: str = ""  # its line (``secondary_label``)
+    upper_bound: float = math.nan  # the judged quantity's upper 2-sigma bound
+    maximum: float | None = None  # the damping's maximum it is judged against (short period)
+    wn_predicted_radps: float = math.nan  # the model's frequency plus its discrepancy there
+    wn_bound_radps: float = math.nan  # its lower 2-sigma bound
+    wn_min_radps: float | None = None  # the frequency floor it is judged against (Dutch roll)
 
     def to_dict(self) -> dict[str, Any]:
         out = {k: v for k, v in vars(self).items() if k not in ("model", "eigen")}
@@ -151,6 +159,7 @@ class ModeTrend:
     points: list[Point]
     line: Line | None
     next_points: list[NextPoint]
+    wn_line: Line | None = None  # the frequency discrepancy's line
 
 
 def _mean_and_error(values: Sequence[float]) -> tuple[float, float]:
@@ -182,6 +191,8 @@ def _points(rows: Sequence[Mapping[str, Any]], mode: str, against: str) -> list[
         # the discrepancy, maneuver by maneuver (each flight against its own prediction)
         d = [m["flight"][quantity] - m["linear"][quantity] for m in maneuvers]
         value["discrepancy"] = _mean_and_error(d)
+        d_wn = [m["flight"]["mode_wn_radps"] - m["linear"]["mode_wn_radps"] for m in maneuvers]
+        wn["discrepancy"] = _mean_and_error(d_wn)
         x = float(np.mean([m["flight"][against] for m in maneuvers]))
         other = SECONDARY[against][0]
         side = float(np.mean([m["flight"].get(other, math.nan) for m in maneuvers]))
@@ -203,6 +214,20 @@ def _group(cards: Mapping[str, ModelCard], against: str) -> str:
     return secondary_label(against, abscissa(cards, SECONDARY[against][0]))
 
 
+def _extrapolated(line: Line | None, x0: float) -> tuple[float, float, float]:
+    """A discrepancy's line at ``x0``: its value, its sigma and the 2-sigma margin (none
+    without a spread: no line, or one test point)."""
+    d, sigma = line.predict(x0) if line else (0.0, math.nan)
+    return d, sigma, PREDICTION_SIGMAS * sigma if math.isfinite(sigma) else 0.0
+
+
+def _line(points: Sequence[Point], key: str) -> Line | None:
+    if not points:
+        return None
+    ys = [getattr(p, key)["discrepancy"][0] for p in points]
+    return fit_line([p.x for p in points], ys, [p.n for p in points])
+
+
 def mode_trend(
     rows: Sequence[Mapping[str, Any]],
     mode: str,
@@ -211,19 +236,17 @@ def mode_trend(
     next_cards: Mapping[str, Mapping[str, ModelCard]],
     limit: float,
     zeta_wn_min_radps: float | None = None,
+    maximum: float | None = None,
+    wn_min_radps: float | None = None,
 ) -> ModeTrend:
     """The trend of ``mode`` over the campaign's rows, and its next points (their cards by
     test point), judged against ``limit`` (a minimum damping, or a maximum time constant)
-    and, given, a minimum of the damping bound times the model's frequency (Dutch roll)."""
+    and, given, a minimum of the damping bound times the model's frequency (Dutch roll), a
+    maximum damping (the short period: its upper bound) and a frequency floor (the Dutch
+    roll: the frequency's lower bound)."""
     points = _points(rows, mode, against)
     quantity = QUANTITIES[mode]
-    line = None
-    if points:
-        line = fit_line(
-            [p.x for p in points],
-            [p.value["discrepancy"][0] for p in points],
-            [p.n for p in points],
-        )
+    line, wn_line = _line(points, "value"), _line(points, "wn")
     nexts = []
     for name, cards in next_cards.items():
         model = fitted_modes(cards).get(mode)
@@ -232,12 +255,14 @@ def mode_trend(
         eigen = predicted_modes(cards).get(mode)
         x0 = abscissa(cards, against)
         model_value = model.tau_s if quantity == "tau_s" and model.tau_s else model.zeta
-        d, sigma = line.predict(x0) if line else (0.0, math.nan)
+        d, sigma, margin = _extrapolated(line, x0)
         predicted = model_value + d
-        margin = PREDICTION_SIGMAS * sigma if math.isfinite(sigma) else 0.0
+        upper = predicted + margin
+        d_wn, _, margin_wn = _extrapolated(wn_line, x0)
+        wn_predicted = model.wn_radps + d_wn
         why = []
         if quantity == "tau_s":
-            bound = predicted + margin
+            bound = upper
             if bound > limit:
                 why.append(f"time constant bound {bound:.3f} s above {limit:g} s")
         else:
@@ -247,6 +272,13 @@ def mode_trend(
             product = bound * model.wn_radps
             if zeta_wn_min_radps is not None and product < zeta_wn_min_radps:
                 why.append(f"zeta*wn {product:.3f} rad/s below {zeta_wn_min_radps:g}")
+            if maximum is not None and upper > maximum:
+                why.append(f"damping upper bound {upper:.3f} above {maximum:g}")
+        if wn_min_radps is not None and wn_predicted - margin_wn < wn_min_radps:
+            why.append(
+                f"frequency lower bound {wn_predicted - margin_wn:.3f} rad/s "
+                f"below {wn_min_radps:g} rad/s"
+            )
         nexts.append(
             NextPoint(
                 name,
@@ -263,9 +295,14 @@ def mode_trend(
                 "; ".join(why),
                 eigen,
                 _group(cards, against),
+                upper,
+                maximum,
+                wn_predicted,
+                wn_predicted - margin_wn,
+                wn_min_radps,
             )
         )
-    return ModeTrend(mode, quantity, against, points, line, nexts)
+    return ModeTrend(mode, quantity, against, points, line, nexts, wn_line)
 
 
 def campaign_trends(
@@ -284,6 +321,8 @@ def campaign_trends(
             next_cards=next_cards,
             limit=limits[mode],
             zeta_wn_min_radps=campaign.dutch_roll_zeta_wn_radps if mode == "dutch_roll" else None,
+            maximum=campaign.short_period_max if mode == "short_period" else None,
+            wn_min_radps=campaign.dutch_roll_wn_min_radps if mode == "dutch_roll" else None,
         )
         for mode in MODES
     ]
