@@ -1,12 +1,13 @@
 """The second-order fit's compiled residual against the numpy formulation it replaced: the
-basis modes discretized by ``hold.triangle_hold`` (scipy's ``expm`` of Van Loan's block),
-their forced and free responses by explicit state recursion, the linear part by numpy's
-``lstsq``."""
+basis modes discretized by ``hold.triangle_hold`` (scipy's ``expm`` of Van Loan's block), or
+by scipy's zero-order hold (``cont2discrete``), their forced and free responses by explicit
+state recursion, the linear part by numpy's ``lstsq``."""
 
 import math
 
 import numpy as np
 import pytest
+from scipy.signal import cont2discrete
 
 from overplot.analysis.hold import triangle_hold
 from overplot.analysis.mode_kernels import best_start, design_columns, residual
@@ -19,25 +20,32 @@ Y = np.cumsum(RNG.standard_normal(400)) * 0.1
 
 
 def reference_design(u: np.ndarray, wn: float, zeta: float, pole: float | None,
-                     free: bool) -> np.ndarray:  # fmt: skip
+                     free: bool, zoh: bool = False) -> np.ndarray:  # fmt: skip
     """The design's columns, by blocks: forced states (``x[k] = phi x[k-1] + now u[k-1] +
-    following u[k]``), free ones (``phi^k e_j``), a constant."""
+    following u[k]``), with the real pole an integrator's too (the spiral), free ones
+    (``phi^k e_j``, not the integrator's: the constant), a constant."""
     blocks = [(np.array([[0.0, 1.0], [-(wn**2), -2.0 * zeta * wn]]), np.array([[0.0], [1.0]]))]
     if pole is not None:
-        blocks.append((np.array([[-pole]]), np.array([[1.0]])))
+        blocks += [(np.array([[-pole]]), np.array([[1.0]])), (np.zeros((1, 1)), np.ones((1, 1)))]
     forced, freed = [], []
-    for a, b in blocks:
+    for index, (a, b) in enumerate(blocks):
         n = a.shape[0]
         names = [f"x{i}" for i in range(n)]
-        held = triangle_hold(StateSpace(a, b, np.eye(n), np.zeros((n, 1)), states=names,
-                                        inputs=["u"], outputs=names), DT_S)  # fmt: skip
-        phi, now, following = held.A, held.B[:, 0], held.B[:, 1]
+        if zoh:
+            phi, gamma = cont2discrete((a, b, np.eye(n), np.zeros((n, 1))), DT_S, "zoh")[:2]
+            now, following = gamma[:, 0], np.zeros(n)
+        else:
+            held = triangle_hold(StateSpace(a, b, np.eye(n), np.zeros((n, 1)), states=names,
+                                            inputs=["u"], outputs=names), DT_S)  # fmt: skip
+            phi, now, following = held.A, held.B[:, 0], held.B[:, 1]
         x, previous, states = np.zeros(n), 0.0, []
         for value in u:
             x = phi @ x + now * previous + following * value
             states.append(x)
             previous = value
         forced.append(np.array(states))
+        if index == 2:
+            continue
         for j in range(n):
             start = np.eye(n)[:, j]
             freed.append(np.array([np.linalg.matrix_power(phi, k) @ start for k in range(u.size)]))
@@ -45,20 +53,21 @@ def reference_design(u: np.ndarray, wn: float, zeta: float, pole: float | None,
     return np.hstack(columns)
 
 
+@pytest.mark.parametrize("zoh", [False, True])
 @pytest.mark.parametrize("real_pole", [False, True])
 @pytest.mark.parametrize("free", [False, True])
 @pytest.mark.parametrize(("wn", "zeta", "pole"), [(0.3, -0.5, 0.05), (3.0, 0.4, 2.0),
                                                   (30.0, 2.0, 100.0), (5.0, 1.0, 5.0)])  # fmt: skip
 def test_the_residual_is_the_numpy_formulations(
-    wn: float, zeta: float, pole: float, real_pole: bool, free: bool
+    wn: float, zeta: float, pole: float, real_pole: bool, free: bool, zoh: bool
 ) -> None:
     keep = np.ones(U.size, dtype=bool)
     keep[[5, 100, 101]] = False  # NaN samples of a trace are left out
-    design = reference_design(U, wn, zeta, pole if real_pole else None, free)[keep]
+    design = reference_design(U, wn, zeta, pole if real_pole else None, free, zoh)[keep]
     assert design.shape[1] == design_columns(real_pole, free)
     expected = design @ np.linalg.lstsq(design, Y[keep], rcond=None)[0] - Y[keep]
     x = np.array([math.log(wn), zeta, math.log(pole)][: 3 if real_pole else 2])
-    got = residual(x, U, keep, Y[keep], DT_S, real_pole, free)
+    got = residual(x, U, keep, Y[keep], DT_S, real_pole, free, zoh)
     scale = float(np.max(np.abs(Y)))
     np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-9 * scale)
 
@@ -66,5 +75,5 @@ def test_the_residual_is_the_numpy_formulations(
 def test_the_best_start_is_the_least_sum_of_squares_of_the_grid() -> None:
     keep = np.ones(U.size, dtype=bool)
     grid = np.array([[math.log(wn), zeta] for wn in (0.5, 2.0, 8.0) for zeta in (0.1, 0.7)])
-    costs = [float(np.sum(residual(x, U, keep, Y, DT_S, False, True) ** 2)) for x in grid]
-    assert best_start(grid, U, keep, Y, DT_S, False, True) == int(np.argmin(costs))
+    costs = [float(np.sum(residual(x, U, keep, Y, DT_S, False, True, False) ** 2)) for x in grid]
+    assert best_start(grid, U, keep, Y, DT_S, False, True, False) == int(np.argmin(costs))

@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from overplot.analysis.card_modes import fitted_mode, script_probes
 from overplot.analysis.quicklook import axis_modes
+from overplot.bank.bank import ModelBank
+
+DEMO_TP2 = "DEMO-TP2-500FPS-H05K"
 
 
 @pytest.mark.parametrize("tau_s", [0.3, 0.6, 1.2])
@@ -49,3 +53,40 @@ def test_a_fit_inside_its_range_is_not_at_a_bound() -> None:
     p = signal.lsim(roll, u, t)[1] + signal.lsim(dutch, u, t)[1]
     mode = axis_modes(t, {"aileron_deg": u}, {"flight": {"p_dps": p}}, axis="roll").modes["flight"]
     assert mode.at_bound == ()
+
+
+# DEMO-TP2's roll rate to aileron (its card's lateral model, rounded): the Dutch roll's poles
+# all but cancelled by the roll rate's zeros, the spiral's near the origin by one there (not
+# quite: a small slow term is left), the roll mode at -3.08 rad/s.
+TP2_ZEROS = [-0.343 + 2.605j, -0.343 - 2.605j, 0.0027]
+TP2_POLES = [-3.084, -0.348 + 2.576j, -0.348 - 2.576j, -0.018]
+TP2_GAIN = -36.0
+
+
+def _pulse(t: np.ndarray) -> np.ndarray:
+    """The demo script's lateral stick pulse (0.5 s) after 3 s at rest, on the aileron."""
+    return np.where((t >= 3.0) & (t < 3.5), 0.6, 0.0)
+
+
+def test_the_roll_mode_is_found_where_the_dutch_roll_is_cancelled_and_the_spiral_left() -> None:
+    """With nothing of the Dutch roll in the roll rate, the fit's pair was spent on the roll
+    mode and its real pole on the spiral's slow remainder (0.8 rad/s from this very system,
+    or 6.6); the spiral's integrator in the basis leaves the real pole to the roll mode."""
+    t = np.arange(0.0, 11.5, 0.025)
+    system = signal.lti(TP2_ZEROS, TP2_POLES, TP2_GAIN)
+    p = signal.lsim(system, _pulse(t), t)[1]  # the input linear between samples: measured
+    mode = axis_modes(t, {"aileron_deg": _pulse(t)}, {"flight": {"p_dps": p}}, axis="roll")
+    fitted = mode.modes["flight"]
+    roll = min(system.poles.real)  # scipy's pole of the system: the roll mode
+    assert fitted.pole_radps == pytest.approx(-roll, rel=0.02)
+
+
+def test_a_cards_fitted_roll_mode_is_its_eigenvalue(demo_bank: ModelBank) -> None:
+    """DEMO-TP2's card (surface-driven lateral, ZOH at 40 Hz), fitted as a next point is: the
+    roll pole against the card's own, computed here from its discrete eigenvalues (the fit
+    gave 0.80 rad/s against 3.08)."""
+    card = demo_bank.cards(DEMO_TP2)["lateral"]
+    fitted = fitted_mode(card, "roll", script_probes()["roll"])
+    s = np.log(np.linalg.eigvals(card.model.A).astype(complex)) / card.model.dt_s
+    roll = min(v.real for v in s if abs(v.imag) < 1e-9)
+    assert fitted.wn_radps == pytest.approx(-roll, rel=0.01)

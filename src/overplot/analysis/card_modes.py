@@ -146,7 +146,9 @@ def fitted_mode(card: ModelCard, mode: str, probe: Input) -> CardMode:
     u[:, model.input_index(name)] = drive
     y = simulate(model, u).outputs
     outputs = {o: y[:, k] for k, o in enumerate(model.outputs)}
-    found = axis_modes(t, {name: drive, **outputs}, {"model": outputs}, axis=MODE_AXIS[mode])
+    # the card's discrete model holds each sample of the probe (a zero-order hold): so the fit
+    found = axis_modes(t, {name: drive, **outputs}, {"model": outputs}, axis=MODE_AXIS[mode],
+                       hold="zoh")  # fmt: skip
     fit = found.modes["model"]
     if mode != "roll":
         return CardMode(fit.wn_radps, fit.zeta)

@@ -63,9 +63,10 @@ def _expm(m: FloatArray) -> FloatArray:
 
 
 @compiled
-def _hold(a: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _hold(a: FloatArray, dt: float, zoh: bool) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``phi``, ``now`` and ``following`` of ``x' = a x + e_last u`` under the triangle hold:
-    ``x[k+1] = phi x[k] + now u[k] + following u[k+1]`` (``hold.triangle_hold``'s ``B``)."""
+    ``x[k+1] = phi x[k] + now u[k] + following u[k+1]`` (``hold.triangle_hold``'s ``B``); under
+    the zero-order hold (``zoh``: each sample held to the next) ``following`` is 0."""
     n = a.shape[0]
     block = np.zeros((n + 2, n + 2))
     block[:n, :n] = a * dt
@@ -73,14 +74,17 @@ def _hold(a: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]
     block[n, n + 1] = 1.0
     exponential = _expm(block)
     following = exponential[:n, n + 1].copy()
+    if zoh:
+        return exponential[:n, :n].copy(), exponential[:n, n].copy(), np.zeros(n)
     return exponential[:n, :n].copy(), exponential[:n, n].copy() - following, following
 
 
 @compiled
 def design_columns(real_pole: bool, free: bool) -> int:
     """The fit's linear parameters: each basis state's forced response (2, 3 with the real
-    pole), its free responses from each state (4, 5), and a constant."""
-    states = 3 if real_pole else 2
+    pole, 4 with it and the spiral's integrator), its free responses from each state (4, 5),
+    and a constant."""
+    states = 4 if real_pole else 2
     return states + ((5 if real_pole else 4) if free else 0) + 1
 
 
@@ -133,21 +137,30 @@ def _free(design: FloatArray, column: int, phi: FloatArray, frames: int) -> int:
 
 @compiled
 def residual(x: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray, dt: float,
-             real_pole: bool, free: bool) -> FloatArray:  # fmt: skip
+             real_pole: bool, free: bool, zoh: bool = False) -> FloatArray:  # fmt: skip
     """The fit's residual at ``x = (ln wn, zeta[, ln pole])``: the best linear combination
     of the basis responses (forced, free when ``free``, a constant) minus ``target`` (the
-    trace's samples where ``keep``)."""
+    trace's samples where ``keep``); the input under the triangle hold, or the zero-order
+    hold (``zoh``: a discrete model's simulation, each sample held to the next).
+
+    With the real pole (a roll-rate response) the basis also has the input's integral, the
+    spiral as a window far shorter than its time constant sees it: its pole near the origin
+    is nearly cancelled by the roll rate's zero there, but not quite, and where the Dutch roll
+    is cancelled too (its zeros on its poles) that small slow term is all the fit's pair has
+    left to fit, the pair then taking the roll mode and the real pole the spiral (DEMO-TP2)."""
     wn, zeta = math.exp(x[0]), x[1]
     design = np.zeros((u.size, design_columns(real_pole, free)))
     oscillatory = np.zeros((2, 2))
     oscillatory[0, 1] = 1.0
     oscillatory[1, 0], oscillatory[1, 1] = -(wn**2), -2.0 * zeta * wn
-    phi, now, following = _hold(oscillatory, dt)
+    phi, now, following = _hold(oscillatory, dt, zoh)
     column = _forced(design, 0, phi, now, following, u)
     # The real pole's block (computed either way: numba types a name bound on one branch).
-    phi1, now1, following1 = _hold(np.full((1, 1), -math.exp(x[-1])), dt)
+    phi1, now1, following1 = _hold(np.full((1, 1), -math.exp(x[-1])), dt, zoh)
+    phi0, now0, following0 = _hold(np.zeros((1, 1)), dt, zoh)  # the integrator
     if real_pole:
         column = _forced(design, column, phi1, now1, following1, u)
+        column = _forced(design, column, phi0, now0, following0, u)
     if free:
         column = _free(design, column, phi, u.size)
         if real_pole:
@@ -162,11 +175,11 @@ def residual(x: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray,
 
 @compiled
 def best_start(grid: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray,
-               dt: float, real_pole: bool, free: bool) -> int:  # fmt: skip
+               dt: float, real_pole: bool, free: bool, zoh: bool = False) -> int:  # fmt: skip
     """The row of ``grid`` whose ``residual`` has the least sum of squares (the first such)."""
     best, index = np.inf, 0
     for row in range(grid.shape[0]):
-        cost = np.sum(residual(grid[row], u, keep, target, dt, real_pole, free) ** 2)
+        cost = np.sum(residual(grid[row], u, keep, target, dt, real_pole, free, zoh) ** 2)
         if cost < best:
             best, index = cost, row
     return index

@@ -5,8 +5,9 @@ Two ways, for the flight, linear and nonlinear traces side by side:
 
 - **Second-order fit** (a low-order equivalent system): the response to the maneuver's input
   is fitted by ``(b1 s + b0) / (s^2 + 2 zeta wn s + wn^2)`` (optionally times a real pole,
-  for a roll-rate response that carries the roll mode), plus the free response of the same
-  modes from an initial condition and a constant offset. For given ``(wn, zeta)`` the fit is
+  for a roll-rate response that carries the roll mode, with an integrator beside it for the
+  spiral: ``mode_kernels.residual``), plus the free response of the same modes from an
+  initial condition and a constant offset. For given ``(wn, zeta)`` the fit is
   linear in everything else, so that part is solved exactly and only ``(wn, zeta)`` are
   searched (variable projection: a grid for the start, then ``scipy.optimize.least_squares``).
   Robust on short, well-damped responses.
@@ -39,6 +40,9 @@ from overplot.errors import ModelError
 from overplot.lti.statespace import FloatArray
 
 METHODS = ("fit", "log_decrement", "auto")
+HOLDS = ("triangle", "zoh")
+"""How the fit joins the input's samples: straight lines (a measured input, the samples of a
+smooth motion: ``hold.py``), or each held to the next (a discrete model's own simulation)."""
 WN_RANGE_RADPS = (0.3, 30.0)
 """The natural frequencies a fit searches (rad/s)."""
 ZETA_RANGE = (-0.5, 2.0)
@@ -100,6 +104,7 @@ def fit_second_order(
     *,
     real_pole: bool = False,
     initial_condition: bool = True,
+    hold: str = "triangle",
 ) -> ModeEstimate:
     """Fit a second-order (or second-order times first-order) model to a response.
 
@@ -115,6 +120,9 @@ def fit_second_order(
     initial_condition
         Let the modes start from a free initial condition (a window that does not begin
         at rest).
+    hold
+        ``HOLDS``: the triangle hold for measured inputs, ``"zoh"`` where the response is a
+        discrete (zero-order-hold) model's to these very samples, as a card's simulation is.
 
     Returns
     -------
@@ -129,6 +137,9 @@ def fit_second_order(
         raise ModelError(
             f"t, u and y must have one length; got {t.size}, {inputs.size}, {trace.size}"
         )
+    if hold not in HOLDS:
+        raise ModelError(f"hold must be one of {HOLDS}, got {hold!r}")
+    zoh = hold == "zoh"
     keep = np.isfinite(trace)
     target = trace[keep]
     spread = float(np.sum((target - target.mean()) ** 2))
@@ -141,7 +152,7 @@ def fit_second_order(
     def residual(x: FloatArray) -> FloatArray:
         out: FloatArray = basis_residual(
             np.asarray(x, dtype=np.float64), inputs, keep, target, dt, real_pole,
-            initial_condition,
+            initial_condition, zoh,
         )  # fmt: skip
         return out
 
@@ -154,7 +165,7 @@ def fit_second_order(
             for pole in poles
         ]
     )
-    start = grid[best_start(grid, inputs, keep, target, dt, real_pole, initial_condition)]
+    start = grid[best_start(grid, inputs, keep, target, dt, real_pole, initial_condition, zoh)]
     lower = [math.log(WN_RANGE_RADPS[0]), ZETA_RANGE[0]] + ([math.log(0.05)] if real_pole else [])
     upper = [math.log(WN_RANGE_RADPS[1]), ZETA_RANGE[1]] + ([math.log(100.0)] if real_pole else [])
     solution = least_squares(residual, start, bounds=(lower, upper), x_scale=1.0)
@@ -281,6 +292,7 @@ def frequency_and_damping(
     *,
     method: str = "fit",
     real_pole: bool = False,
+    hold: str = "triangle",
 ) -> dict[str, ModeEstimate]:
     """Natural frequency and damping of each response to one input, per source.
 
@@ -296,6 +308,8 @@ def frequency_and_damping(
         (the log decrement where it has enough overshoots, the fit elsewhere).
     real_pole
         For the fit: add a real pole (roll-rate responses).
+    hold
+        For the fit: as ``fit_second_order``'s.
     """
     if method not in METHODS:
         raise ModelError(f"method must be one of {METHODS}, got {method!r}")
@@ -309,5 +323,5 @@ def frequency_and_damping(
             except ModelError:
                 if method == "log_decrement":
                     raise
-        results[source] = fit_second_order(t_s, u, trace, real_pole=real_pole)
+        results[source] = fit_second_order(t_s, u, trace, real_pole=real_pole, hold=hold)
     return results

@@ -73,6 +73,7 @@ def axis_modes(
     input: str | None = None,
     channel: str | None = None,
     method: str = "fit",
+    hold: str = "triangle",
 ) -> AxisModes:
     """Frequency and damping of an axis's mode over one maneuver window, per source.
 
@@ -89,7 +90,7 @@ def axis_modes(
         ``"pitch"``, ``"dutch_roll"`` or ``"roll"`` (``AXIS_SIGNALS``).
     input, channel
         Override the choice.
-    method
+    method, hold
         As ``modes.frequency_and_damping``.
     """
     if axis not in AXIS_SIGNALS:
@@ -109,5 +110,5 @@ def axis_modes(
     }
     # A roll-rate trace carries the roll mode besides the Dutch roll.
     real_pole = chosen_channel == "p_dps"
-    modes = frequency_and_damping(t, u, traces, method=method, real_pole=real_pole)
+    modes = frequency_and_damping(t, u, traces, method=method, real_pole=real_pole, hold=hold)
     return AxisModes(axis, chosen_input, chosen_channel, modes)
