@@ -90,3 +90,33 @@ def test_a_cards_fitted_roll_mode_is_its_eigenvalue(demo_bank: ModelBank) -> Non
     s = np.log(np.linalg.eigvals(card.model.A).astype(complex)) / card.model.dt_s
     roll = min(v.real for v in s if abs(v.imag) < 1e-9)
     assert fitted.wn_radps == pytest.approx(-roll, rel=0.01)
+
+
+def test_the_rudder_is_fitted_beside_the_aileron() -> None:
+    """The roll rate driven by the aileron and by the rudder (a pedal doublet after the
+    pulse, through the same poles): fitted on the aileron alone, the rudder's roll rate is
+    ascribed to it; beside it, the real pole is the roll mode, scipy's pole of the system."""
+    t = np.arange(0.0, 12.0, 0.025)
+    aileron = _pulse(t)
+    rudder = np.where((t >= 6.0) & (t < 6.8), 5.0, 0.0) - np.where((t >= 6.8) & (t < 7.6), 5.0, 0.0)
+    poles = [-3.0, -0.35 + 2.6j, -0.35 - 2.6j]
+    from_aileron = signal.lti([-0.4 + 2.0j, -0.4 - 2.0j], poles, -30.0)
+    from_rudder = signal.lti([-1.5], poles, 4.0)
+    p = signal.lsim(from_aileron, aileron, t)[1] + signal.lsim(from_rudder, rudder, t)[1]
+    inputs = {"aileron_deg": aileron, "rudder_deg": rudder}
+    mode = axis_modes(t, inputs, {"flight": {"p_dps": p}}, axis="roll").modes["flight"]
+    assert mode.pole_radps == pytest.approx(-min(from_aileron.poles.real), rel=0.02)
+    assert mode.quality > 0.999
+
+
+def test_the_linear_source_is_fitted_with_the_zero_order_hold() -> None:
+    """A discrete (zero-order-hold) model stepped on the samples, as the linear predictor is:
+    fitted as the ``linear`` source, its roll pole is the continuous system's, as scipy's
+    ``cont2discrete`` and ``dlsim`` make it."""
+    t = np.arange(0.0, 11.5, 0.025)
+    system = signal.lti(TP2_ZEROS, TP2_POLES, TP2_GAIN)
+    ss = system.to_ss()
+    a, b, c, d, _ = signal.cont2discrete((ss.A, ss.B, ss.C, ss.D), 0.025, method="zoh")
+    p = signal.dlsim((a, b, c, d, 0.025), _pulse(t))[1][:, 0]
+    found = axis_modes(t, {"aileron_deg": _pulse(t)}, {"linear": {"p_dps": p}}, axis="roll")
+    assert found.modes["linear"].pole_radps == pytest.approx(-min(system.poles.real), rel=0.01)

@@ -80,12 +80,12 @@ def _hold(a: FloatArray, dt: float, zoh: bool) -> tuple[FloatArray, FloatArray, 
 
 
 @compiled
-def design_columns(real_pole: bool, free: bool) -> int:
-    """The fit's linear parameters: each basis state's forced response (2, 3 with the real
-    pole, 4 with it and the spiral's integrator), its free responses from each state (4, 5),
-    and a constant."""
+def design_columns(real_pole: bool, free: bool, inputs: int = 1) -> int:
+    """The fit's linear parameters: each basis state's forced response to each input (2, 3
+    with the real pole, 4 with it and the spiral's integrator, an input), its free responses
+    from each state (4, 5), and a constant."""
     states = 4 if real_pole else 2
-    return states + ((5 if real_pole else 4) if free else 0) + 1
+    return states * inputs + ((5 if real_pole else 4) if free else 0) + 1
 
 
 @compiled
@@ -140,8 +140,9 @@ def residual(x: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray,
              real_pole: bool, free: bool, zoh: bool = False) -> FloatArray:  # fmt: skip
     """The fit's residual at ``x = (ln wn, zeta[, ln pole])``: the best linear combination
     of the basis responses (forced, free when ``free``, a constant) minus ``target`` (the
-    trace's samples where ``keep``); the input under the triangle hold, or the zero-order
-    hold (``zoh``: a discrete model's simulation, each sample held to the next).
+    trace's samples where ``keep``); ``u`` the inputs (samples by inputs: every one drives
+    the same modes), under the triangle hold, or the zero-order hold (``zoh``: a discrete
+    model's simulation, each sample held to the next).
 
     With the real pole (a roll-rate response) the basis also has the input's integral, the
     spiral as a window far shorter than its time constant sees it: its pole near the origin
@@ -149,22 +150,26 @@ def residual(x: FloatArray, u: FloatArray, keep: np.ndarray, target: FloatArray,
     is cancelled too (its zeros on its poles) that small slow term is all the fit's pair has
     left to fit, the pair then taking the roll mode and the real pole the spiral (DEMO-TP2)."""
     wn, zeta = math.exp(x[0]), x[1]
-    design = np.zeros((u.size, design_columns(real_pole, free)))
+    frames, inputs = u.shape
+    design = np.zeros((frames, design_columns(real_pole, free, inputs)))
     oscillatory = np.zeros((2, 2))
     oscillatory[0, 1] = 1.0
     oscillatory[1, 0], oscillatory[1, 1] = -(wn**2), -2.0 * zeta * wn
     phi, now, following = _hold(oscillatory, dt, zoh)
-    column = _forced(design, 0, phi, now, following, u)
     # The real pole's block (computed either way: numba types a name bound on one branch).
     phi1, now1, following1 = _hold(np.full((1, 1), -math.exp(x[-1])), dt, zoh)
     phi0, now0, following0 = _hold(np.zeros((1, 1)), dt, zoh)  # the integrator
-    if real_pole:
-        column = _forced(design, column, phi1, now1, following1, u)
-        column = _forced(design, column, phi0, now0, following0, u)
-    if free:
-        column = _free(design, column, phi, u.size)
+    column = 0
+    for j in range(inputs):
+        one = u[:, j].copy()
+        column = _forced(design, column, phi, now, following, one)
         if real_pole:
-            column = _free(design, column, phi1, u.size)
+            column = _forced(design, column, phi1, now1, following1, one)
+            column = _forced(design, column, phi0, now0, following0, one)
+    if free:
+        column = _free(design, column, phi, frames)
+        if real_pole:
+            column = _free(design, column, phi1, frames)
     design[:, column] = 1.0
     kept = design[keep]
     rcond = np.finfo(np.float64).eps * max(kept.shape[0], kept.shape[1])

@@ -113,8 +113,9 @@ def fit_second_order(
     t_s
         Uniform sample times, s.
     u, y
-        The input and the response, as perturbations from trim; NaN response samples are
-        left out.
+        The input (or inputs: samples by inputs, each driving the same modes; one that does
+        not move is left out) and the response, as perturbations from trim; NaN response
+        samples are left out.
     real_pole
         Add a real pole (a roll-rate response to aileron carries the roll mode).
     initial_condition
@@ -131,12 +132,15 @@ def fit_second_order(
     """
     t = np.asarray(t_s, dtype=np.float64).reshape(-1)
     dt = _sample_interval(t)
-    inputs = np.asarray(u, dtype=np.float64).reshape(-1)
+    inputs = np.asarray(u, dtype=np.float64)
+    inputs = inputs.reshape(-1, 1) if inputs.ndim == 1 else inputs
     trace = np.asarray(y, dtype=np.float64).reshape(-1)
-    if not (inputs.size == trace.size == t.size):
+    if not (inputs.shape[0] == trace.size == t.size):
         raise ModelError(
-            f"t, u and y must have one length; got {t.size}, {inputs.size}, {trace.size}"
+            f"t, u and y must have one length; got {t.size}, {inputs.shape[0]}, {trace.size}"
         )
+    moving = np.ptp(inputs, axis=0) > 0
+    inputs = np.ascontiguousarray(inputs[:, moving] if np.any(moving) else inputs[:, :1])
     if hold not in HOLDS:
         raise ModelError(f"hold must be one of {HOLDS}, got {hold!r}")
     zoh = hold == "zoh"
@@ -175,7 +179,7 @@ def fit_second_order(
     pinned = (solution.x <= np.asarray(lower) + edge) | (solution.x >= np.asarray(upper) - edge)
     names = ("wn", "zeta", "pole")[: pinned.size]
     at_bound = tuple(name for name, hit in zip(names, pinned, strict=True) if hit)
-    columns = design_columns(real_pole, initial_condition)
+    columns = design_columns(real_pole, initial_condition, inputs.shape[1])
     wn_sigma, zeta_sigma = fit_sigmas(solution.jac, final, wn, linear_parameters=columns)
     return ModeEstimate(
         wn_radps=wn,
@@ -292,14 +296,16 @@ def frequency_and_damping(
     *,
     method: str = "fit",
     real_pole: bool = False,
-    hold: str = "triangle",
+    hold: str | Mapping[str, str] = "triangle",
 ) -> dict[str, ModeEstimate]:
     """Natural frequency and damping of each response to one input, per source.
 
     Parameters
     ----------
     t_s, u
-        Sample times (s) and the input (perturbation from trim) over the maneuver window.
+        Sample times (s) and the input (perturbation from trim) over the maneuver window, or
+        the inputs (samples by inputs, the first the mode's own: the free response starts
+        where it ends).
     responses
         Source name -> response trace (perturbation), e.g. ``{"flight": ..., "linear": ...}``.
     method
@@ -309,11 +315,13 @@ def frequency_and_damping(
     real_pole
         For the fit: add a real pole (roll-rate responses).
     hold
-        For the fit: as ``fit_second_order``'s.
+        For the fit: as ``fit_second_order``'s, or per source (``"triangle"`` where not
+        given).
     """
     if method not in METHODS:
         raise ModelError(f"method must be one of {METHODS}, got {method!r}")
-    start_s = input_end_s(t_s, u)
+    first = np.asarray(u, dtype=np.float64)
+    start_s = input_end_s(t_s, first if first.ndim == 1 else first[:, 0])
     results = {}
     for source, trace in responses.items():
         if method != "fit":
@@ -323,5 +331,6 @@ def frequency_and_damping(
             except ModelError:
                 if method == "log_decrement":
                     raise
-        results[source] = fit_second_order(t_s, u, trace, real_pole=real_pole, hold=hold)
+        held = hold if isinstance(hold, str) else hold.get(source, "triangle")
+        results[source] = fit_second_order(t_s, u, trace, real_pole=real_pole, hold=held)
     return results

@@ -8,9 +8,14 @@ Dutch roll of maneuver 3" rather than for a transfer function:
   airframe is unstable; methods.md), or against the elevator where no stick is recorded;
 - ``dutch_roll``: the sideslip ``beta_deg`` (else ``r_dps``, else ``p_dps``) against the
   rudder (else the pedal, else the aileron: a lateral stick input excites it too);
-- ``roll``: the roll rate ``p_dps`` against the aileron (else the lateral stick): the fit's
-  real pole is the roll subsidence (``ModeEstimate.pole_radps``, time constant its inverse),
-  its oscillatory pair the Dutch roll as the roll rate sees it.
+- ``roll``: the roll rate ``p_dps`` against the aileron (else the lateral stick), and the
+  rudder beside it (the pedal beside the stick; ``ALSO_INPUTS``) where it moved: the
+  flight-control system's interconnect moves the rudder with the aileron, and a lateral
+  maneuver may hold a pedal input too, whose roll rate a fit on the aileron alone would
+  ascribe to it (DEMO-TP2's linear model: 3.09 rad/s on the aileron alone, 6.8 with the
+  measured rudder moving too, the roll pole 3.08). The fit's real pole is the roll
+  subsidence (``ModeEstimate.pole_radps``, time constant its inverse), its oscillatory pair
+  the Dutch roll as the roll rate sees it.
 
 Traces are taken as given, absolute or not: each is referred to its own mean over the first
 half second of the window (its trim). Spikes in any trace are excluded (``outliers``).
@@ -36,6 +41,16 @@ AXIS_SIGNALS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "roll": (("aileron_deg", "stick_roll_in"), ("p_dps",)),
 }
 """Per axis: the inputs and the channels to use, in order of preference."""
+ALSO_INPUTS: dict[str, dict[str, str]] = {
+    "roll": {"aileron_deg": "rudder_deg", "stick_roll_in": "pedal_in"},
+}
+"""Per axis and chosen input: the input fitted beside it, where recorded (and moving)."""
+SOURCE_HOLDS = {"linear": "zoh"}
+"""How each source's response holds its inputs, for the fit (``modes.HOLDS``): the linear
+model is its card's difference equations stepped on each sample as it comes (a zero-order
+hold); the flight and the nonlinear model move through the samples (the triangle hold).
+DEMO-TP2's linear roll rate, fitted with the triangle hold, gave 2.73 rad/s, its card's
+roll pole 3.08 (3.09 with the zero-order hold)."""
 
 
 @dataclass(frozen=True)
@@ -73,7 +88,7 @@ def axis_modes(
     input: str | None = None,
     channel: str | None = None,
     method: str = "fit",
-    hold: str = "triangle",
+    hold: str | Mapping[str, str] | None = None,
 ) -> AxisModes:
     """Frequency and damping of an axis's mode over one maneuver window, per source.
 
@@ -91,7 +106,7 @@ def axis_modes(
     input, channel
         Override the choice.
     method, hold
-        As ``modes.frequency_and_damping``.
+        As ``modes.frequency_and_damping`` (``hold`` by default ``SOURCE_HOLDS``).
     """
     if axis not in AXIS_SIGNALS:
         raise ModelError(f"axis must be one of {sorted(AXIS_SIGNALS)}, got {axis!r}")
@@ -102,13 +117,21 @@ def axis_modes(
     chosen_input = input or _first(preferred_inputs, set(inputs), "input")
     shared = set.intersection(*(set(traces) for traces in responses.values()))
     chosen_channel = channel or _first(preferred_channels, shared, "channel in every source")
-    u = _perturbation(t, inputs[chosen_input])
-    if np.any(np.isnan(u)):  # a spiked input sample: mended from its neighbours
-        u = np.interp(t, t[~np.isnan(u)], u[~np.isnan(u)])
+    also = ALSO_INPUTS.get(axis, {}).get(chosen_input, "") if input is None else ""
+    names = [chosen_input, *([also] if also in inputs else [])]
+    columns = []
+    for name in names:
+        u = _perturbation(t, inputs[name])
+        if np.any(np.isnan(u)):  # a spiked input sample: mended from its neighbours
+            u = np.interp(t, t[~np.isnan(u)], u[~np.isnan(u)])
+        columns.append(u)
     traces = {
         source: _perturbation(t, traces[chosen_channel]) for source, traces in responses.items()
     }
     # A roll-rate trace carries the roll mode besides the Dutch roll.
     real_pole = chosen_channel == "p_dps"
-    modes = frequency_and_damping(t, u, traces, method=method, real_pole=real_pole, hold=hold)
+    drive = np.column_stack(columns) if len(columns) > 1 else columns[0]
+    held = SOURCE_HOLDS if hold is None else hold
+    modes = frequency_and_damping(t, drive, traces, method=method, real_pole=real_pole,
+                                  hold=held)  # fmt: skip
     return AxisModes(axis, chosen_input, chosen_channel, modes)
