@@ -21,7 +21,8 @@ drawn alike) is below a floor (the Dutch roll's): each limit on its unsafe side.
 
 Like for like: the linear model at a next point is its card's simulated response to the
 script's input, fitted by the same second-order fit as the flight and the models at the flown
-points (``card_modes.fitted_mode``); the card's eigenvalues are kept beside it (``eigen``),
+points (``card_modes.fitted_mode``, with the zero-order hold of the linear source there);
+the card's eigenvalues are kept beside it (``eigen``),
 not used, since they read up to 0.2 more damping at Mach 0.9 than that fit of the same model.
 
 Points are also told apart by the condition the abscissa does not show (``SECONDARY``: the
