@@ -5,8 +5,9 @@ Two ways, for the flight, linear and nonlinear traces side by side:
 
 - **Second-order fit** (a low-order equivalent system): the response to the maneuver's input
   is fitted by ``(b1 s + b0) / (s^2 + 2 zeta wn s + wn^2)`` (optionally times a real pole,
-  for a roll-rate response that carries the roll mode), plus the free response of the same
-  modes from an initial condition and a constant offset. For given ``(wn, zeta)`` the fit is
+  for a roll-rate response that carries the roll mode, with an integrator beside it for the
+  spiral: ``mode_kernels.residual``), plus the free response of the same modes from an
+  initial condition and a constant offset. For given ``(wn, zeta)`` the fit is
   linear in everything else, so that part is solved exactly and only ``(wn, zeta)`` are
   searched (variable projection: a grid for the start, then ``scipy.optimize.least_squares``).
   Robust on short, well-damped responses.
@@ -39,6 +40,9 @@ from overplot.errors import ModelError
 from overplot.lti.statespace import FloatArray
 
 METHODS = ("fit", "log_decrement", "auto")
+HOLDS = ("triangle", "zoh")
+"""How the fit joins the input's samples: straight lines (a measured input, the samples of a
+smooth motion: ``hold.py``), or each held to the next (a discrete model's own simulation)."""
 WN_RANGE_RADPS = (0.3, 30.0)
 """The natural frequencies a fit searches (rad/s)."""
 ZETA_RANGE = (-0.5, 2.0)
@@ -100,6 +104,7 @@ def fit_second_order(
     *,
     real_pole: bool = False,
     initial_condition: bool = True,
+    hold: str = "triangle",
 ) -> ModeEstimate:
     """Fit a second-order (or second-order times first-order) model to a response.
 
@@ -108,13 +113,17 @@ def fit_second_order(
     t_s
         Uniform sample times, s.
     u, y
-        The input and the response, as perturbations from trim; NaN response samples are
-        left out.
+        The input (or inputs: samples by inputs, each driving the same modes; one that does
+        not move is left out) and the response, as perturbations from trim; NaN response
+        samples are left out.
     real_pole
         Add a real pole (a roll-rate response to aileron carries the roll mode).
     initial_condition
         Let the modes start from a free initial condition (a window that does not begin
         at rest).
+    hold
+        ``HOLDS``: the triangle hold for measured inputs, ``"zoh"`` where the response is a
+        discrete (zero-order-hold) model's to these very samples, as a card's simulation is.
 
     Returns
     -------
@@ -123,12 +132,18 @@ def fit_second_order(
     """
     t = np.asarray(t_s, dtype=np.float64).reshape(-1)
     dt = _sample_interval(t)
-    inputs = np.asarray(u, dtype=np.float64).reshape(-1)
+    inputs = np.asarray(u, dtype=np.float64)
+    inputs = inputs.reshape(-1, 1) if inputs.ndim == 1 else inputs
     trace = np.asarray(y, dtype=np.float64).reshape(-1)
-    if not (inputs.size == trace.size == t.size):
+    if not (inputs.shape[0] == trace.size == t.size):
         raise ModelError(
-            f"t, u and y must have one length; got {t.size}, {inputs.size}, {trace.size}"
+            f"t, u and y must have one length; got {t.size}, {inputs.shape[0]}, {trace.size}"
         )
+    moving = np.ptp(inputs, axis=0) > 0
+    inputs = np.ascontiguousarray(inputs[:, moving] if np.any(moving) else inputs[:, :1])
+    if hold not in HOLDS:
+        raise ModelError(f"hold must be one of {HOLDS}, got {hold!r}")
+    zoh = hold == "zoh"
     keep = np.isfinite(trace)
     target = trace[keep]
     spread = float(np.sum((target - target.mean()) ** 2))
@@ -141,7 +156,7 @@ def fit_second_order(
     def residual(x: FloatArray) -> FloatArray:
         out: FloatArray = basis_residual(
             np.asarray(x, dtype=np.float64), inputs, keep, target, dt, real_pole,
-            initial_condition,
+            initial_condition, zoh,
         )  # fmt: skip
         return out
 
@@ -154,7 +169,7 @@ def fit_second_order(
             for pole in poles
         ]
     )
-    start = grid[best_start(grid, inputs, keep, target, dt, real_pole, initial_condition)]
+    start = grid[best_start(grid, inputs, keep, target, dt, real_pole, initial_condition, zoh)]
     lower = [math.log(WN_RANGE_RADPS[0]), ZETA_RANGE[0]] + ([math.log(0.05)] if real_pole else [])
     upper = [math.log(WN_RANGE_RADPS[1]), ZETA_RANGE[1]] + ([math.log(100.0)] if real_pole else [])
     solution = least_squares(residual, start, bounds=(lower, upper), x_scale=1.0)
@@ -164,7 +179,7 @@ def fit_second_order(
     pinned = (solution.x <= np.asarray(lower) + edge) | (solution.x >= np.asarray(upper) - edge)
     names = ("wn", "zeta", "pole")[: pinned.size]
     at_bound = tuple(name for name, hit in zip(names, pinned, strict=True) if hit)
-    columns = design_columns(real_pole, initial_condition)
+    columns = design_columns(real_pole, initial_condition, inputs.shape[1])
     wn_sigma, zeta_sigma = fit_sigmas(solution.jac, final, wn, linear_parameters=columns)
     return ModeEstimate(
         wn_radps=wn,
@@ -281,13 +296,16 @@ def frequency_and_damping(
     *,
     method: str = "fit",
     real_pole: bool = False,
+    hold: str | Mapping[str, str] = "triangle",
 ) -> dict[str, ModeEstimate]:
     """Natural frequency and damping of each response to one input, per source.
 
     Parameters
     ----------
     t_s, u
-        Sample times (s) and the input (perturbation from trim) over the maneuver window.
+        Sample times (s) and the input (perturbation from trim) over the maneuver window, or
+        the inputs (samples by inputs, the first the mode's own: the free response starts
+        where it ends).
     responses
         Source name -> response trace (perturbation), e.g. ``{"flight": ..., "linear": ...}``.
     method
@@ -296,10 +314,14 @@ def frequency_and_damping(
         (the log decrement where it has enough overshoots, the fit elsewhere).
     real_pole
         For the fit: add a real pole (roll-rate responses).
+    hold
+        For the fit: as ``fit_second_order``'s, or per source (``"triangle"`` where not
+        given).
     """
     if method not in METHODS:
         raise ModelError(f"method must be one of {METHODS}, got {method!r}")
-    start_s = input_end_s(t_s, u)
+    first = np.asarray(u, dtype=np.float64)
+    start_s = input_end_s(t_s, first if first.ndim == 1 else first[:, 0])
     results = {}
     for source, trace in responses.items():
         if method != "fit":
@@ -309,5 +331,6 @@ def frequency_and_damping(
             except ModelError:
                 if method == "log_decrement":
                     raise
-        results[source] = fit_second_order(t_s, u, trace, real_pole=real_pole)
+        held = hold if isinstance(hold, str) else hold.get(source, "triangle")
+        results[source] = fit_second_order(t_s, u, trace, real_pole=real_pole, hold=held)
     return results
