@@ -179,3 +179,30 @@ def _call(request: urllib.request.Request) -> tuple[int, dict[str, Any]]:
             return answer.status, dict(json.loads(answer.read()))
     except urllib.error.HTTPError as refused:
         return refused.code, dict(json.loads(refused.read()))
+
+
+def children(pid: int) -> list[int]:
+    """The live processes whose parent is ``pid`` (Linux: each process's ``/proc/N/stat``)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and (stat := _stat(int(entry.name))) is not None:
+            state, ppid = stat
+            if ppid == pid and state != "Z":
+                found.append(int(entry.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    """``pid`` runs (a zombie, ended but not yet reaped, does not)."""
+    stat = _stat(pid)
+    return stat is not None and stat[0] != "Z"
+
+
+def _stat(pid: int) -> tuple[str, int] | None:
+    """``pid``'s state letter and parent, or None when it is gone."""
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    fields = text.rsplit(")", 1)[1].split()  # after the name, which may hold spaces
+    return fields[0], int(fields[1])

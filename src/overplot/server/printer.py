@@ -6,15 +6,18 @@ priority (``PRINTER_NICENESS``), so that on a machine short of cores the live lo
 viewers' browsers) come first: its start (seconds of imports) and each PDF wait for idle time.
 A hard copy is written by the one writer of ``report`` (under a hidden name, given its final
 name when complete, never replacing a file), so the list of hard copies never offers a
-half-written file and a printer killed mid-print leaves none.
+half-written file and a printer killed mid-print leaves none. The process ends when its
+parent does, however that ends (a SIGKILLed server left its printer running for hours).
 """
 
 from __future__ import annotations
 
 import logging
 import os
+import threading
 from concurrent.futures import Future, ProcessPoolExecutor
-from multiprocessing import get_context
+from multiprocessing import get_context, parent_process
+from multiprocessing.process import BaseProcess
 from pathlib import Path
 
 from overplot.report import ManeuverRecord, quick_look, verdicts, write_hard_copy
@@ -59,8 +62,20 @@ class Printer:
 
 
 def _started() -> None:
-    """In the printer process, first: yield the processor to the live display."""
+    """In the printer process, first: yield the processor to the live display, and end with
+    the parent. Its pool's queues do not: the process holds both ends of their pipes, so it
+    waits for work forever once its parent is gone."""
     os.nice(PRINTER_NICENESS)
+    parent = parent_process()
+    if parent is not None:  # always, in a process the pool started
+        threading.Thread(target=_exit_with, args=(parent,), name="parent", daemon=True).start()
+
+
+def _exit_with(parent: BaseProcess) -> None:
+    """Wait for ``parent`` to end (its sentinel, a pipe it holds, reads EOF), then end at once:
+    a hard copy half-written is under its hidden name, never shown."""
+    parent.join()
+    os._exit(1)
 
 
 def print_maneuver(record: ManeuverRecord, path: Path | None) -> Printed:
