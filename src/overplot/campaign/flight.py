@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from overplot.aircraft.registry import make_aircraft
 from overplot.analysis.quicklook import axis_modes
 from overplot.bank.bank import ModelBank
 from overplot.campaign.identified import identified_columns
@@ -27,9 +28,10 @@ from overplot.campaign.plan import ABSCISSAE, Flight
 from overplot.channels import PILOT_CONTROLS, Schema
 from overplot.compare.batch import BatchRun, NotBatchableError, batch_replay
 from overplot.compare.file_run import check_channels, run_flight_file
-from overplot.compare.nonlinear import nonlinear_predictors
+from overplot.compare.nonlinear import nonlinear_aircraft
 from overplot.compare.replay import ManeuverResult, replay
 from overplot.errors import ModelError
+from overplot.fcs.compiled_loop import compilable_airframe
 from overplot.lti.card import ModelCard
 from overplot.record import PREROLL_S, MarkerEntry, read_recording
 from overplot.telemetry.channel_map import ChannelMap
@@ -174,8 +176,9 @@ class FlightRun:
 def nonlinear_compiled(cards: Mapping[str, ModelCard], *, nonlinear: bool) -> bool | None:
     """Whether the nonlinear prediction of ``cards`` flies the compiled closed loop (None:
     there is none, or it was not asked for)."""
-    predictors = nonlinear_predictors(cards) if nonlinear else []
-    return all(p.compiled for p in predictors) if predictors else None
+    aircraft = nonlinear_aircraft(cards) if nonlinear else None
+    # the airframe's kind, as the predictor asks it (no predictor built only to ask)
+    return None if aircraft is None else compilable_airframe(make_aircraft(aircraft))
 
 
 def recording_markers(folder: Path, maneuvers: list[Mapping[str, Any]]) -> list[dict[str, Any]]:

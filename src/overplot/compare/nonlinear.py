@@ -91,13 +91,20 @@ class NonlinearPredictor:
         return out
 
 
+def nonlinear_aircraft(cards: Mapping[str, ModelCard]) -> str | None:
+    """The aircraft of a test point's nonlinear prediction: the cards' aircraft where it has
+    a flight-control system in overplot (the demonstrator); None otherwise."""
+    aircraft = next(iter(cards.values())).provenance.get("aircraft", "")
+    return aircraft if aircraft in FLIGHT_CONTROL_SYSTEMS else None
+
+
 def nonlinear_predictors(cards: Mapping[str, ModelCard]) -> list[NonlinearPredictor]:
-    """A nonlinear prediction for a test point whose aircraft has a flight-control system in
-    overplot (the demonstrator); none otherwise."""
-    card = next(iter(cards.values()))
-    aircraft = card.provenance.get("aircraft", "")
-    if aircraft not in FLIGHT_CONTROL_SYSTEMS:
+    """A nonlinear prediction for a test point whose aircraft has one (``nonlinear_aircraft``);
+    none otherwise."""
+    aircraft = nonlinear_aircraft(cards)
+    if aircraft is None:
         return []
+    card = next(iter(cards.values()))
     outputs = tuple(
         dict.fromkeys(
             o for c in cards.values() for o in c.model.outputs if not o.endswith("_rate_dps")
