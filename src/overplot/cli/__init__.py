@@ -4,9 +4,15 @@ registering its commands on the one app of ``cli.app``.
 Errors a user can cause (``OverplotError``: a bad card, an untrimmable condition; a missing
 file) print one line on stderr and exit with status 1, a bad option value (a usage error) one
 line and status 2; nothing else is caught, so a bug still shows its traceback.
+
+The command runs BLAS on one thread unless the environment says otherwise (``cli.blas``): set
+before numpy loads, so ``cli.blas`` is imported first.
 """
 
 from __future__ import annotations
+
+# First, before any module loads numpy: the BLAS threads are fixed when it loads.
+from overplot.cli import blas  # noqa: F401
 
 import sys
 
