@@ -23,6 +23,7 @@ from typing import Any
 from overplot.bank.cache import cached_bank
 from overplot.campaign.flight import FlightRun, flight_run
 from overplot.campaign.plan import Campaign
+from overplot.errors import OverplotError
 
 DEFAULT_WORKERS = 2
 CLOSE_TIMEOUT_S = 10  # a local cluster's close, bounded: a stopped run does not hang on it
@@ -43,21 +44,45 @@ def model_bank(campaign: Campaign) -> Path:
     return cached_bank(text, source=str(campaign.cards), prefix="campaign-bank").resolve()
 
 
-def run_flights(
-    campaign: Campaign,
-    bank: Path,
-    *,
-    identify: bool = False,
-    live: bool = False,
-    nonlinear: bool = True,
-    scheduler: str | None = None,
-    workers: int | None = None,
-    on_done: Callable[[str], None] | None = None,
-) -> tuple[list[dict[str, Any]], dict[str, FlightRun]]:
-    """Every flight's rows, in the campaign's order, and by flight its run (how it ran), run
-    on Dask (on the batch path unless ``live``; ``nonlinear``: with the nonlinear
-    prediction); ``on_done`` is told each flight's name as it completes (in that order)."""
-    from dask.distributed import Client, LocalCluster, as_completed
+class UnreadableOnWorkerError(OverplotError, FileNotFoundError):
+    """A worker of an existing cluster cannot read a file the campaign needs."""
+
+
+def needed_paths(campaign: Campaign, bank: Path) -> list[Path]:
+    """What a worker reads of the campaign: the bank's index, each flight's data and map."""
+    paths = [bank / "index.json"]
+    for flight in campaign.flights:
+        paths += [flight.path, *([] if flight.channel_map is None else [flight.channel_map])]
+    return paths
+
+
+def check_workers_read(client: Any, paths: list[Path]) -> None:
+    """Every worker of ``client``'s cluster reads each of ``paths`` (the flights are read by
+    the workers, at the client's paths): else the first worker's first missing one, named."""
+    missing = client.run(first_unreadable, [str(p) for p in paths])
+    names = {a: w.get("name", a) for a, w in client.scheduler_info()["workers"].items()}
+    for address, path in sorted(missing.items()):
+        if path is not None:
+            raise UnreadableOnWorkerError(
+                f"worker {names.get(address, address)} ({address}) cannot read {path}: on an "
+                "existing cluster the campaign's files must be at the same paths on every "
+                "worker (a shared file system)"
+            )
+
+
+def first_unreadable(paths: list[str]) -> str | None:
+    """On a worker: the first of ``paths`` it cannot read (None: it reads them all)."""
+    return next((p for p in paths if not os.access(p, os.R_OK)), None)
+
+
+@contextlib.contextmanager
+def campaign_client(
+    campaign: Campaign, bank: Path, *, scheduler: str | None = None, workers: int | None = None
+) -> Iterator[Any]:
+    """A Dask client for ``campaign``'s flights: of a local cluster of ``workers`` processes
+    (closed on leaving, on SIGTERM too), or of the existing cluster at ``scheduler``, whose
+    every worker is first checked to read the campaign's files."""
+    from dask.distributed import Client, LocalCluster
 
     with _terminated_as_interrupted():
         if scheduler is not None:
@@ -73,31 +98,52 @@ def run_flights(
             )
             client = Client(cluster)  # type: ignore[no-untyped-call]
         try:
-            futures = {
-                client.submit(
-                    flight_run,
-                    flight,
-                    bank,
-                    identify=identify,
-                    live=live,
-                    nonlinear=nonlinear,
-                    key=f"flight-{k}-{flight.name}",
-                ): flight.name
-                for k, flight in enumerate(campaign.flights)
-            }
-            done: dict[str, FlightRun] = {}
-            for future in as_completed(futures):  # type: ignore[no-untyped-call]
-                # Released as soon as taken: a worker keeps a task's result while a client holds
-                # its future, so holding them all kept every flight's rows in the workers' memory.
-                name = futures.pop(future)
-                done[name] = future.result()
-                del future
-                if on_done is not None:
-                    on_done(name)
+            if scheduler is not None:
+                check_workers_read(client, needed_paths(campaign, bank))
+            yield client
         finally:
             client.close()  # type: ignore[no-untyped-call]
             if cluster is not None:
                 cluster.close(timeout=CLOSE_TIMEOUT_S)
+
+
+def run_flights(
+    client: Any,
+    campaign: Campaign,
+    bank: Path,
+    *,
+    identify: bool = False,
+    live: bool = False,
+    nonlinear: bool = True,
+    on_done: Callable[[str], None] | None = None,
+) -> tuple[list[dict[str, Any]], dict[str, FlightRun]]:
+    """Every flight's rows, in the campaign's order, and by flight its run (how it ran), run
+    on ``client``'s cluster (``campaign_client``; on the batch path unless ``live``;
+    ``nonlinear``: with the nonlinear prediction); ``on_done`` is told each flight's name as
+    it completes (in that order)."""
+    from dask.distributed import as_completed
+
+    futures = {
+        client.submit(
+            flight_run,
+            flight,
+            bank,
+            identify=identify,
+            live=live,
+            nonlinear=nonlinear,
+            key=f"flight-{k}-{flight.name}",
+        ): flight.name
+        for k, flight in enumerate(campaign.flights)
+    }
+    done: dict[str, FlightRun] = {}
+    for future in as_completed(futures):  # type: ignore[no-untyped-call]
+        # Released as soon as taken: a worker keeps a task's result while a client holds its
+        # future, so holding them all kept every flight's rows in the workers' memory.
+        name = futures.pop(future)
+        done[name] = future.result()
+        del future
+        if on_done is not None:
+            on_done(name)
     runs = {flight.name: done[flight.name] for flight in campaign.flights}
     return [row for run in runs.values() for row in run.rows], runs
 

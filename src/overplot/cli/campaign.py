@@ -31,7 +31,8 @@ def campaign(
     scheduler: Annotated[
         str | None,
         typer.Option(
-            help="An existing Dask cluster's scheduler, tcp://HOST:8786 (default: local)."
+            help="An existing Dask cluster's scheduler, tcp://HOST:8786 (default: local);"
+            " its workers read the campaign's files at the same paths (a shared file system)."
         ),
     ] = None,
     workers: Annotated[
@@ -65,7 +66,7 @@ def campaign(
     from overplot.bank.bank import ModelBank
     from overplot.campaign.plan import ABSCISSAE, load_campaign
     from overplot.campaign.plots import write_plots
-    from overplot.campaign.run import model_bank, run_flights
+    from overplot.campaign.run import campaign_client, model_bank, run_flights
     from overplot.campaign.table import write_table
     from overplot.campaign.trend import campaign_trends
 
@@ -81,16 +82,18 @@ def campaign(
         next_cards = {name: models.cards(name) for name in plan.next_points}
     except KeyError as exc:
         fail(f"{file}: next point: {exc.args[0]}")
-    with Progress(console=Console(stderr=True), transient=as_json) as progress:
+    with (
+        campaign_client(plan, bank, scheduler=scheduler, workers=workers) as client,
+        Progress(console=Console(stderr=True), transient=as_json) as progress,
+    ):
         task = progress.add_task("flights", total=len(plan.flights))
         rows, runs = run_flights(
+            client,
             plan,
             bank,
             identify=identify,
             live=live,
             nonlinear=nonlinear,
-            scheduler=scheduler,
-            workers=workers,
             on_done=lambda _name: progress.advance(task),
         )
     trends = campaign_trends(plan, rows, next_cards, abscissa)
