@@ -5,7 +5,7 @@ campaign's folder: the same paths, another file system, as on another machine.""
 
 from __future__ import annotations
 
-import os
+import shutil
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -43,12 +43,17 @@ def blind_cluster(campaign_folder: Path, tmp_path: Path) -> Iterator[str]:
 def test_a_worker_that_cannot_read_a_flight_is_named(
     campaign_folder: Path, blind_cluster: str, tmp_path: Path
 ) -> None:
-    run = overplot("campaign", str(campaign_folder / "campaign.toml"), "--out",
-                   str(tmp_path / "out"), "--scheduler", blind_cluster,
-                   env={**os.environ, "XDG_CACHE_HOME": str(tmp_path)})  # fmt: skip
+    # The campaign's own, but with the bank built once, copied where the worker sees it.
+    shutil.copytree(campaign_folder / "bank", tmp_path / "bank")
+    text = (campaign_folder / "campaign.toml").read_text()
+    plan = tmp_path / "campaign.toml"
+    plan.write_text(text.replace('cards = "cards.toml"', f'models = "{tmp_path / "bank"}"')
+                    .replace('file = "flights/', f'file = "{campaign_folder}/flights/'))  # fmt: skip
+    run = overplot("campaign", str(plan), "--out", str(tmp_path / "out"),
+                   "--scheduler", blind_cluster)  # fmt: skip
     assert run.returncode == 1, run.stderr
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1, run.stderr
-    first = campaign_folder / "flights" / "tp500.parquet"  # the bank is in the client's cache
+    first = campaign_folder / "flights" / "tp500.parquet"  # the bank is seen: the first flight
     assert f"worker {WORKER} (" in lines[0] and f"cannot read {first}:" in lines[0]
     assert "same paths on every worker" in lines[0]

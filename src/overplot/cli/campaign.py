@@ -65,7 +65,6 @@ def campaign(
 
     from overplot.bank.bank import ModelBank
     from overplot.campaign.plan import ABSCISSAE, load_campaign
-    from overplot.campaign.plots import write_plots
     from overplot.campaign.run import campaign_client, model_bank, run_flights
     from overplot.campaign.table import write_table
     from overplot.campaign.trend import campaign_trends
@@ -99,6 +98,8 @@ def campaign(
     trends = campaign_trends(plan, rows, next_cards, abscissa)
     table = write_table(rows, out)
     how = {name: run.how() for name, run in runs.items()}
+    from overplot.campaign.plots import write_plots  # matplotlib: seconds, after the run
+
     pdf, pngs = write_plots(trends, plan.name, out, flights=_listing(plan, how))
     summary = _summary(plan, rows, trends, {"table": table, "pdf": pdf, "png": pngs}, how)
     if as_json:
