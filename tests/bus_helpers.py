@@ -78,6 +78,18 @@ def start_engine(
     return engine, port
 
 
+def recording_engine(
+    stack: contextlib.ExitStack, bank: ModelBank, folder: Path
+) -> tuple[str, Process, int]:
+    """nats-server and an ``overplot engine`` recording into ``folder / "rec"``, both stopped
+    by ``stack``: the bus's address, the engine and its UDP port."""
+    url, server = start_nats(folder)
+    stack.callback(server.stop)
+    engine, port = start_engine(bank, url, folder, "--record", str(folder / "rec"))
+    stack.callback(engine.stop)
+    return url, engine, port
+
+
 def start_display(
     url: str, stream: str | None, log: Path, *more: str, env: dict[str, str] | None = None
 ) -> tuple[Process, str]:

@@ -30,10 +30,9 @@ from bus_helpers import (
     TOKEN,
     get,
     post,
+    recording_engine,
     sim,
     start_display,
-    start_engine,
-    start_nats,
     until,
 )
 from bus_helpers import status as status_of
@@ -48,10 +47,7 @@ def ended(bank: ModelBank, tmp_path_factory: pytest.TempPathFactory) -> Iterator
     """One maneuver flown, initialized and halted through a bus-fed display, its row listed."""
     folder = tmp_path_factory.mktemp("bus-history")
     with contextlib.ExitStack() as stack:
-        url, server = start_nats(folder)
-        stack.callback(server.stop)
-        engine, port = start_engine(bank, url, folder, "--record", str(folder / "rec"))
-        stack.callback(engine.stop)
+        url, _engine, port = recording_engine(stack, bank, folder)
         display, address = start_display(url, "demo", folder / "display.stderr")
         stack.callback(display.stop)
         flying = sim(port, folder / "sim.stderr")  # x29-fig6: trimmed and quiet until 5 s

@@ -23,7 +23,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from bus_helpers import TESTPOINT, sim, start_engine, start_nats
+from bus_helpers import TESTPOINT, recording_engine, sim
 from overplot.bank.bank import ModelBank
 from overplot.cli.replay import parse_when
 from overplot.record import read_recording
@@ -59,10 +59,7 @@ def session(bank: ModelBank, tmp_path_factory: pytest.TempPathFactory) -> Iterat
     running after the engine stopped, holding the stream."""
     folder = tmp_path_factory.mktemp("bus-replay")
     with contextlib.ExitStack() as stack:
-        url, server = start_nats(folder)
-        stack.callback(server.stop)
-        engine, port = start_engine(bank, url, folder, "--record", str(folder / "rec"))
-        stack.callback(engine.stop)
+        url, engine, port = recording_engine(stack, bank, folder)
         started = datetime.now(UTC)
         flying = sim(port, folder / "sim.stderr", "--out", str(folder / "sent.csv"),
                      script=SCRIPT)  # fmt: skip
