@@ -13,6 +13,7 @@ from overplot.compare.noise import noise_rms
 from overplot.compare.scoring import score_spans
 from overplot.lti.card import Tolerance
 from overplot.telemetry.spikes import find_spikes
+from score_rows import assert_same_scores
 
 DT_S = 0.025
 
@@ -35,13 +36,38 @@ def test_the_noise_of_alternating_samples_is_closed_form() -> None:
     assert math.isnan(k.noise_of(x[:5]))
 
 
+def lag_of(flight: np.ndarray, predicted: np.ndarray) -> float:
+    """``span_figures``' lag of one span over the two whole traces."""
+    one = np.array([0], dtype=np.int64)
+    out = np.zeros((1, 8))
+    end = np.array([flight.size], dtype=np.int64)
+    band = np.array([math.inf])
+    top = round(0.5 / DT_S)
+    k.span_figures(
+        flight[None, :], predicted[None, :], one, one, one * 0, end, band, top, DT_S, out
+    )
+    return float(out[0, 7])
+
+
 def test_a_delayed_prediction_has_its_delay_as_lag() -> None:
     t = np.arange(800) * DT_S
     flight = np.sin(2 * np.pi * 0.4 * t) * np.exp(-0.1 * t)
     predicted = np.roll(flight, -3)  # the flight three ticks behind the prediction
-    lag = k._lag(flight[:-3], predicted[:-3], round(0.5 / DT_S), DT_S)
+    lag = lag_of(flight[:-3], predicted[:-3])
     assert math.isclose(lag, 3 * DT_S)
     assert math.isclose(lag, best_lag_s(flight[:-3], predicted[:-3], DT_S))
+
+
+def test_the_lag_of_short_and_random_spans_is_numpys() -> None:
+    rng = np.random.default_rng(3)
+    # from 22 samples: in fewer the lags +-(n - 1) overlap on one sample, both scored +-1
+    # but for the rounding of the running sums of squares (the same tie numpy breaks by its own)
+    for n in (22, 40, 41, 42, 43, 100, 1000, 5000):
+        for shift in (-7, 0, 4):
+            flight = np.cumsum(rng.normal(size=n + 10))  # a random walk, shifted
+            predicted = np.roll(flight, shift)[5 : n + 5]
+            flight = flight[5 : n + 5]
+            assert lag_of(flight, predicted) == best_lag_s(flight, predicted, DT_S), (n, shift)
 
 
 def test_spans_score_as_the_numpy_rows() -> None:
@@ -66,21 +92,7 @@ def test_spans_score_as_the_numpy_rows() -> None:
     spans = [(0, 400), (400, 1000), (1000, 2600), (2600, n), (0, n)]
     want = score_spans(flight, predicted, spans, tolerances=tolerances, dt_s=DT_S)
     got = score_spans_compiled(flight, predicted, spans, tolerances=tolerances, dt_s=DT_S)
-    assert [{s: list(per) for s, per in w.items()} for w in want] == [
-        {s: list(per) for s, per in g.items()} for g in got
-    ]
-    for w, g in zip(want, got, strict=True):
-        for s in w:
-            for c in w[s]:
-                a, b = w[s][c].to_dict(), g[s][c].to_dict()
-                for key, x in a.items():
-                    y = b[key]
-                    if isinstance(x, float):
-                        assert (math.isnan(x) and math.isnan(y)) or math.isclose(
-                            x, y, rel_tol=1e-9, abs_tol=1e-12
-                        ), (s, c, key)
-                    else:
-                        assert x == y, (s, c, key)
+    assert_same_scores(want, got)
 
 
 def test_the_restarted_peak_is_a_running_maximum_per_stretch() -> None:

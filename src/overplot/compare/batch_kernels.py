@@ -66,77 +66,118 @@ def restarted_peak(magnitude: FloatArray, restarts: IntArray) -> FloatArray:
 
 
 @compiled
-def _residual(y: FloatArray) -> FloatArray:
-    """``spikes.leave_one_out_residual`` of one trace."""
-    r = np.full(y.size, np.nan)
-    for k in range(2, y.size - 2):
+def _residual_into(y: FloatArray, r: FloatArray) -> None:
+    """``spikes.leave_one_out_residual`` of ``y`` into ``r[:y.size]``."""
+    n = y.size
+    for k in range(min(2, n)):
+        r[k] = math.nan
+    for k in range(max(2, n - 2), n):
+        r[k] = math.nan
+    for k in range(2, n - 2):
         r[k] = y[k] - (-y[k - 2] + 4.0 * y[k - 1] + 4.0 * y[k + 1] - y[k + 2]) / 6.0
-    return r
 
 
 @compiled
-def spikes_of(trace: FloatArray) -> np.ndarray:
-    """``spikes.find_spikes`` of one trace with the module's defaults."""
-    y = trace.copy()
-    n = y.size
-    spikes = np.zeros(n, dtype=np.bool_)
-    finite = int(np.count_nonzero(np.isfinite(y)))
+def _find_spikes(
+    trace: FloatArray, y: FloatArray, r: FloatArray, w: FloatArray, found: IntArray,
+    spikes: np.ndarray,
+) -> int:  # fmt: skip
+    """``spikes.find_spikes`` of ``trace`` (the module's defaults) into ``spikes[:n]``; the
+    number found. ``y``, ``r``, ``w``, ``found``: scratch of at least ``n`` samples (one set
+    for every span of a call: no trace copied or allocated per span and pass)."""
+    n = trace.size
+    y, r, w, spikes = y[:n], r[:n], w[:n], spikes[:n]
+    finite = 0
+    for k in range(n):
+        y[k] = trace[k]
+        spikes[k] = False
+        finite += math.isfinite(trace[k])
     if finite < 8:
-        return spikes
+        return 0
     spread = _percentile(y, finite, 99.5) - _percentile(y, finite, 0.5)
     for _ in range(MAX_PASSES):
-        r = _residual(y)
+        _residual_into(y, r)
         centre = median(r)
         if math.isnan(centre):  # nothing judged
             break
-        scale = MAD_TO_SIGMA * median(np.abs(r - centre))
+        for k in range(n):
+            w[k] = abs(r[k] - centre)  # NaN stays NaN: not counted by the median
+        scale = MAD_TO_SIGMA * median(w)
         limit = max(THRESHOLD_SIGMA * scale, FLOOR_FRACTION * spread)
-        size = np.where(np.isfinite(r), np.abs(r), 0.0)
-        found = np.zeros(n, dtype=np.bool_)
-        any_found = False
+        for k in range(n):
+            w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
+        count = 0
         for k in range(2, n - 2):
-            s = size[k]
+            s = w[k]
             if not s > limit:
                 continue
-            if s < max(size[k - 2], size[k - 1], size[k + 1], size[k + 2]):
+            if s < max(w[k - 2], w[k - 1], w[k + 1], w[k + 2]):
                 continue
             c = y[k]
             outward = max(abs(y[k - 1] - y[k - 2]), abs(y[k + 2] - y[k + 1]))
             sign = 1.0 if r[k] > 0 else -1.0 if r[k] < 0 else 0.0
             jump = min(sign * (c - y[k - 1]), sign * (c - y[k + 1]))
             if jump > RETURN_RATIO * outward:
-                found[k] = True
-                any_found = True
-        if not any_found:
+                found[count] = k
+                count += 1
+        if count == 0:
             break
-        for k in range(n):
-            if found[k]:
-                spikes[k] = True
-                y[k] -= r[k]  # replaced by the prediction from the neighbours
+        for i in range(count):  # after the pass: each judged on the trace as it came in
+            spikes[found[i]] = True
+            y[found[i]] -= r[found[i]]  # replaced by the prediction from the neighbours
+    return int(np.count_nonzero(spikes))
+
+
+@compiled
+def spikes_of(trace: FloatArray) -> np.ndarray:
+    """``spikes.find_spikes`` of one trace with the module's defaults."""
+    n = trace.size
+    spikes = np.zeros(n, dtype=np.bool_)
+    _find_spikes(trace, np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64), spikes)
     return spikes
+
+
+@compiled
+def _noise_into(x: FloatArray, d2: FloatArray, off: FloatArray) -> float:
+    """``noise.noise_rms`` of ``x``; ``d2``, ``off``: scratch of at least ``x.size``."""
+    if x.size < 3:
+        return math.nan
+    m = x.size - 2
+    d2, off = d2[:m], off[:m]
+    finite = 0
+    for k in range(m):
+        d2[k] = x[k + 2] - 2.0 * x[k + 1] + x[k]
+        finite += math.isfinite(d2[k])
+    if finite < MIN_SAMPLES - 2:
+        return math.nan
+    centre = median(d2)
+    for k in range(m):
+        off[k] = abs(d2[k] - centre)
+    scale = MAD_TO_SIGMA * median(off)
+    total, count = 0.0, 0
+    for k in range(m):
+        if not math.isfinite(d2[k]):
+            continue
+        if (off[k] <= CLIP_SIGMA * scale) if scale > 0 else (d2[k] == centre):
+            total += d2[k] * d2[k]
+            count += 1
+    rms = math.sqrt(total / count) if count else math.nan
+    return rms / SECOND_DIFFERENCE_GAIN
 
 
 @compiled
 def noise_of(x: FloatArray) -> float:
     """``noise.noise_rms`` of one trace."""
-    if x.size < 3:
-        return math.nan
-    d2 = x[2:] - 2.0 * x[1:-1] + x[:-2]
-    finite = np.isfinite(d2)
-    centre = median(d2)
-    off = np.abs(d2 - centre)
-    scale = MAD_TO_SIGMA * median(off)
-    total, count = 0.0, 0
-    for k in range(d2.size):
-        if not finite[k]:
-            continue
-        if (off[k] <= CLIP_SIGMA * scale) if scale > 0 else (d2[k] == centre):
-            total += d2[k] * d2[k]
-            count += 1
-    if np.count_nonzero(finite) < MIN_SAMPLES - 2:
-        return math.nan
-    rms = math.sqrt(total / count) if count else math.nan
-    return rms / SECOND_DIFFERENCE_GAIN
+    return _noise_into(x, np.empty(x.size), np.empty(x.size))
+
+
+@compiled
+def _longest(first: IntArray, end: IntArray) -> int:
+    """The longest span's ticks (a call's scratch size)."""
+    most = 0
+    for r in range(first.size):
+        most = max(most, end[r] - first[r])
+    return most
 
 
 @compiled
@@ -147,94 +188,98 @@ def span_noise(
     """Per span ``r``: the flight ``measured[channel[r], first[r]:end[r]]`` with its spikes
     made NaN, into ``cleaned[channel[r], ...]`` (spans of one channel do not overlap); and
     ``out[r]`` = (spikes, kept samples, residual noise, peak |measured| kept, diverged)."""
+    most = _longest(first, end)
+    y, res, w = np.empty(most), np.empty(most), np.empty(most)
+    found, spiked = np.empty(most, np.int64), np.empty(most, np.bool_)
     for r in range(channel.size):
         a, b = first[r], end[r]
+        n = b - a
         m = measured[channel[r], a:b]
         p = predicted[source[r], a:b]
-        spiked = spikes_of(m)
-        y = np.where(spiked, np.nan, m)
-        cleaned[channel[r], a:b] = y
-        keep = np.isfinite(y) & np.isfinite(p)
-        residual = np.where(keep, y - p, np.nan)
-        peak = 0.0
-        for k in range(y.size):
-            if keep[k]:
-                peak = max(peak, abs(y[k]))
-        diverged = np.isfinite(y) & ~np.isfinite(p)
-        out[r, 0] = np.count_nonzero(spiked)
-        out[r, 1] = np.count_nonzero(keep)
-        out[r, 2] = noise_of(residual)
+        row = cleaned[channel[r], a:b]
+        out[r, 0] = _find_spikes(m, y, res, w, found, spiked)
+        kept, diverged, peak = 0, 0, 0.0
+        for k in range(n):
+            v = math.nan if spiked[k] else m[k]
+            row[k] = v
+            if math.isfinite(v) and math.isfinite(p[k]):
+                res[k] = v - p[k]
+                kept += 1
+                peak = max(peak, abs(v))
+            else:
+                res[k] = math.nan
+                diverged += math.isfinite(v)
+        out[r, 1] = kept
+        out[r, 2] = _noise_into(res[:n], y, w)
         out[r, 3] = peak
-        out[r, 4] = np.count_nonzero(diverged)
+        out[r, 4] = diverged
 
 
 @compiled
-def _theil(m: FloatArray, p: FloatArray, out: FloatArray) -> None:
-    """``metrics._theil_rows`` of one scaled pair, into ``out[:4]``."""
-    k = float(max(m.size, 1))
-    mse = np.sum((m - p) ** 2) / k
-    if mse == 0.0:
-        out[:4] = 0.0
-        return
-    den = math.sqrt(np.sum(m**2) / k) + math.sqrt(np.sum(p**2) / k)
-    mm, mp = np.sum(m) / k, np.sum(p) / k
-    dm, dp = m - mm, p - mp
-    vm, vp = np.sum(dm**2), np.sum(dp**2)
-    sm, sp = math.sqrt(vm / k), math.sqrt(vp / k)
-    rho = 0.0
-    if sm > 0 and sp > 0:
-        rho = min(max(np.sum(dm * dp) / math.sqrt(vm * vp), -1.0), 1.0)
-    out[0] = math.sqrt(mse) / den
-    out[1] = (mm - mp) ** 2 / mse
-    out[2] = (sm - sp) ** 2 / mse
-    out[3] = 2.0 * (1.0 - rho) * sm * sp / mse
-
-
-@compiled
-def _dot(x: FloatArray, y: FloatArray) -> float:
-    """``x . y`` in four interleaved partial sums (independent chains the processor
-    overlaps: a strict sum in one chain waits on each addition)."""
-    a = b = c = d = 0.0
-    n4 = x.size - x.size % 4
-    for i in range(0, n4, 4):
-        a += x[i] * y[i]
-        b += x[i + 1] * y[i + 1]
-        c += x[i + 2] * y[i + 2]
-        d += x[i + 3] * y[i + 3]
-    for i in range(n4, x.size):
-        a += x[i] * y[i]
-    return (a + b) + (c + d)
-
-
-@compiled
-def _lag(m: FloatArray, p: FloatArray, top: int, dt_s: float) -> float:
-    """``metrics._lag_rows`` of one scaled pair: the correlation scores summed directly."""
+def _lag_dots(m: FloatArray, p: FloatArray, top: int, dots: FloatArray) -> None:
+    """``dots[top + k]`` = the sum of ``m[i + k] p[i]`` over the overlap, ``k`` in
+    ``-top..top``: the prediction's samples outer and the lags inner, where every lag's
+    product is inside the arrays, so that the lags' sums are independent lanes the processor
+    adds side by side (41 dot products a span at the cost of a dozen)."""
     n = m.size
-    k = float(max(n, 1))
-    m = m - np.sum(m) / k
-    p = p - np.sum(p) / k
-    if not np.any(m != 0) or not np.any(p != 0):
-        return 0.0
-    m2 = np.zeros(n + 1)
-    p2 = np.zeros(n + 1)
-    for i in range(n):
-        m2[i + 1] = m2[i] + m[i] * m[i]
-        p2[i + 1] = p2[i] + p[i] * p[i]
+    width = 2 * top + 1
+    dots[:width] = 0.0
+    lo = min(top, n)
+    hi = max(lo, n - top)
+    for i in range(lo, hi):
+        pi = p[i]
+        base = i - top
+        for k in range(width):
+            dots[k] += m[base + k] * pi
+    for i in range(n):  # the edges: some lags fall outside
+        if lo <= i < hi:
+            continue
+        for k in range(width):
+            j = i + k - top
+            if 0 <= j < n:
+                dots[k] += m[j] * p[i]
+
+
+@compiled
+def _best_lag(
+    m: FloatArray, p: FloatArray, m2: FloatArray, p2: FloatArray, top: int, dt_s: float,
+    dots: FloatArray,
+) -> float:  # fmt: skip
+    """``metrics._lag_rows`` of one centred scaled pair, with ``m2``, ``p2`` the running sums
+    of their squares (``[0] = 0``): the best correlation's lag (the first of equal ones)."""
+    n = m.size
+    _lag_dots(m, p, top, dots)
     best, best_lag = -np.inf, -top
     for lag in range(-top, top + 1):
         a = abs(lag)
         if a > min(top, n - 1):
             continue
         ka, kb = max(n - a, 0), min(a, n)
-        # flight sample i + lag against prediction sample i
-        dots = _dot(m[a:], p[: n - a]) if lag >= 0 else _dot(m[: n - a], p[a:])
         if lag >= 0:
             norm = math.sqrt(m2[n] - m2[kb]) * math.sqrt(p2[ka])
         else:
             norm = math.sqrt(m2[ka]) * math.sqrt(p2[n] - p2[kb])
-        if norm > 0 and dots / norm > best:
-            best, best_lag = dots / norm, lag
+        score = dots[lag + top] / norm if norm > 0 else -np.inf
+        if score > best:
+            best, best_lag = score, lag
     return best_lag * dt_s
+
+
+@compiled
+def _apart(dm: FloatArray, dp: FloatArray, vm: float, vp: float, cv: float) -> float:
+    """``1 - rho`` of centred ``dm``, ``dp`` (sums of squares ``vm``, ``vp``, of products
+    ``cv``), clipped to [0, 2]: near 1, as half the sum of squares of the normalized traces'
+    difference, which has no cancellation (``1 - cv / sqrt(vm vp)`` is the sums' rounding
+    magnified, some 1e-12 of a covariance proportion of a prediction the flight scaled)."""
+    q = math.sqrt(vm * vp)
+    if cv <= 0.0 or q == 0.0:
+        return 1.0 - min(max(cv / q, -1.0), 1.0) if q > 0 else 1.0 - math.copysign(1.0, cv)
+    am, ap = 1.0 / math.sqrt(vm), 1.0 / math.sqrt(vp)
+    total = 0.0
+    for i in range(dm.size):
+        d = dm[i] * am - dp[i] * ap
+        total += d * d
+    return min(total / 2.0, 2.0)
 
 
 @compiled
@@ -243,29 +288,73 @@ def span_figures(
     first: IntArray, end: IntArray, band: FloatArray, top: int, dt_s: float, out: FloatArray,
 ) -> None:  # fmt: skip
     """Per span with kept samples: ``out[r]`` = (U, its three proportions, rms, max |error|,
-    longest run outside ``band[r]`` in ticks, lag s)."""
+    longest run outside ``band[r]`` in ticks, lag s). Three passes a span: the kept samples
+    gathered (with the run, the peak, max |error|), scaled (the plain sums), centred (the
+    centred sums: Theil's proportions in the two-pass form that keeps ``1 - rho`` exact)."""
+    most = _longest(first, end)
+    mb, pb = np.empty(most), np.empty(most)
+    m2, p2 = np.zeros(most + 1), np.zeros(most + 1)
+    dots = np.empty(2 * top + 1)
     for r in range(channel.size):
         a, b = first[r], end[r]
         y = cleaned[channel[r], a:b]
         p = predicted[source[r], a:b]
-        flown = np.isfinite(y)
-        keep = flown & np.isfinite(p)
-        mk, pk = y[keep], p[keep]
-        error = np.abs(mk - pk)
-        peak = max(np.max(np.abs(mk)), np.max(np.abs(pk))) if mk.size else 0.0
-        scale = peak if peak > 0.0 else 1.0
-        m0, p0 = mk / scale, pk / scale
-        _theil(m0, p0, out[r])
-        out[r, 4] = scale * math.sqrt(np.sum((error / scale) ** 2) / max(mk.size, 1))
-        out[r, 5] = np.max(error)
-        run, longest = 0, 0
-        for i in range(y.size):
-            if not flown[i]:
+        run, longest, n, peak, worst = 0, 0, 0, 0.0, -np.inf
+        for i in range(b - a):
+            if not math.isfinite(y[i]):
                 continue
-            if not keep[i] or abs(y[i] - p[i]) > band[r]:
-                run += 1
-                longest = max(longest, run)
-            else:
-                run = 0
+            outside = True
+            if math.isfinite(p[i]):
+                error = abs(y[i] - p[i])
+                mb[n], pb[n] = y[i], p[i]
+                n += 1
+                peak = max(peak, abs(y[i]), abs(p[i]))
+                worst = max(worst, error)
+                outside = error > band[r]
+            run = run + 1 if outside else 0
+            longest = max(longest, run)
+        scale = peak if peak > 0.0 else 1.0
+        k = float(max(n, 1))
+        sm = sp = smm = spp = see = sqe = 0.0
+        m_at, p_at = (mb[0] / scale, pb[0] / scale) if n else (0.0, 0.0)
+        for i in range(n):
+            e = abs(mb[i] - pb[i]) / scale  # unscaled first, as the rms of numpy's rows
+            mi, pi = mb[i] / scale, pb[i] / scale
+            mb[i], pb[i] = mi, pi
+            sm += mi - m_at  # about the first sample: a constant's mean exact, centred 0
+            sp += pi - p_at
+            smm += mi * mi
+            spp += pi * pi
+            see += (mi - pi) * (mi - pi)
+            sqe += e * e
+        mm, mp = m_at + sm / k, p_at + sp / k
+        vm = vp = cv = 0.0
+        moved_m = moved_p = False
+        for i in range(n):
+            dm, dp = mb[i] - mm, pb[i] - mp
+            mb[i], pb[i] = dm, dp
+            vm += dm * dm
+            vp += dp * dp
+            cv += dm * dp
+            m2[i + 1], p2[i + 1] = vm, vp
+            moved_m |= dm != 0.0
+            moved_p |= dp != 0.0
+        mse = see / k
+        if mse == 0.0:
+            out[r, :4] = 0.0
+        else:
+            sd_m, sd_p = math.sqrt(vm / k), math.sqrt(vp / k)
+            apart = 1.0  # 1 - rho
+            if sd_m > 0 and sd_p > 0:
+                apart = _apart(mb[:n], pb[:n], vm, vp, cv)
+            out[r, 0] = math.sqrt(mse) / (math.sqrt(smm / k) + math.sqrt(spp / k))
+            out[r, 1] = (mm - mp) ** 2 / mse
+            out[r, 2] = (sd_m - sd_p) ** 2 / mse
+            out[r, 3] = 2.0 * apart * sd_m * sd_p / mse
+        out[r, 4] = scale * math.sqrt(sqe / k)
+        out[r, 5] = worst
         out[r, 6] = longest
-        out[r, 7] = _lag(m0, p0, top, dt_s)
+        lag = 0.0
+        if moved_m and moved_p:
+            lag = _best_lag(mb[:n], pb[:n], m2, p2, top, dt_s, dots)
+        out[r, 7] = lag
