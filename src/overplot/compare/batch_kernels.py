@@ -223,14 +223,21 @@ def _lag_dots(m: FloatArray, p: FloatArray, top: int, dots: FloatArray) -> None:
     adds side by side (41 dot products a span at the cost of a dozen)."""
     n = m.size
     width = 2 * top + 1
-    dots[:width] = 0.0
+    d = dots[:width]
+    d[:] = 0.0
     lo = min(top, n)
     hi = max(lo, n - top)
-    for i in range(lo, hi):
-        pi = p[i]
-        base = i - top
+    i = lo
+    while i + 1 < hi:  # two samples a step: half the loads and stores of the sums
+        pi, pj = p[i], p[i + 1]
+        seg = m[i - top : i + top + 2]  # a slice: indices the compiler sees in bounds
         for k in range(width):
-            dots[k] += m[base + k] * pi
+            d[k] += seg[k] * pi + seg[k + 1] * pj
+        i += 2
+    if i < hi:
+        seg = m[i - top : i + top + 1]
+        for k in range(width):
+            d[k] += seg[k] * p[i]
     for i in range(n):  # the edges: some lags fall outside
         if lo <= i < hi:
             continue
@@ -313,13 +320,16 @@ def span_figures(
                 outside = error > band[r]
             run = run + 1 if outside else 0
             longest = max(longest, run)
-        scale = peak if peak > 0.0 else 1.0
+        # numpy's rows are scaled by the peak (no square overflows); a power of two next to
+        # it does the same with exact products, not divisions (the figures do not depend on it)
+        exponent = min(max(math.frexp(peak if peak > 0.0 else 1.0)[1], -1000), 1023)
+        scale, inv = math.ldexp(1.0, exponent), math.ldexp(1.0, -exponent)
         k = float(max(n, 1))
         sm = sp = smm = spp = see = sqe = 0.0
-        m_at, p_at = (mb[0] / scale, pb[0] / scale) if n else (0.0, 0.0)
+        m_at, p_at = (mb[0] * inv, pb[0] * inv) if n else (0.0, 0.0)
         for i in range(n):
-            e = abs(mb[i] - pb[i]) / scale  # unscaled first, as the rms of numpy's rows
-            mi, pi = mb[i] / scale, pb[i] / scale
+            e = abs(mb[i] - pb[i]) * inv  # unscaled first, as the rms of numpy's rows
+            mi, pi = mb[i] * inv, pb[i] * inv
             mb[i], pb[i] = mi, pi
             sm += mi - m_at  # about the first sample: a constant's mean exact, centred 0
             sp += pi - p_at
