@@ -1,12 +1,16 @@
 """The batch path's compiled scores (``batch_scores.score_spans_compiled``) against the live
 path's numpy rows (``scoring.score_spans``) on the traces the kernels' loops treat apart:
 constant traces, runs of NaN, spans of one to three samples, a prediction of zeros, spans
-of random length and content."""
+of random length and content; and the metrics document's channels."""
+
+import json
+import math
 
 import numpy as np
 
 from overplot.compare.batch_scores import score_spans_compiled
-from overplot.compare.scoring import score_spans
+from overplot.compare.metrics import NOT_EXCITED, Agreement
+from overplot.compare.scoring import document, score_spans
 from overplot.lti.card import Tolerance
 from score_rows import assert_same_scores
 
@@ -67,3 +71,28 @@ def test_random_spans_and_content() -> None:
     spans = [(int(a), int(b)) for a, b in zip(cuts[:-1:2], cuts[1::2], strict=False)]
     both(flight, predicted, spans)  # path scores the whole flight in a call of its own)
     both(flight, predicted, [(0, n)])
+
+
+def test_the_documents_channels_are_the_agreements_with_null_for_no_number() -> None:
+    fields = (
+        "tic", "rms", "max_abs", "within_tolerance", "tolerance", "bias_proportion",
+        "variance_proportion", "covariance_proportion", "lag_s", "noise_rms", "excited",
+        "verdict", "spikes_excluded",
+    )  # fmt: skip
+    nan, inf = math.nan, math.inf
+    rows = {
+        "q": Agreement(0.1, 0.2, 0.3, 0.5, 0.01, 0.05, inf, 0.25, True, -0.025, 40, 0.001),
+        "nz": Agreement(
+            nan, nan, nan, nan, nan, nan, 2, nan, None, nan, 0, nan, False, NOT_EXCITED, 3
+        ),
+    }
+    doc = document(testpoint="TP", init_t=None, initializations=(), frames=40, events=(),
+                   whole={"linear": rows}, maneuvers=())  # fmt: skip
+    for c, a in rows.items():
+        want = {
+            key: None if isinstance(v, float) and not math.isfinite(v) else v
+            for key, v in a.to_dict().items()
+            if key in fields
+        }
+        assert list(doc["channels"][c]) == list(fields)
+        assert json.dumps(doc["channels"][c]) == json.dumps({k: want[k] for k in fields})
