@@ -66,6 +66,17 @@ def restarted_peak(magnitude: FloatArray, restarts: IntArray) -> FloatArray:
 
 
 @compiled
+def any_finite(x: FloatArray, first: IntArray, end: IntArray, out: np.ndarray) -> None:
+    """``out[row, r]``: any finite sample in ``x[row, first[r]:end[r]]`` (stops at the first)."""
+    for row in range(x.shape[0]):
+        for r in range(first.size):
+            for k in range(first[r], end[r]):
+                if math.isfinite(x[row, k]):
+                    out[row, r] = True
+                    break
+
+
+@compiled
 def _residual_into(y: FloatArray, r: FloatArray) -> None:
     """``spikes.leave_one_out_residual`` of ``y`` into ``r[:y.size]``."""
     n = y.size

@@ -9,7 +9,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from overplot.compare.batch_kernels import span_figures, span_noise
+from overplot.compare.batch_kernels import any_finite, span_figures, span_noise
 from overplot.compare.detectors import DIVERGENCE_HOLD_S
 from overplot.compare.metrics import (
     AGREES,
@@ -42,15 +42,14 @@ def score_spans_compiled(
     names = list(dict.fromkeys(c for _, c in pairs))
     measured = np.vstack([np.asarray(flight[c], dtype=np.float64) for c in names])
     guess = np.vstack([np.asarray(predicted[s][c], dtype=np.float64) for s, c in pairs])
-    seen = np.zeros((guess.shape[0], guess.shape[1] + 1), dtype=np.int64)
-    np.cumsum(np.isfinite(guess), axis=1, out=seen[:, 1:])
     bounds = np.asarray(spans, dtype=np.int64).reshape(-1, 2)
-    has = seen[:, bounds[:, 1]] > seen[:, bounds[:, 0]]  # (pairs, spans): any prediction
+    has = np.zeros((guess.shape[0], bounds.shape[0]), dtype=np.bool_)
+    any_finite(guess, bounds[:, 0].copy(), bounds[:, 1].copy(), has)  # any prediction
     span_at, pair_at = np.nonzero(has.T)  # span-major, then the pairs in order
     source = pair_at.astype(np.int64)
     channel = np.array([names.index(pairs[j][1]) for j in pair_at], dtype=np.int64)
     first, end = bounds[span_at, 0].copy(), bounds[span_at, 1].copy()
-    cleaned = np.full_like(measured, np.nan)
+    cleaned = np.empty_like(measured)  # read only where span_noise wrote it
     stats = np.zeros((source.size, 5))
     span_noise(measured, guess, channel, source, first, end, cleaned, stats)
     tols = [tolerances.get(pairs[j][1]) for j in pair_at]
@@ -67,47 +66,43 @@ def score_spans_compiled(
         cleaned, guess, channel[go], source[go], first[go], end[go], band[go], top, dt_s, part
     )
     figures[go] = part
+    judged = iter(_agreements(stats[go], figures[go], band[go], dt_s, hold_s))
     for r in range(source.size):
         s, c = pairs[pair_at[r]]
-        a, b = int(first[r]), int(end[r])
-        if not kept[r]:
+        if kept[r]:
+            scored = next(judged)
+        else:  # nothing to compare: the live rule's own row
+            a, b = int(first[r]), int(end[r])
             (scored,) = agreement_rows(
                 measured[channel[r], a:b][None, :], guess[source[r], a:b][None, :],
                 dt_s=dt_s, tolerances=[tols[r]], hold_s=hold_s,
             )  # fmt: skip
-        else:
-            scored = _agreement(stats[r], figures[r], float(band[r]), dt_s, hold_s)
         out[int(span_at[r])][s][c] = scored
     return out
 
 
-def _agreement(
-    stats: FloatArray, figures: FloatArray, band: float, dt_s: float, hold_s: float
-) -> Agreement:
-    """One row's ``Agreement`` from the kernels' figures, judged as ``agreement_rows``."""
-    spiked, kept, noise, peak, diverged = stats.tolist()
-    tic, bias, variance, covariance, rms, max_abs, longest, lag = figures.tolist()
+def _agreements(
+    stats: FloatArray, figures: FloatArray, band: FloatArray, dt_s: float, hold_s: float
+) -> list[Agreement]:
+    """Each row's ``Agreement`` from the kernels' figures, judged as ``agreement_rows``:
+    all rows at once, the loop only builds them (from Python numbers, ``tolist``)."""
+    spiked, kept, noise, peak, diverged = stats.T
     lost = diverged > 0
-    moved = lost or (peak > EXCITED_SIGMA * noise if math.isfinite(noise) else peak > 0.0)
-    outside_s = longest * dt_s
+    with np.errstate(invalid="ignore"):
+        moved = lost | np.where(np.isfinite(noise), peak > EXCITED_SIGMA * noise, peak > 0.0)
+    outside_s = figures[:, 6] * dt_s
     within = outside_s <= hold_s
-    judged = moved or not within
-    if not judged:
-        tic = bias = variance = covariance = math.nan
-    return Agreement(
-        tic=tic,
-        bias_proportion=bias,
-        variance_proportion=variance,
-        covariance_proportion=covariance,
-        rms=rms,
-        max_abs=max_abs,
-        tolerance=band,
-        longest_outside_s=outside_s,
-        within_tolerance=within if judged else None,
-        lag_s=lag,
-        frames=int(kept),
-        noise_rms=noise,
-        excited=moved,
-        verdict=NOT_EXCITED if not judged else AGREES if within else DISAGREES,
-        spikes_excluded=int(spiked),
-    )
+    judged = moved | ~within  # a model that leaves a quiet flight is wrong all the same
+    theil = np.where(judged[:, None], figures[:, :4], math.nan).tolist()
+    columns = (figures[:, 4], figures[:, 5], band, outside_s, figures[:, 7], noise)
+    rms, max_abs, tol, out_s, lag, noise_rms = (x.tolist() for x in columns)
+    counts = kept.astype(np.int64).tolist(), spiked.astype(np.int64).tolist()
+    flags = judged.tolist(), within.tolist(), moved.tolist()
+    rows = []
+    for r, (j, w, m) in enumerate(zip(*flags, strict=True)):
+        verdict = NOT_EXCITED if not j else AGREES if w else DISAGREES
+        rows.append(Agreement(
+            *theil[r], rms[r], max_abs[r], tol[r], out_s[r], w if j else None, lag[r],
+            counts[0][r], noise_rms[r], m, verdict, counts[1][r],
+        ))  # fmt: skip
+    return rows
