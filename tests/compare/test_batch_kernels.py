@@ -28,6 +28,22 @@ def test_a_spike_on_a_smooth_trace_is_found_where_it_was_put() -> None:
     assert found.tolist() == find_spikes(y).tolist()
 
 
+def test_spikes_of_random_traces_are_the_live_rules() -> None:
+    rng = np.random.default_rng(17)
+    for trial in range(60):
+        n = int(rng.integers(8, 3000))
+        t = np.arange(n) * DT_S
+        y = np.sin(2 * np.pi * rng.uniform(0.1, 2) * t) + rng.uniform(0, 0.05) * rng.normal(size=n)
+        if trial % 3 == 0:
+            y = np.round(y * 20) / 20  # quantized: a MAD of 0, the floor decides
+        if trial % 4 == 0:
+            y[:] = 0.3  # constant
+        hits = rng.integers(0, n, int(rng.integers(0, 8)))
+        y[hits] += rng.choice([-1, 1], hits.size) * rng.uniform(0.01, 3, hits.size)
+        y[rng.random(n) < 0.02] = np.nan
+        assert k.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
+
+
 def test_the_noise_of_alternating_samples_is_closed_form() -> None:
     sigma = 0.3
     x = sigma * (-1.0) ** np.arange(200)  # second differences all +-4 sigma

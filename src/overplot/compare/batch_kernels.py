@@ -105,7 +105,7 @@ def _find_spikes(
         finite += math.isfinite(trace[k])
     if finite < 8:
         return 0
-    spread = _percentile(y, finite, 99.5) - _percentile(y, finite, 0.5)
+    spread = math.nan  # measured only when a candidate needs it (most spans have none)
     for _ in range(MAX_PASSES):
         _residual_into(y, r)
         centre = median(r)
@@ -113,14 +113,13 @@ def _find_spikes(
             break
         for k in range(n):
             w[k] = abs(r[k] - centre)  # NaN stays NaN: not counted by the median
-        scale = MAD_TO_SIGMA * median(w)
-        limit = max(THRESHOLD_SIGMA * scale, FLOOR_FRACTION * spread)
+        least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median(w))  # the limit is at least this
         for k in range(n):
             w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
         count = 0
         for k in range(2, n - 2):
             s = w[k]
-            if not s > limit:
+            if not s > least:
                 continue
             if s < max(w[k - 2], w[k - 1], w[k + 1], w[k + 2]):
                 continue
@@ -131,9 +130,17 @@ def _find_spikes(
             if jump > RETURN_RATIO * outward:
                 found[count] = k
                 count += 1
-        if count == 0:
+        if count and math.isnan(spread):  # the trace as it came in: its percentiles
+            spread = _percentile(trace, finite, 99.5) - _percentile(trace, finite, 0.5)
+        limit = max(least, FLOOR_FRACTION * spread) if count else least
+        kept = 0
+        for i in range(count):  # above the limit: the same as the one test with it
+            if w[found[i]] > limit:
+                found[kept] = found[i]
+                kept += 1
+        if kept == 0:
             break
-        for i in range(count):  # after the pass: each judged on the trace as it came in
+        for i in range(kept):  # after the pass: each judged on the trace as it came in
             spikes[found[i]] = True
             y[found[i]] -= r[found[i]]  # replaced by the prediction from the neighbours
     return int(np.count_nonzero(spikes))

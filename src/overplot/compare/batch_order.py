@@ -49,9 +49,12 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     """``order_pair`` by a quickselect of the finite samples of ``x`` that copies each
     partition's two sides out without a branch on the side (a sample is written to both and
     kept by one); ``above``: the least sample above those of ``x`` (NaN: none)."""
-    src = x[np.isfinite(x)]
-    n = src.size
-    left, right = np.empty(n + 1), np.empty(n + 1)
+    space = np.empty(3 * (x.size + 1))  # one allocation: the samples and the two sides
+    src, left, right = space[: x.size], space[x.size + 1 : 2 * x.size + 2], space[2 * x.size + 2 :]
+    n = 0
+    for v in x:
+        src[n] = v
+        n += math.isfinite(v)  # written always, kept if finite: no branch
     while n > INSERTION_BELOW:
         a, b, c = src[0], src[n // 2], src[n - 1]
         pivot = max(min(a, b), min(max(a, b), c))  # the median of three
@@ -120,7 +123,9 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
 @compiled
 def median(x: FloatArray) -> float:
     """``np.median`` of the finite samples of ``x`` (NaN for none), as ``rows.row_median``."""
-    n = int(np.count_nonzero(np.isfinite(x)))
+    n = 0
+    for v in x:
+        n += math.isfinite(v)
     if n == 0:
         return math.nan
     if n % 2 == 1:
