@@ -45,3 +45,15 @@ def test_order_pairs_and_medians_are_numpys(seed: int) -> None:
 
 def test_no_samples_no_median() -> None:
     assert math.isnan(o.median(np.array([np.nan, np.nan])))
+
+
+def test_every_rank_of_a_trace_large_enough_to_bracket() -> None:
+    # every j: among them those whose j + 1-th sample is just past a bracket (found apart)
+    rng = np.random.default_rng(9)
+    n = o.SELECTED_BELOW + 904
+    for x in (rng.normal(size=n), np.round(rng.normal(size=n) * 8) / 8):
+        x[rng.random(n) < 0.05] = np.nan
+        finite = np.sort(x[np.isfinite(x)])
+        got = [o.order_pair(x, j) for j in range(finite.size)]
+        want = [(finite[j], finite[min(j + 1, finite.size - 1)]) for j in range(finite.size)]
+        assert got == want

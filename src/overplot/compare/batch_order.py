@@ -82,6 +82,16 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
 
 
 @compiled
+def _least_above(x: FloatArray, bound: float, own: float) -> float:
+    """The least sample of ``x`` above ``bound``; ``own`` when there is none."""
+    least = math.inf
+    for v in x:
+        if v > bound:
+            least = min(least, v)
+    return least if least < math.inf else own
+
+
+@compiled
 def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
     """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
     clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
@@ -89,7 +99,7 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
         return _selected_pair(x, j, math.nan)
     src = x
     n = int(np.count_nonzero(np.isfinite(x)))
-    above = math.nan  # the least sample above the samples in ``src`` (NaN: none)
+    bound = math.nan  # the samples of ``x`` above ``src``'s are above this (NaN: none left out)
     while n >= SELECTED_BELOW:
         m = SAMPLES_PER_ROOT * int(math.sqrt(n))
         stride = max(1, src.size // m)
@@ -103,21 +113,20 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
         lo_v = sample[max(0, int(rank - half))]
         hi_v = sample[min(sample.size - 1, int(rank + half))]
         inside = np.empty(src.size + 1)
-        below, count, over, least = 0, 0, 0, math.inf
+        below, count = 0, 0
         for v in src:  # no branch at all (NaN is counted nowhere): six times the speed
             below += v < lo_v
-            over += v > hi_v
-            least = min(least, v if v > hi_v else math.inf)
             inside[count] = v  # kept only if inside: overwritten otherwise
             count += (lo_v <= v) & (v <= hi_v)
         if not (below <= j < below + count) or count == n:
             break  # missed (or no narrower): the quickselect below
-        if over:
-            above = least
         if lo_v == hi_v:  # every sample inside is the one value
-            return lo_v, lo_v if j + 1 < below + count or math.isnan(above) else above
-        src, j, n = inside[:count], j - below, count
-    return _selected_pair(src, j, above)
+            return lo_v, lo_v if j + 1 < below + count else _least_above(x, hi_v, lo_v)
+        src, j, n, bound = inside[:count], j - below, count, hi_v
+    low, high = _selected_pair(src, j, math.nan)
+    if j + 1 == n and not math.isnan(bound):  # the second is past the bracket (seldom):
+        high = _least_above(x, bound, low)  # found then, not tracked in every pass
+    return low, high
 
 
 @compiled
