@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from overplot.compare.batch_scores import score_spans_compiled
+from overplot.compare.batch_scores import score_span_sets, score_spans_compiled
 from overplot.compare.metrics import NOT_EXCITED, Agreement
 from overplot.compare.scoring import document, score_spans
 from overplot.lti.card import Tolerance
@@ -96,3 +96,18 @@ def test_the_documents_channels_are_the_agreements_with_null_for_no_number() -> 
         }
         assert list(doc["channels"][c]) == list(fields)
         assert json.dumps(doc["channels"][c]) == json.dumps({k: want[k] for k in fields})
+
+
+def test_sets_of_spans_score_each_as_alone() -> None:
+    rng = np.random.default_rng(21)
+    n = 2000
+    flight = {"q": np.cumsum(rng.normal(size=n)) * 0.02, "nz": np.sin(np.arange(n) * 0.02)}
+    flight["q"][[300, 1200]] += 2.0  # spikes: each set cleans the flight its own way
+    predicted = {"linear": {c: 0.95 * v + 0.01 for c, v in flight.items()}}
+    sets = [[(0, n)], [(100, 700), (900, 1500), (1600, 1990)], []]
+    options = {"tolerances": TOLERANCES, "dt_s": DT_S}
+    together = score_span_sets(flight, predicted, sets, **options)
+    assert len(together) == len(sets)
+    for spans, got in zip(sets, together, strict=True):
+        want = score_spans(flight, predicted, spans, **options)
+        assert_same_scores(want, got)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,13 +36,55 @@ def score_spans_compiled(
 ) -> list[dict[str, dict[str, Agreement]]]:
     """``scoring.score_spans`` (the same rows, the same figures to rounding) by the kernels
     above; a row with no sample to compare is ``agreement_rows``' own (nothing to reduce)."""
-    out: list[dict[str, dict[str, Agreement]]] = [{s: {} for s in predicted} for _ in spans]
+    (scored,) = score_span_sets(
+        flight, predicted, [spans], tolerances=tolerances, dt_s=dt_s, hold_s=hold_s
+    )
+    return scored
+
+
+def score_span_sets(
+    flight: Mapping[str, FloatArray],
+    predicted: Mapping[str, Mapping[str, FloatArray]],
+    sets: Sequence[Sequence[tuple[int, int]]],
+    *,
+    tolerances: Mapping[str, Tolerance],
+    dt_s: float,
+    hold_s: float = DIVERGENCE_HOLD_S,
+) -> list[list[dict[str, dict[str, Agreement]]]]:
+    """``score_spans_compiled`` of each set of spans (the spans of a set do not overlap: the
+    whole flight, then its maneuvers), the flight's arrays stacked for the kernels once."""
     pairs = [(s, c) for s, per in predicted.items() for c in per]
-    if not spans or not pairs:
-        return out
+    if not pairs:
+        return [[{s: {} for s in predicted} for _ in spans] for spans in sets]
     names = list(dict.fromkeys(c for _, c in pairs))
     measured = np.vstack([np.asarray(flight[c], dtype=np.float64) for c in names])
     guess = np.vstack([np.asarray(predicted[s][c], dtype=np.float64) for s, c in pairs])
+    cleaned = np.empty_like(measured)  # read only where span_noise wrote it
+    context = _Stacked(pairs, names, measured, guess, cleaned)
+    return [_score_set(context, spans, predicted, tolerances, dt_s, hold_s) for spans in sets]
+
+
+@dataclass(frozen=True)
+class _Stacked:
+    """A flight's arrays as the kernels take them: a row a channel, a row a prediction."""
+
+    pairs: list[tuple[str, str]]  # (source, channel) of each prediction row
+    names: list[str]  # the channel of each flight row
+    measured: FloatArray
+    guess: FloatArray
+    cleaned: FloatArray  # the flight without its spikes (span_noise's, per set)
+
+
+def _score_set(
+    stacked: _Stacked, spans: Sequence[tuple[int, int]],
+    predicted: Mapping[str, Mapping[str, FloatArray]], tolerances: Mapping[str, Tolerance],
+    dt_s: float, hold_s: float,
+) -> list[dict[str, dict[str, Agreement]]]:  # fmt: skip
+    out: list[dict[str, dict[str, Agreement]]] = [{s: {} for s in predicted} for _ in spans]
+    if not spans:
+        return out
+    pairs, names, measured, guess = stacked.pairs, stacked.names, stacked.measured, stacked.guess
+    cleaned = stacked.cleaned
     bounds = np.asarray(spans, dtype=np.int64).reshape(-1, 2)
     has = np.zeros((guess.shape[0], bounds.shape[0]), dtype=np.bool_)
     any_finite(guess, bounds[:, 0].copy(), bounds[:, 1].copy(), has)  # any prediction
@@ -49,7 +92,6 @@ def score_spans_compiled(
     source = pair_at.astype(np.int64)
     channel = np.array([names.index(pairs[j][1]) for j in pair_at], dtype=np.int64)
     first, end = bounds[span_at, 0].copy(), bounds[span_at, 1].copy()
-    cleaned = np.empty_like(measured)  # read only where span_noise wrote it
     stats = np.zeros((source.size, 5))
     span_noise(measured, guess, channel, source, first, end, cleaned, stats)
     tols = [tolerances.get(pairs[j][1]) for j in pair_at]
@@ -101,8 +143,9 @@ def _agreements(
     rows = []
     for r, (j, w, m) in enumerate(zip(*flags, strict=True)):
         verdict = NOT_EXCITED if not j else AGREES if w else DISAGREES
+        tic, bias, variance, covariance = theil[r]
         rows.append(Agreement(
-            *theil[r], rms[r], max_abs[r], tol[r], out_s[r], w if j else None, lag[r],
-            counts[0][r], noise_rms[r], m, verdict, counts[1][r],
+            tic, bias, variance, covariance, rms[r], max_abs[r], tol[r], out_s[r],
+            w if j else None, lag[r], counts[0][r], noise_rms[r], m, verdict, counts[1][r],
         ))  # fmt: skip
     return rows
