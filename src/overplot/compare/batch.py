@@ -25,7 +25,7 @@ import numpy as np
 from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
 from overplot.compare.batch_rules import at_ticks, maneuver_spans, trimmed_frames
-from overplot.compare.batch_scores import score_spans_compiled
+from overplot.compare.batch_scores import score_span_sets
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
     DEFAULT_THRESHOLDS,
@@ -364,9 +364,9 @@ def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
     nan = np.full(run.t_s.size, math.nan)
     flight = {c: run.flight.get(c, nan) for c in session.channels}
     dt = session.dt_s
-    score = score_spans_compiled
-    (whole,) = score(flight, run.predicted, [(0, run.t_s.size)], tolerances=tolerances, dt_s=dt)
-    each = score(flight, run.predicted, run.spans, tolerances=tolerances, dt_s=dt)
+    (whole,), each = score_span_sets(
+        flight, run.predicted, [[(0, run.t_s.size)], run.spans], tolerances=tolerances, dt_s=dt
+    )
     return document(
         testpoint=session.testpoint,
         init_t=run.initializations[-1] if run.initializations else None,
