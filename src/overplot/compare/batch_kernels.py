@@ -4,13 +4,14 @@
 the longest and makes a dozen temporaries of the whole padded array per step; over an hour's
 maneuvers and the hour itself that is some 3 M samples through sorts and FFTs. Here each span
 is read in place from the flight's arrays (first tick, end tick, which channel, which
-prediction) and reduced in one loop: the spikes (``telemetry.spikes``' rule, pass by pass),
-the residual's noise (``compare.noise``), Theil's U, the rms, the longest run outside the band
-and the lag (the same correlation scores, summed directly over the +-0.5 s lags instead of by
-FFT). Medians are order statistics by selection (``compare.batch_order``), not sorts: the
-same values. The summation order differs from numpy's pairwise sums: the figures agree to
-rounding (tests/compare/test_batch_kernels.py holds them to 1e-9 against ``agreement_rows``: a Theil
-proportion of ``1 - rho`` near 0 magnifies the last bits).
+prediction) and reduced in a few loops over scratch buffers allocated once a call: the spikes
+(``telemetry.spikes``' rule, pass by pass), the residual's noise (``compare.noise``), Theil's
+U, the rms, the longest run outside the band and the lag (the same correlation scores, summed
+directly over the +-0.5 s lags instead of by FFT, the lags inner). Medians are order
+statistics by selection (``compare.batch_order``), not sorts: the same values. The summation
+order differs from numpy's pairwise sums: the figures agree to rounding
+(tests/compare/test_batch_kernels.py holds them to 1e-9 against ``agreement_rows``; ``1 - rho``
+near 0, which a Theil proportion magnifies, is found without cancellation, ``_apart``).
 
 Two passes, because the band is ``noise.widened`` of the noise (Python's ``math.hypot``, to
 the last bit the live rule): ``span_noise`` cleans the spikes and measures the noise and the
