@@ -49,9 +49,12 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     """``order_pair`` by a quickselect of the finite samples of ``x`` that copies each
     partition's two sides out without a branch on the side (a sample is written to both and
     kept by one); ``above``: the least sample above those of ``x`` (NaN: none)."""
-    src = x[np.isfinite(x)]
-    n = src.size
-    left, right = np.empty(n + 1), np.empty(n + 1)
+    space = np.empty(3 * (x.size + 1))  # one allocation: the samples and the two sides
+    src, left, right = space[: x.size], space[x.size + 1 : 2 * x.size + 2], space[2 * x.size + 2 :]
+    n = 0
+    for v in x:
+        src[n] = v
+        n += math.isfinite(v)  # written always, kept if finite: no branch
     while n > INSERTION_BELOW:
         a, b, c = src[0], src[n // 2], src[n - 1]
         pivot = max(min(a, b), min(max(a, b), c))  # the median of three
@@ -79,6 +82,16 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
 
 
 @compiled
+def _least_above(x: FloatArray, bound: float, own: float) -> float:
+    """The least sample of ``x`` above ``bound``; ``own`` when there is none."""
+    least = math.inf
+    for v in x:
+        if v > bound:
+            least = min(least, v)
+    return least if least < math.inf else own
+
+
+@compiled
 def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
     """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
     clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
@@ -86,7 +99,7 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
         return _selected_pair(x, j, math.nan)
     src = x
     n = int(np.count_nonzero(np.isfinite(x)))
-    above = math.nan  # the least sample above the samples in ``src`` (NaN: none)
+    bound = math.nan  # the samples of ``x`` above ``src``'s are above this (NaN: none left out)
     while n >= SELECTED_BELOW:
         m = SAMPLES_PER_ROOT * int(math.sqrt(n))
         stride = max(1, src.size // m)
@@ -100,27 +113,28 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
         lo_v = sample[max(0, int(rank - half))]
         hi_v = sample[min(sample.size - 1, int(rank + half))]
         inside = np.empty(src.size + 1)
-        below, count, over, least = 0, 0, 0, math.inf
+        below, count = 0, 0
         for v in src:  # no branch at all (NaN is counted nowhere): six times the speed
             below += v < lo_v
-            over += v > hi_v
-            least = min(least, v if v > hi_v else math.inf)
             inside[count] = v  # kept only if inside: overwritten otherwise
             count += (lo_v <= v) & (v <= hi_v)
         if not (below <= j < below + count) or count == n:
             break  # missed (or no narrower): the quickselect below
-        if over:
-            above = least
         if lo_v == hi_v:  # every sample inside is the one value
-            return lo_v, lo_v if j + 1 < below + count or math.isnan(above) else above
-        src, j, n = inside[:count], j - below, count
-    return _selected_pair(src, j, above)
+            return lo_v, lo_v if j + 1 < below + count else _least_above(x, hi_v, lo_v)
+        src, j, n, bound = inside[:count], j - below, count, hi_v
+    low, high = _selected_pair(src, j, math.nan)
+    if j + 1 == n and not math.isnan(bound):  # the second is past the bracket (seldom):
+        high = _least_above(x, bound, low)  # found then, not tracked in every pass
+    return low, high
 
 
 @compiled
 def median(x: FloatArray) -> float:
     """``np.median`` of the finite samples of ``x`` (NaN for none), as ``rows.row_median``."""
-    n = int(np.count_nonzero(np.isfinite(x)))
+    n = 0
+    for v in x:
+        n += math.isfinite(v)
     if n == 0:
         return math.nan
     if n % 2 == 1:
