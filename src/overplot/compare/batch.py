@@ -24,9 +24,10 @@ import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_decisions import REASONS, decide_segment
-from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
+from overplot.compare.batch_events import flight_divergences
 from overplot.compare.batch_rules import segment_ticks, trimmed_frames
 from overplot.compare.batch_scores import score_spans_compiled
+from overplot.compare.batch_surfaces import ordered, surface_events
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
     DEFAULT_THRESHOLDS,
@@ -272,24 +273,17 @@ def _assemble(
             spans.append((a + s, a + e))
         maneuvers += seg.maneuvers
     events: list[Event] = []
-    if segments:  # the divergences of every segment at once, then each one's surfaces
+    if segments:  # the divergences and the surfaces' events of every segment at once
         diverged = flight_divergences(
             session, t, {c: flight_delta[c] for c in session.flight_channels if c in delta},
             {s: {c: v for c, v in per.items() if c in channels} for s, per in predicted.items()},
             starts, [s for s, _ in spans], [seg.noise for seg in segments],
         )  # fmt: skip
-        index_of = np.searchsorted(starts, [i for i, _, _ in diverged], side="right") - 1
-        per_segment: list[list[tuple[int, int, Event]]] = [[] for _ in segments]
-        for k, (i, sub, event) in zip(index_of.tolist(), diverged, strict=True):
-            per_segment[k].append((i - starts[k], sub, event))
-    for k, (seg, cut) in enumerate(zip(segments, cuts, strict=True)):
-        at = {s: {c: v[cut] for c, v in per.items()} for s, per in predicted.items()}
-        events += segment_events(
-            session,
-            SegmentTicks(seg.ticks, {c: v[cut] for c, v in measured.items()}, at, seg.trim),
-            seg.surface_noise,
-            per_segment[k],
-        )
+        found = surface_events(
+            session, t, measured, predicted, starts,
+            [seg.trim for seg in segments], [seg.surface_noise for seg in segments],
+        )  # fmt: skip
+        events = ordered(found, diverged, starts)
     run = BatchRun(
         metrics={},
         events=events,

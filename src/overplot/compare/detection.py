@@ -229,12 +229,17 @@ def surface_detectors(
     surface's measured ``noise`` (``limit_step_threshold``), a position limit's on each."""
     bursts: dict[str, BurstDetector] = {}
     for s, lim in limits.items():
-        measured = noise.get(s, PositionNoise())
-        if lim.rate_dps is not None and (
-            threshold := limit_step_threshold(lim.rate_dps, dt_s, measured)
-        ):
+        if threshold := burst_threshold(lim, noise.get(s, PositionNoise()), dt_s):
             bursts[s] = BurstDetector(s, lim, threshold=threshold, dt_s=dt_s)
     return bursts, {s: position_limit(s, lim, dt_s=dt_s) for s, lim in limits.items()}
+
+
+def burst_threshold(lim: SurfaceLimits, noise: PositionNoise, dt_s: float) -> float | None:
+    """The rate saturation detector's threshold on a surface with ``noise`` (None: it has no
+    rate saturation detector, no rate limit or one within the noise)."""
+    if lim.rate_dps is None:
+        return None
+    return limit_step_threshold(lim.rate_dps, dt_s, noise) or None
 
 
 def surface_noise(span: Sequence[Frame], surfaces: Sequence[str]) -> dict[str, PositionNoise]:

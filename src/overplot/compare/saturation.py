@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -92,6 +92,11 @@ def limit_step_threshold(rate_limit_dps: float, dt_s: float, noise: PositionNois
     return step - margin
 
 
+def rate_detail(limits: SurfaceLimits) -> str:
+    """A rate saturation event's words: the limit it sat on."""
+    return f"rate limit {limits.rate_dps:g} deg/s"
+
+
 class BurstDetector:
     """Rate saturation of one surface from its position's first differences."""
 
@@ -99,7 +104,7 @@ class BurstDetector:
         self.surface = surface
         self.threshold = threshold
         self.dt_s = dt_s
-        self.detail = f"rate limit {limits.rate_dps:g} deg/s"
+        self.detail = rate_detail(limits)
         self._last: tuple[float, float] | None = None  # (t, x) of the previous sample
         # the differences on the limit in a row: (t of their first sample, of their last, Δx)
         self._run: list[tuple[float, float, float]] = []
@@ -165,9 +170,15 @@ class DemandWatch:
     def closed(self, event: Event, delivered: float) -> Event | None:
         """The limit's ``event`` has closed: a demand event over its span if the prediction
         went past the limit."""
+        return self.judge(event, self._asked, delivered)
+
+    def judge(
+        self, event: Event, asked: Iterable[tuple[float, float]], delivered: float
+    ) -> Event | None:
+        """``closed`` with the demands ``asked`` (time, finite value, in time order) given:
+        the batch path's, over the limit event's span of a whole flight's arrays."""
         t0, t1 = event.t_start - self.dt_s - 1e-9, (event.t_end or event.t_start) + self.dt_s
-        asked = [v for t, v in self._asked if t0 <= t <= t1 + 1e-9]
-        past = [v for v in asked if v > self.hi or v < self.lo]
+        past = [v for t, v in asked if t0 <= t <= t1 + 1e-9 and (v > self.hi or v < self.lo)]
         if not past:
             return None
         peak = max(past, key=abs)
