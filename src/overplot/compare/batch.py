@@ -280,7 +280,7 @@ def _assemble(
             starts, [s for s, _ in spans], [seg.noise for seg in segments],
         )  # fmt: skip
         found = surface_events(
-            session, t, measured, predicted, starts,
+            session.detection.limits, session.dt_s, t, measured, predicted, starts,
             [seg.trim for seg in segments], [seg.surface_noise for seg in segments],
         )  # fmt: skip
         events = ordered(found, diverged, starts)

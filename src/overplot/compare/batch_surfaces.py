@@ -28,7 +28,6 @@ from overplot.compare.batch_events import span_runs
 from overplot.compare.detection import burst_threshold, demand_watch
 from overplot.compare.detectors import Event, on_position_limit, position_limit
 from overplot.compare.saturation import PositionNoise, rate_detail
-from overplot.compare.session import ComparisonSession
 from overplot.lti.card import SurfaceLimits
 from overplot.lti.statespace import FloatArray
 
@@ -48,7 +47,8 @@ class _Flight:
 
 
 def surface_events(
-    session: ComparisonSession,
+    limits: Mapping[str, SurfaceLimits],
+    dt_s: float,
     ticks: FloatArray,
     measured: Mapping[str, FloatArray],
     predicted: Mapping[str, Mapping[str, FloatArray]],
@@ -58,33 +58,32 @@ def surface_events(
 ) -> list[Found]:
     """The surfaces' events of every segment of a flight (first ticks ``starts``, each with its
     trim and its surfaces' trim-window noise), keyed in the live order (``ordered``)."""
-    limits, dt = session.detection.limits, session.dt_s
     flight = _Flight(ticks, starts)
     found: list[Found] = []
     for sub, (surface, lim) in enumerate(limits.items()):
         x = measured.get(surface)
         if x is None:
             continue
-        thresholds = [burst_threshold(lim, n.get(surface, PositionNoise()), dt) for n in noise]
+        thresholds = [burst_threshold(lim, n.get(surface, PositionNoise()), dt_s) for n in noise]
         if any(h is not None for h in thresholds):
             for k, at, event, delivered in _bursts(flight, x, thresholds, surface, lim):
                 if at < 0:  # opened
                     found.append((k, -at - 1, 1, sub, event))
                     continue
-                demands = _demands(session, flight, predicted, trims, event, k, at, delivered)
+                demands = _demands(lim, dt_s, flight, predicted, trims, event, k, at, delivered)
                 found += [(k, at, 0, sub, d) for d in demands]
     base = len(limits)
     for sub, (surface, lim) in enumerate(limits.items(), start=base):
         x = measured.get(surface)
         if x is None:
             continue
-        detector = position_limit(surface, lim, dt_s=dt)
+        detector = position_limit(surface, lim, dt_s=dt_s)
         stopped = np.asarray(on_position_limit(x, lim), dtype=bool)
         for i, last, event in span_runs(detector, ticks, stopped, starts):
             k = flight.segment(i)
             found.append((k, i - int(flight.starts[k]), 1, sub, event))
             at = _closing_tick(flight, k, last, detector.bridge_s)
-            demands = _demands(session, flight, predicted, trims, event, k, at, float(x[last]))
+            demands = _demands(lim, dt_s, flight, predicted, trims, event, k, at, float(x[last]))
             found += [(k, at, 0, sub, d) for d in demands]
     return found
 
@@ -156,7 +155,8 @@ def _closing_tick(flight: _Flight, k: int, last: int, bridge_s: float) -> int:
 
 
 def _demands(
-    session: ComparisonSession,
+    lim: SurfaceLimits,
+    dt_s: float,
     flight: _Flight,
     predicted: Mapping[str, Mapping[str, FloatArray]],
     trims: Sequence[Mapping[str, float]],
@@ -167,13 +167,13 @@ def _demands(
 ) -> list[Event]:
     """The demand events of a limit's ``event`` closed at tick ``at`` of segment ``k``
     (``Detection._closed``): each prediction of the surface over the event's span."""
-    dt, surface = session.dt_s, event.channel
+    surface = event.channel
     rate = event.kind == "rate_saturation"
     kind = "demanded_rate" if rate else "demanded_travel"
     a, end = int(flight.starts[k]), int(flight.ends[k])
     ticks = flight.ticks[a:end]
-    lo = event.t_start - dt - 1e-9
-    hi = (event.t_end if event.t_end is not None else event.t_start) + dt + 1e-9
+    lo = event.t_start - dt_s - 1e-9
+    hi = (event.t_end if event.t_end is not None else event.t_start) + dt_s + 1e-9
     # the segment's ticks are in order: the span's by bisection, up to the closing tick
     i0 = int(np.searchsorted(ticks, lo, side="left"))
     i1 = min(int(np.searchsorted(ticks, hi, side="right")), at + 1)
@@ -191,7 +191,7 @@ def _demands(
             asked = trims[k].get(surface, 0.0) + asked
         keep = np.isfinite(asked)
         pairs = zip(np.asarray(times)[keep].tolist(), asked[keep].tolist(), strict=True)
-        watch = demand_watch(kind, surface, source, session.detection.limits[surface], dt)
+        watch = demand_watch(kind, surface, source, lim, dt_s)
         if (demand := watch.judge(event, pairs, delivered)) is not None:
             out.append(demand)
     return out
