@@ -1,10 +1,7 @@
 """The batch path's span detectors over a whole flight: the divergence detectors' (and the
-position limits', ``batch_surfaces``) events found from the runs of their condition
-(``span_runs``, the live ``SpanDetector`` rules over the runs' edges), not stepped at all.
-
-Why that is exact: a span detector does nothing on a tick where its condition is false unless
-it is the first more than ``bridge_s`` after the last true one, and on a true tick only
-where a run starts or first holds for ``hold_s``: the runs' edges are every tick that counts.
+position limits', ``batch_surfaces``) events, the live ``SpanDetector`` rules stepped over
+every tick of every segment in one compiled walk (``span_walk``), the divergences' bands
+over the flight in one compiled pass (``band_outside``).
 """
 
 from __future__ import annotations
@@ -15,11 +12,14 @@ from typing import Any
 
 import numpy as np
 
-from overplot.compare.batch_kernels import restarted_peak
+from overplot.aircraft.compiled import compiled
 from overplot.compare.detectors import Event, SpanDetector
 from overplot.compare.noise import BAND_NOISE_SIGMA, widened
 from overplot.compare.session import ComparisonSession
 from overplot.lti.statespace import FloatArray
+
+IntArray = np.ndarray  # int64 index arrays (numba takes no generic aliases)
+BoolArray = np.ndarray
 
 
 def span_events(
@@ -28,8 +28,8 @@ def span_events(
     active: np.ndarray[Any, np.dtype[np.bool_]],
     resets: Sequence[int] = (),
 ) -> list[tuple[int, Event]]:
-    """``span_runs`` without the events' last true ticks."""
-    return [(i, event) for i, _, event in span_runs(detector, ticks, active, resets)]
+    """``span_runs`` without the events' last true and closing ticks."""
+    return [(i, event) for i, _, _, event in span_runs(detector, ticks, active, resets)]
 
 
 def span_runs(
@@ -37,56 +37,61 @@ def span_runs(
     ticks: FloatArray,
     active: np.ndarray[Any, np.dtype[np.bool_]],
     resets: Sequence[int] = (),
-) -> list[tuple[int, int, Event]]:
+) -> list[tuple[int, int, int, Event]]:
     """``detector`` (fresh) fed every tick's condition and finished: each event with the tick
-    it opened on and its last true tick, found from the runs of the condition, not tick by
-    tick. The live rules: a run starts where the condition holds again more than ``bridge_s``
-    after it last held; an event opens on a run's first tick ``hold_s`` (less 1e-9) after the
-    run's start, unless one is open; an open event closes at its last true tick once a false
-    tick comes more than ``bridge_s`` after it (a true one does not close it: the runs merge),
-    or at the end.
-    ``resets``: the ticks where the detector is reset (``finish`` then fresh: an initialize),
-    so that one call covers every segment of a flight."""
-    at = np.flatnonzero(active)
-    if not at.size:
-        return []
-    t = ticks[at]
-    gap = np.diff(t)
-    split = np.concatenate(([True], gap > detector.bridge_s))
-    # a false tick beyond the bridge before the next true one: the one just before it
-    closes = np.concatenate(
-        ([True], (np.diff(at) > 1) & (ticks[at[1:] - 1] - t[:-1] > detector.bridge_s))
+    it opened on, its last true tick and the tick it closed on (-1: at a reset or the end, by
+    ``finish``). ``resets``: the ticks where the detector is reset (``finish`` then fresh: an
+    initialize), so that one call covers every segment of a flight."""
+    reset = np.zeros(ticks.size, dtype=np.bool_)
+    reset[np.asarray(resets, dtype=np.int64)] = True
+    opened, first, last, closed = span_walk(
+        ticks, np.asarray(active, dtype=np.bool_), reset, detector.hold_s, detector.bridge_s
     )
-    if len(resets):  # a reset between two true ticks: a new run, the open event closed
-        segment = np.searchsorted(np.asarray(resets), at, side="right")
-        new = np.concatenate(([False], segment[1:] != segment[:-1]))
-        split |= new
-        closes |= new
-    first = np.flatnonzero(split)
-    run = np.cumsum(split) - 1
-    held = t - t[first[run]] >= detector.hold_s - 1e-9
-    # the first held tick of each run (-1: the run never held for hold_s)
-    opens = np.full(first.size, -1)
-    hit = np.flatnonzero(held)
-    lead = hit[np.concatenate(([True], run[hit[1:]] != run[hit[:-1]]))] if hit.size else hit
-    opens[run[lead]] = lead
-    last = np.concatenate((first[1:] - 1, [at.size - 1]))
-    out: list[tuple[int, int, Event]] = []
-    event: Event | None = None
-    for r, (f, k, close) in enumerate(
-        zip(first.tolist(), opens.tolist(), closes[first].tolist(), strict=True)
+    out = []
+    for i, f, g, c in zip(
+        opened.tolist(), first.tolist(), last.tolist(), closed.tolist(), strict=True
     ):
-        if close and event is not None:
-            event.t_end = float(t[last[r - 1]])
-            out[-1] = (out[-1][0], int(at[last[r - 1]]), event)
-            event = None
-        if event is None and k >= 0:
-            event = Event(detector.kind, detector.channel, float(t[f]), detail=detector.detail)
-            out.append((int(at[k]), -1, event))
-    if event is not None:
-        event.t_end = float(t[-1])
-        out[-1] = (out[-1][0], int(at[-1]), event)
+        t0, t1 = float(ticks[f]), float(ticks[g])
+        out.append((i, g, c, Event(detector.kind, detector.channel, t0, t1, detector.detail)))
     return out
+
+
+@compiled
+def span_walk(
+    ticks: FloatArray, active: BoolArray, reset: BoolArray, hold_s: float, bridge_s: float
+) -> tuple[IntArray, IntArray, IntArray, IntArray]:
+    """``SpanDetector.update`` of each tick's condition, reset (``finish``, fresh) where
+    ``reset``, finished at the end: each event's opening tick, first and last true ticks and
+    closing tick (-1: by ``finish``)."""
+    size = ticks.size
+    opened = np.empty(size, dtype=np.int64)
+    first = np.empty(size, dtype=np.int64)
+    last = np.empty(size, dtype=np.int64)
+    closed = np.full(size, -1, dtype=np.int64)
+    count, start, end = 0, -1, -1  # the run's first true tick, the last one (-1: none)
+    is_open = False
+    for i in range(size):
+        if reset[i]:
+            if is_open:
+                last[count - 1] = end
+            is_open, start, end = False, -1, -1
+        t = ticks[i]
+        if active[i]:
+            if start < 0 or (end >= 0 and t - ticks[end] > bridge_s):
+                start = i
+            end = i
+            if not is_open and t - ticks[start] >= hold_s - 1e-9:
+                opened[count], first[count] = i, start
+                count += 1
+                is_open = True
+        elif end >= 0 and t - ticks[end] > bridge_s:
+            start = -1
+            if is_open:
+                last[count - 1], closed[count - 1] = end, i
+                is_open = False
+    if is_open:
+        last[count - 1] = end
+    return opened[:count].copy(), first[:count].copy(), last[:count].copy(), closed[:count].copy()
 
 
 def flight_divergences(
@@ -104,35 +109,77 @@ def flight_divergences(
     detectors; the band's peak restarts with each segment and maneuver (``restarts``)."""
     det = session.detection
     det.reset({})  # the bands' tolerances and fresh detectors (their rules, not their noise)
-    size = ticks.size
     found: list[tuple[int, int, Event]] = []
-    lengths = np.diff(np.append(np.asarray(starts, dtype=np.int64), size))
+    first = np.asarray(starts, dtype=np.int64)
     bounds = np.asarray(sorted({*starts, *restarts}), dtype=np.int64)
     sub = 0
     for channel, band in det._bands.items():
         if channel not in delta:
             continue
         m = delta[channel]
-        magnitude = np.where(np.isfinite(m), np.abs(m), 0.0)
-        peak = restarted_peak(magnitude, bounds)
         tol = band.tolerance
-        base = np.maximum(tol.abs, tol.rel * peak)
-        noise = np.repeat([c.get(channel, math.nan) for c in channel_noise], lengths)
-        with np.errstate(invalid="ignore"):
-            width = np.where(np.isfinite(noise), np.hypot(base, BAND_NOISE_SIGMA * noise), base)
+        noise = np.array([c.get(channel, math.nan) for c in channel_noise], dtype=np.float64)
         for source, values in predicted.items():
             if channel not in values:
                 sub += 1
                 continue
-            with np.errstate(invalid="ignore"):
-                error = np.abs(m - values[channel])
-                outside = error > width
-                # where the test is within rounding of the band, the live scalar rule decides
-                close = np.flatnonzero(np.abs(error - width) <= 1e-12 * np.abs(width))
-            for i in close.tolist():
-                outside[i] = float(error[i]) > widened(float(base[i]), float(noise[i]))
+            outside, close, base, at = band_outside(
+                m, values[channel], bounds, first, tol.abs, tol.rel, noise, BAND_NOISE_SIGMA
+            )
+            # where the test is within rounding of the band, the live scalar rule decides
+            for i, b, k in zip(close.tolist(), base.tolist(), at.tolist(), strict=True):
+                error = abs(float(m[i]) - float(values[channel][i]))
+                outside[i] = error > widened(b, float(noise[k]))
             detector = det._divergence[(source, channel)]
             for i, event in span_events(detector, ticks, outside, starts):
                 found.append((i, sub, event))
             sub += 1
     return found
+
+
+@compiled
+def band_outside(
+    measured: FloatArray,
+    predicted: FloatArray,
+    restarts: IntArray,
+    starts: IntArray,
+    abs_tol: float,
+    rel_tol: float,
+    noise: FloatArray,
+    sigmas: float,
+) -> tuple[BoolArray, IntArray, FloatArray, IntArray]:
+    """Each tick's residual outside its band (``ToleranceBand.width``: the tolerance, the
+    largest ``|measured|`` since the last of ``restarts``, widened by ``sigmas`` of the
+    segment's ``noise``, the segments' first ticks ``starts``), in one pass; and the ticks
+    where the test is within 1e-12 of the band (their unwidened band, their segment), for
+    the live scalar rule to decide (``math.hypot`` is not the C library's hypot)."""
+    size = measured.size
+    outside = np.zeros(size, dtype=np.bool_)
+    close = np.empty(size, dtype=np.int64)
+    close_base = np.empty(size)
+    close_segment = np.empty(size, dtype=np.int64)
+    peak, r, k, count = 0.0, 0, -1, 0
+    base = width = s = 0.0
+    noisy = False
+    for i in range(size):
+        changed = False
+        while r < restarts.size and restarts[r] <= i:
+            if restarts[r] == i:
+                peak, changed = 0.0, True
+            r += 1
+        while k + 1 < starts.size and starts[k + 1] <= i:
+            k += 1
+            s = sigmas * noise[k]
+            noisy, changed = math.isfinite(s), True
+        v = measured[i]
+        if abs(v) > peak:  # false for NaN
+            peak, changed = abs(v), True
+        if changed:  # the band moves only with its peak and its segment's noise
+            base = max(abs_tol, rel_tol * peak)
+            width = math.hypot(base, s) if noisy else base  # ``noise.widened``
+        error = abs(v - predicted[i])
+        outside[i] = error > width
+        if abs(error - width) <= 1e-12 * width:
+            close[count], close_base[count], close_segment[count] = i, base, k
+            count += 1
+    return outside, close[:count].copy(), close_base[:count].copy(), close_segment[:count].copy()

@@ -9,8 +9,7 @@ window's ``PositionNoise``): the detector, reset at each initialize, sees no dif
 across a segment's first tick, nor where a sample is NaN. It opens on the run's second
 difference and closes on the tick after its last (a difference off the limit, the other
 way, a NaN) or at the segment's end. A position limit is a span detector's over the ticks on
-the travel (``batch_events.span_runs``, reset at each segment); it closes on the first tick
-past its bridge after its last true one, or at the segment's end.
+the travel (``batch_events.span_runs``, reset at each segment).
 
 Each event is keyed as the live session lists it: its segment, the tick (in the segment; its
 size for the end), the phase (0 the demand events of a limit that closed, 1 a surface's
@@ -79,10 +78,11 @@ def surface_events(
             continue
         detector = position_limit(surface, lim, dt_s=dt_s)
         stopped = np.asarray(on_position_limit(x, lim), dtype=bool)
-        for i, last, event in span_runs(detector, ticks, stopped, starts):
+        for i, last, close, event in span_runs(detector, ticks, stopped, starts):
             k = flight.segment(i)
-            found.append((k, i - int(flight.starts[k]), 1, sub, event))
-            at = _closing_tick(flight, k, last, detector.bridge_s)
+            a = int(flight.starts[k])
+            found.append((k, i - a, 1, sub, event))
+            at = (close if close >= 0 else int(flight.ends[k])) - a  # finished: the end
             demands = _demands(lim, dt_s, flight, predicted, trims, event, k, at, float(x[last]))
             found += [(k, at, 0, sub, d) for d in demands]
     return found
@@ -142,16 +142,6 @@ def _bursts(
         delivered = sum(abs(v) for v in d[i0 : i9 + 1].tolist()) / (t9 - t0)
         out.append((k, i9 + 1 - a, event, delivered))  # the segment's size at its end
     return out
-
-
-def _closing_tick(flight: _Flight, k: int, last: int, bridge_s: float) -> int:
-    """Where a span detector whose condition last held on tick ``last`` closes its event in
-    segment ``k``: the first tick past the bridge (in the segment), else its end."""
-    ticks, a, end = flight.ticks, int(flight.starts[k]), int(flight.ends[k])
-    j = last + 1
-    while j < end and not ticks[j] - ticks[last] > bridge_s:
-        j += 1
-    return j - a
 
 
 def _demands(
