@@ -6,7 +6,7 @@ import scipy.signal as sig
 
 from overplot.errors import ModelError
 from overplot.lti.deadband import deadband
-from overplot.lti.simulate import Stepper, simulate
+from overplot.lti.simulate import Stepper, simulate, simulate_segments
 from overplot.lti.statespace import StateSpace
 
 DT_S = 0.025
@@ -114,3 +114,36 @@ def test_bad_runs_are_refused(call, message: str) -> None:
 def test_unknown_deadband_input_names_the_inputs() -> None:
     with pytest.raises(KeyError, match="no input named 'pedal_in'"):
         Stepper(random_discrete(5, n=3, m=2, p=1, radius=0.5), deadbands={"pedal_in": 0.1})
+
+
+# ``simulate_segments``: every segment of a flight in one lifted run, each from a zero state,
+# against ``simulate`` of each segment alone and ``dlsim``.
+@pytest.mark.parametrize(("n", "m", "p", "radius"), [(21, 1, 6, 0.99), (4, 2, 5, 1.01)])
+@pytest.mark.parametrize("block_frames", [64, 7])
+def test_segments_are_each_simulated_alone(
+    n: int, m: int, p: int, radius: float, block_frames: int
+) -> None:
+    model = random_discrete(10 * n + m, n=n, m=m, p=p, radius=radius)
+    rng = np.random.default_rng(n)
+    L = block_frames
+    # empty, a frame, about one block and whole blocks, a long one; in no order of length
+    lengths = [5, 0, 1, L - 1, L, L + 1, 3 * L, 0, 40 * L + 3, 2, 9 * L + 5, 1, L]
+    segments = [rng.normal(size=(k, m)) for k in lengths]
+    deadbands = {model.inputs[0]: 0.3}
+    got = simulate_segments(model, segments, deadbands=deadbands, block_frames=L)
+    assert [g.shape for g in got] == [(k, p) for k in lengths]
+    for u, y in zip(segments, got, strict=True):
+        alone = simulate(model, u, deadbands=deadbands, block_frames=L).outputs
+        np.testing.assert_allclose(y, alone, rtol=1e-9, atol=1e-9)
+    # and an independent implementation, on the longest
+    u = segments[8].copy()
+    u[:, 0] = deadband(u[:, 0], 0.3)
+    system = (model.A, model.B, model.C, model.D, model.dt_s)
+    _, reference, _ = sig.dlsim(system, u)
+    np.testing.assert_allclose(got[8], reference, rtol=1e-9, atol=1e-9)
+
+
+def test_no_segments_or_only_empty_ones() -> None:
+    model = random_discrete(1, n=3, m=1, p=2, radius=0.5)
+    assert simulate_segments(model, []) == []
+    assert [y.shape for y in simulate_segments(model, [np.zeros((0, 1))] * 2)] == [(0, 2)] * 2

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -185,7 +186,7 @@ def simulate_segments(
     _require_discrete(model)
     m, p = len(model.inputs), len(model.outputs)
     L = block_frames
-    parts, first, sizes = [], [], []
+    parts, first, sizes, counts = [], [], [], []
     at = 0
     for u in segments:
         inputs = np.array(u, dtype=np.float64).reshape(-1, m)
@@ -195,6 +196,7 @@ def simulate_segments(
         parts.append(padded)
         first.append(at)
         sizes.append(inputs.shape[0])
+        counts.append(blocks)
         at += blocks
     if not at:
         return [np.zeros((0, p)) for _ in sizes]
@@ -204,16 +206,30 @@ def simulate_segments(
     u_blocks = allu.reshape(at, L * m)
     observe, toeplitz_2d, reach, A_L = _lifted(model, L)
     forced = u_blocks @ reach.T
-    starts = np.zeros((at, model.order))
-    restart = np.zeros(at, dtype=bool)
-    restart[[f for f, s in zip(first, sizes, strict=True) if s]] = True
-    state = np.zeros(model.order)
-    for b in range(at):
-        if restart[b]:
-            state = np.zeros(model.order)
-        starts[b] = state
-        state = A_L @ state + forced[b]
+    starts = _block_starts(A_L, forced, np.asarray(first), np.asarray(counts))
     outputs = (starts @ observe.T + u_blocks @ toeplitz_2d.T).reshape(at * L, p)
     return [
         np.ascontiguousarray(outputs[f * L : f * L + s]) for f, s in zip(first, sizes, strict=True)
     ]
+
+
+def _block_starts(
+    a_l: FloatArray,
+    forced: FloatArray,
+    first: np.ndarray[Any, np.dtype[np.int64]],
+    counts: np.ndarray[Any, np.dtype[np.int64]],
+) -> FloatArray:
+    """Each block's start state (rows of ``forced``: each block's inputs to its end state),
+    the blocks of segment ``s`` being ``first[s]`` .. ``+ counts[s]``, each from zero: the
+    recursion ``x <- A^L x + forced`` of every segment at once, one step a block of the
+    longest, not one a block of the flight."""
+    starts = np.zeros(forced.shape)
+    order = np.argsort(-counts, kind="stable")  # the segments still running: a prefix
+    first, counts = first[order], counts[order]
+    state = np.zeros((first.size, forced.shape[1]))
+    for j in range(int(counts.max()) if counts.size else 0):
+        running = int(np.count_nonzero(counts > j))
+        rows = first[:running] + j
+        starts[rows] = state[:running]
+        state[:running] = state[:running] @ a_l.T + forced[rows]
+    return starts
