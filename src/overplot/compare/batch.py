@@ -236,7 +236,11 @@ def _assemble(
     total = sum(sizes)
     t = _concatenate([seg.ticks for seg in segments])
     # every channel in one copy, not one a channel: rows of (channels, ticks), contiguous
-    rows = np.concatenate([seg.values.T for seg in segments], axis=1) if segments else None
+    # (``out``: concatenated transposes are laid out as their parts, a channel strided)
+    rows = None
+    if segments:
+        rows = np.empty((len(flight.names), total))
+        np.concatenate([seg.values.T for seg in segments], axis=1, out=rows)
     measured = dict(
         zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
     )

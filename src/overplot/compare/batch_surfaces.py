@@ -23,7 +23,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from overplot.compare.batch_events import span_runs
+from overplot.aircraft.compiled import compiled
+from overplot.compare.batch_events import IntArray, span_runs
 from overplot.compare.detection import burst_threshold, demand_watch
 from overplot.compare.detectors import Event, on_position_limit, position_limit
 from overplot.compare.saturation import PositionNoise, rate_detail
@@ -113,35 +114,74 @@ def _bursts(
     """A surface's rate saturations: (segment, tick, event, delivered rate) as each opens
     (tick ``-1 - tick``) and closes (its tick in the segment; the segment's size: its end)."""
     ticks, starts, ends = flight.ticks, flight.starts, flight.ends
-    size = x.size
-    threshold = np.repeat([math.nan if h is None else h for h in thresholds], ends - starts)
-    d = np.full(size, math.nan)
-    d[1:] = x[1:] - x[:-1]
-    with np.errstate(invalid="ignore"):
-        on = np.isfinite(d) & np.isfinite(threshold) & (np.abs(d) >= threshold)
-    on[starts] = False  # a reset: no difference across a segment's first tick
-    at = np.flatnonzero(on)
-    if at.size < 2:
-        return []
-    up = d[at] > 0
-    new = np.concatenate(([True], (np.diff(at) > 1) | (up[1:] != up[:-1])))
-    first = np.flatnonzero(new)
-    last = np.append(first[1:] - 1, at.size - 1)
+    limit = np.array([math.nan if h is None else h for h in thresholds])
+    opened, first, last, closed, delivered = burst_walk(ticks, x, starts, limit)
     out: list[tuple[int, int, Event, float]] = []
     detail = rate_detail(lim)
-    for f, g in zip(first.tolist(), last.tolist(), strict=True):
-        if g == f:  # one difference on the limit: not a saturation
-            continue
-        i0, i1, i9 = int(at[f]), int(at[f + 1]), int(at[g])
-        k = flight.segment(i0)
+    for i, f, g, c, rate in zip(
+        opened.tolist(), first.tolist(), last.tolist(), closed.tolist(), delivered.tolist(),
+        strict=True,
+    ):  # fmt: skip
+        k = flight.segment(i)
         a = int(starts[k])
-        t0, t9 = float(ticks[i0 - 1]), float(ticks[i9])
-        event = Event("rate_saturation", surface, t0, detail=detail)
-        out.append((k, -1 - (i1 - a), event, math.nan))
-        event.t_end = t9
-        delivered = sum(abs(v) for v in d[i0 : i9 + 1].tolist()) / (t9 - t0)
-        out.append((k, i9 + 1 - a, event, delivered))  # the segment's size at its end
+        event = Event("rate_saturation", surface, float(ticks[f]), detail=detail)
+        out.append((k, -1 - (i - a), event, math.nan))
+        event.t_end = float(ticks[g])
+        out.append((k, (c if c >= 0 else int(ends[k])) - a, event, rate))
     return out
+
+
+@compiled
+def burst_walk(
+    ticks: FloatArray, x: FloatArray, starts: IntArray, thresholds: FloatArray
+) -> tuple[IntArray, IntArray, IntArray, IntArray, FloatArray]:
+    """``BurstDetector.update`` of every sample of ``x``, a fresh detector at each segment's
+    first tick (``starts``) with its threshold (NaN: none), finished at each segment's end:
+    each saturation's opening tick, its first and last samples, its closing tick (-1: by
+    ``finish``) and the rate delivered (the differences' sizes summed in order, as the live
+    detector sums them, over the saturation's time)."""
+    size = x.size
+    opened = np.empty(size, dtype=np.int64)
+    first = np.empty(size, dtype=np.int64)
+    last = np.empty(size, dtype=np.int64)
+    closed = np.full(size, -1, dtype=np.int64)
+    delivered = np.empty(size)
+    count, k = 0, -1
+    threshold = math.nan
+    run, run_first, run_last, total, up, is_open = 0, 0, 0, 0.0, False, False
+    for i in range(size + 1):
+        restart = i == size or (k + 1 < starts.size and starts[k + 1] == i)
+        on, d = False, 0.0
+        if not restart and math.isfinite(threshold):  # a difference on the limit step
+            d = x[i] - x[i - 1]
+            on = math.isfinite(x[i]) and math.isfinite(x[i - 1]) and not abs(d) < threshold
+        if restart or not on or (run and (d > 0) != up):  # the run ends (the other way: a new)
+            if is_open:  # its saturation closes here, or by ``finish`` at a reset
+                last[count - 1], closed[count - 1] = run_last, -1 if restart else i
+                delivered[count - 1] = total / (ticks[run_last] - ticks[run_first])
+                is_open = False
+            run, total = 0, 0.0
+        if restart:
+            if i == size:
+                break
+            k += 1
+            threshold = thresholds[k]
+        if not on:
+            continue
+        if not run:
+            run_first, up = i - 1, d > 0
+        run += 1
+        total += abs(d)
+        run_last = i
+        if not is_open and run >= 2:
+            opened[count], first[count] = i, run_first
+            count += 1
+            is_open = True
+    keep = slice(0, count)
+    return (
+        opened[keep].copy(), first[keep].copy(), last[keep].copy(), closed[keep].copy(),
+        delivered[keep].copy(),
+    )  # fmt: skip
 
 
 def _demands(
