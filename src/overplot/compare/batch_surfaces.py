@@ -113,7 +113,7 @@ def _bursts(
 ) -> list[tuple[int, int, Event, float]]:
     """A surface's rate saturations: (segment, tick, event, delivered rate) as each opens
     (tick ``-1 - tick``) and closes (its tick in the segment; the segment's size: its end)."""
-    ticks, starts, ends = flight.ticks, flight.starts, flight.ends
+    ticks, starts = flight.ticks, flight.starts
     limit = np.array([math.nan if h is None else h for h in thresholds])
     opened, first, last, closed, delivered = burst_walk(ticks, x, starts, limit)
     out: list[tuple[int, int, Event, float]] = []
@@ -127,7 +127,7 @@ def _bursts(
         event = Event("rate_saturation", surface, float(ticks[f]), detail=detail)
         out.append((k, -1 - (i - a), event, math.nan))
         event.t_end = float(ticks[g])
-        out.append((k, (c if c >= 0 else int(ends[k])) - a, event, rate))
+        out.append((k, c - a, event, rate))
     return out
 
 
@@ -137,14 +137,14 @@ def burst_walk(
 ) -> tuple[IntArray, IntArray, IntArray, IntArray, FloatArray]:
     """``BurstDetector.update`` of every sample of ``x``, a fresh detector at each segment's
     first tick (``starts``) with its threshold (NaN: none), finished at each segment's end:
-    each saturation's opening tick, its first and last samples, its closing tick (-1: by
-    ``finish``) and the rate delivered (the differences' sizes summed in order, as the live
+    each saturation's opening tick, its first and last samples, its closing tick (a segment's
+    end: by ``finish``) and the rate delivered (the differences' sizes summed in order, as the live
     detector sums them, over the saturation's time)."""
     size = x.size
     opened = np.empty(size, dtype=np.int64)
     first = np.empty(size, dtype=np.int64)
     last = np.empty(size, dtype=np.int64)
-    closed = np.full(size, -1, dtype=np.int64)
+    closed = np.empty(size, dtype=np.int64)
     delivered = np.empty(size)
     count, k = 0, -1
     threshold = math.nan
@@ -157,7 +157,7 @@ def burst_walk(
             on = math.isfinite(x[i]) and math.isfinite(x[i - 1]) and not abs(d) < threshold
         if restart or not on or (run and (d > 0) != up):  # the run ends (the other way: a new)
             if is_open:  # its saturation closes here, or by ``finish`` at a reset
-                last[count - 1], closed[count - 1] = run_last, -1 if restart else i
+                last[count - 1], closed[count - 1] = run_last, i  # at a reset: the end
                 delivered[count - 1] = total / (ticks[run_last] - ticks[run_first])
                 is_open = False
             run, total = 0, 0.0
