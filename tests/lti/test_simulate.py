@@ -6,7 +6,7 @@ import scipy.signal as sig
 
 from overplot.errors import ModelError
 from overplot.lti.deadband import deadband
-from overplot.lti.simulate import Stepper, simulate, simulate_segments
+from overplot.lti.simulate import Stepper, simulate, simulate_cut, simulate_segments
 from overplot.lti.statespace import StateSpace
 
 DT_S = 0.025
@@ -147,3 +147,17 @@ def test_no_segments_or_only_empty_ones() -> None:
     model = random_discrete(1, n=3, m=1, p=2, radius=0.5)
     assert simulate_segments(model, []) == []
     assert [y.shape for y in simulate_segments(model, [np.zeros((0, 1))] * 2)] == [(0, 2)] * 2
+
+
+def test_a_history_cut_is_each_piece_simulated_alone() -> None:
+    """``simulate_cut`` (the batch path's: one history, cut at initializes; its own block)."""
+    model = random_discrete(7, n=21, m=2, p=6, radius=0.99)
+    rng = np.random.default_rng(7)
+    u = rng.normal(size=(2000, 2))
+    starts = [0, 1, 1, 33, 64, 65, 700, 1999]  # an empty piece, one of a frame, the last one
+    deadbands = {model.inputs[1]: 0.2}
+    got = simulate_cut(model, u, starts, deadbands=deadbands)
+    assert got.shape == (2000, 6)
+    for a, b in zip(starts, [*starts[1:], 2000], strict=True):
+        alone = simulate(model, u[a:b], deadbands=deadbands).outputs
+        np.testing.assert_allclose(got[a:b], alone, rtol=1e-9, atol=1e-9)

@@ -43,7 +43,7 @@ from overplot.compare.saturation import PositionNoise
 from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
-from overplot.lti.simulate import simulate_segments
+from overplot.lti.simulate import simulate_cut
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.frame import Frame
 
@@ -252,10 +252,10 @@ def _assemble(
     predicted: dict[str, dict[str, FloatArray]] = {}
     for card in cards.values():  # every segment of a card in one lifted run
         u = np.column_stack([delta[i] for i in card.model.inputs])
-        y = simulate_segments(card.model, [u[cut] for cut in cuts], deadbands=card.deadbands)
-        whole = np.concatenate(y) if y else np.zeros((0, len(card.model.outputs)))
+        y = simulate_cut(card.model, u, starts, deadbands=card.deadbands)
+        rows = np.ascontiguousarray(y.T)  # an output's ticks contiguous, for every pass after
         predicted.setdefault("linear", {}).update(
-            {c: whole[:, i] for i, c in enumerate(card.model.outputs)}
+            {c: rows[i] for i, c in enumerate(card.model.outputs)}
         )
     for predictor in stepped:
         parts = [_stepped(predictor, seg.trim, {c: v[cut] for c, v in delta.items()})

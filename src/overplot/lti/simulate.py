@@ -181,36 +181,58 @@ def simulate_segments(
     block_frames: int = 64,
 ) -> list[FloatArray]:
     """``simulate`` of each input history in ``segments`` from a zero state (each an
-    initialize of the engine), all in one lifted run: each segment is padded to whole blocks
-    and the block-start state is zero at its first block. The outputs, per segment."""
+    initialize of the engine), all in one lifted run (``simulate_cut``). The outputs, per
+    segment."""
+    m = len(model.inputs)
+    parts = [np.asarray(u, dtype=np.float64).reshape(-1, m) for u in segments]
+    sizes = np.array([u.shape[0] for u in parts], dtype=np.int64)
+    starts = np.cumsum(sizes) - sizes
+    whole = np.concatenate(parts) if parts else np.zeros((0, m))
+    y = simulate_cut(model, whole, starts, deadbands=deadbands, block_frames=block_frames)
+    return [y[a : a + n].copy() for a, n in zip(starts.tolist(), sizes.tolist(), strict=True)]
+
+
+def simulate_cut(
+    model: StateSpace,
+    u: ArrayLike,
+    starts: Sequence[int] | np.ndarray[Any, np.dtype[np.int64]],
+    *,
+    deadbands: Mapping[str, float] | None = None,
+    block_frames: int = 32,
+) -> FloatArray:
+    """``simulate`` of each piece of one input history ``u`` (frames, inputs) cut at the
+    frames ``starts`` (in order, the first 0; each an initialize of the engine), each from a
+    zero state, in one lifted run: each piece is padded to whole blocks and the block-start
+    state is zero at its first block. The outputs (frames, outputs). Blocks of 32 frames,
+    not ``simulate``'s 64: the pieces are many and short, and the block-Toeplitz products,
+    the most of the work, grow with the block."""
     _require_discrete(model)
     m, p = len(model.inputs), len(model.outputs)
     L = block_frames
-    parts, first, sizes, counts = [], [], [], []
-    at = 0
-    for u in segments:
-        inputs = np.array(u, dtype=np.float64).reshape(-1, m)
-        blocks = -(-inputs.shape[0] // L)
-        padded = np.zeros((blocks * L, m))
-        padded[: inputs.shape[0]] = inputs
-        parts.append(padded)
-        first.append(at)
-        sizes.append(inputs.shape[0])
-        counts.append(blocks)
-        at += blocks
+    inputs = np.array(u, dtype=np.float64).reshape(-1, m)
+    frames = inputs.shape[0]
+    first = np.asarray(starts, dtype=np.int64)
+    sizes = np.diff(np.append(first, frames))
+    counts = -(-sizes // L)  # each piece's blocks
+    at = int(counts.sum())
     if not at:
-        return [np.zeros((0, p)) for _ in sizes]
-    allu = np.concatenate(parts)
+        return np.zeros((0, p))
     for index, half_width in _deadband_plan(model, deadbands):
-        allu[:, index] = deadband(allu[:, index], half_width)
-    u_blocks = allu.reshape(at, L * m)
+        inputs[:, index] = deadband(inputs[:, index], half_width)
+    first_block = np.cumsum(counts) - counts
+    piece = np.repeat(np.arange(sizes.size), sizes)
+    place = (first_block * L - first)[piece] + np.arange(frames)  # each frame, padded
+    source = np.full(at * L, frames)  # each padded frame's input row: the last, zero
+    source[place] = np.arange(frames)
+    # rows by ``take``, not fancy indexing: the same rows, a third of the time
+    padded = np.take(np.vstack([inputs, np.zeros((1, m))]), source, axis=0)
+    u_blocks = padded.reshape(at, L * m)
     observe, toeplitz_2d, reach, A_L = _lifted(model, L)
     forced = u_blocks @ reach.T
-    starts = _block_starts(A_L, forced, np.asarray(first), np.asarray(counts))
-    outputs = (starts @ observe.T + u_blocks @ toeplitz_2d.T).reshape(at * L, p)
-    return [
-        np.ascontiguousarray(outputs[f * L : f * L + s]) for f, s in zip(first, sizes, strict=True)
-    ]
+    block_starts = _block_starts(A_L, forced, first_block, counts)
+    outputs = (block_starts @ observe.T + u_blocks @ toeplitz_2d.T).reshape(at * L, p)
+    kept: FloatArray = np.take(outputs, place, axis=0)
+    return kept
 
 
 def _block_starts(
