@@ -4,9 +4,10 @@ the reference: the same predictions to rounding, events, maneuvers, metrics and 
 What the live engine decides frame by frame is found per initialize with the same rules
 (``replay.at_trim`` for the trim over the flight's arrays; a maneuver's start and end and the
 next initialize by one compiled walk of the ticks, ``batch_decisions``); each segment's
-linear predictions are one lifted batch simulation (``lti.simulate``); the detectors
-(``compare.batch_events``) are the live ones, fed only the ticks where their conditions can
-change; the metrics are the live ones' over arrays, in one compiled pass (``compare.batch_scores``).
+linear predictions are one lifted batch simulation (``lti.simulate_cut``); the detectors
+(``compare.batch_events``, ``batch_surfaces``) are the live ones' rules over every segment at
+once, in compiled walks of the flight's ticks; the metrics are the live ones' over arrays, in
+one compiled pass (``compare.batch_scores``).
 
 A flight the batch path does not cover (frames out of order or repeated, a new stream, a gap
 the live session would bridge or be lost in, more than one schema, a model input the flight

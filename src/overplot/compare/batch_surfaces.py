@@ -1,15 +1,13 @@
 """The batch path's surface detectors over a whole flight at once: the live rate saturation
 (``saturation.BurstDetector``) and position limit (``detectors.position_limit``) rules, with
-the demand events of the limits' events (``DemandWatch``), found from arrays of every segment
-together instead of detectors set up and fed per segment.
+the demand events of the limits' events (``DemandWatch.judge``), over every segment together
+instead of detectors set up and fed per segment.
 
-A rate saturation is a run of two or more first differences of the position, in one
-direction, each at least the segment's threshold (``detection.burst_threshold`` of its trim
-window's ``PositionNoise``): the detector, reset at each initialize, sees no difference
-across a segment's first tick, nor where a sample is NaN. It opens on the run's second
-difference and closes on the tick after its last (a difference off the limit, the other
-way, a NaN) or at the segment's end. A position limit is a span detector's over the ticks on
-the travel (``batch_events.span_runs``, reset at each segment).
+A rate saturation is ``BurstDetector.update`` over every sample (``burst_walk``, compiled): a
+fresh detector at each initialize, with the threshold its segment's trim-window noise allows
+(``detection.burst_threshold``; none: no detector in that segment). A position limit is a
+span detector's over the ticks on the travel (``batch_events.span_runs``, reset at each
+segment).
 
 Each event is keyed as the live session lists it: its segment, the tick (in the segment; its
 size for the end), the phase (0 the demand events of a limit that closed, 1 a surface's
