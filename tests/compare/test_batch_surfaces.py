@@ -178,6 +178,8 @@ def test_random_flights_are_the_live_detection(seed: int) -> None:
     }
     predicted["linear"]["elevator_deg"][rng.random(n) < 0.01] = math.nan
     starts = [0, *sorted(rng.choice(np.arange(1, n), size=10, replace=False).tolist())]
+    if seed % 2:  # empty segments (an initialize on the last frame, one on the next)
+        starts = sorted([*starts, starts[4], n])
     noise = [
         {s: PositionNoise(float(rng.choice([0.0, 0.01, 0.05, 0.3])), 0.01) for s in LIMITS}
         for _ in starts

@@ -43,7 +43,8 @@ def span_runs(
     ``finish``). ``resets``: the ticks where the detector is reset (``finish`` then fresh: an
     initialize), so that one call covers every segment of a flight."""
     reset = np.zeros(ticks.size, dtype=np.bool_)
-    reset[np.asarray(resets, dtype=np.int64)] = True
+    at = np.asarray(resets, dtype=np.int64)
+    reset[at[at < ticks.size]] = True  # an empty segment at the end resets nothing
     opened, first, last, closed = span_walk(
         ticks, np.asarray(active, dtype=np.bool_), reset, detector.hold_s, detector.bridge_s
     )

@@ -162,7 +162,8 @@ def burst_walk(
         if restart:
             if i == size:
                 break
-            k += 1
+            while k + 1 < starts.size and starts[k + 1] == i:  # past any empty segment
+                k += 1
             threshold = thresholds[k]
         if not on:
             continue
