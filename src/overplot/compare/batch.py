@@ -247,9 +247,10 @@ def _assemble(
     )
     names = list(segments[0].trim) if segments else []  # every segment trims the same channels
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
-    # measured minus trim: each segment's trim repeated over its ticks (the same subtraction)
-    offsets = np.repeat(trims.T, sizes, axis=1)
-    delta = {c: measured[c] - offsets[i] for i, c in enumerate(names)}
+    # measured minus trim: each segment's trim repeated over its ticks (the same subtraction;
+    # a channel at a time: a repeat along the rows of the transposed trims is four times slower)
+    columns = np.ascontiguousarray(trims.T)
+    delta = {c: measured[c] - np.repeat(columns[i], sizes) for i, c in enumerate(names)}
     predicted: dict[str, dict[str, FloatArray]] = {}
     for card in cards.values():  # every segment of a card in one lifted run
         u = np.column_stack([delta[i] for i in card.model.inputs])
