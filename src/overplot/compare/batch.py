@@ -4,9 +4,10 @@ the reference: the same predictions to rounding, events, maneuvers, metrics and 
 What the live engine decides frame by frame is found per initialize with the same rules
 (``replay.at_trim`` for the trim over the flight's arrays; a maneuver's start and end and the
 next initialize by one compiled walk of the ticks, ``batch_decisions``); each segment's
-linear predictions are one lifted batch simulation (``lti.simulate``); the detectors
-(``compare.batch_events``) are the live ones, fed only the ticks where their conditions can
-change; the metrics are the live ones' over arrays, in one compiled pass (``compare.batch_scores``).
+linear predictions are one lifted batch simulation (``lti.simulate_cut``); the detectors
+(``compare.batch_events``, ``batch_surfaces``) are the live ones' rules over every segment at
+once, in compiled walks of the flight's ticks; the metrics are the live ones' over arrays, in
+one compiled pass (``compare.batch_scores``).
 
 A flight the batch path does not cover (frames out of order or repeated, a new stream, a gap
 the live session would bridge or be lost in, more than one schema, a model input the flight
@@ -24,9 +25,10 @@ import numpy as np
 
 from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_decisions import REASONS, decide_segment
-from overplot.compare.batch_events import SegmentTicks, flight_divergences, segment_events
+from overplot.compare.batch_events import flight_divergences
 from overplot.compare.batch_rules import segment_ticks, trimmed_frames
 from overplot.compare.batch_scores import score_span_sets
+from overplot.compare.batch_surfaces import ordered, surface_events
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
     DEFAULT_THRESHOLDS,
@@ -42,7 +44,7 @@ from overplot.compare.saturation import PositionNoise
 from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
-from overplot.lti.simulate import simulate_segments
+from overplot.lti.simulate import simulate_cut
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.frame import Frame
 
@@ -235,22 +237,27 @@ def _assemble(
     total = sum(sizes)
     t = _concatenate([seg.ticks for seg in segments])
     # every channel in one copy, not one a channel: rows of (channels, ticks), contiguous
-    rows = np.concatenate([seg.values.T for seg in segments], axis=1) if segments else None
+    # (``out``: concatenated transposes are laid out as their parts, a channel strided)
+    rows = None
+    if segments:
+        rows = np.empty((len(flight.names), total))
+        np.concatenate([seg.values.T for seg in segments], axis=1, out=rows)
     measured = dict(
         zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
     )
     names = list(segments[0].trim) if segments else []  # every segment trims the same channels
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
-    # measured minus trim: each segment's trim repeated over its ticks (the same subtraction)
-    offsets = np.repeat(trims.T, sizes, axis=1)
-    delta = {c: measured[c] - offsets[i] for i, c in enumerate(names)}
+    # measured minus trim: each segment's trim repeated over its ticks (the same subtraction;
+    # a channel at a time: a repeat along the rows of the transposed trims is four times slower)
+    columns = np.ascontiguousarray(trims.T)
+    delta = {c: measured[c] - np.repeat(columns[i], sizes) for i, c in enumerate(names)}
     predicted: dict[str, dict[str, FloatArray]] = {}
     for card in cards.values():  # every segment of a card in one lifted run
         u = np.column_stack([delta[i] for i in card.model.inputs])
-        y = simulate_segments(card.model, [u[cut] for cut in cuts], deadbands=card.deadbands)
-        whole = np.concatenate(y) if y else np.zeros((0, len(card.model.outputs)))
+        y = simulate_cut(card.model, u, starts, deadbands=card.deadbands)
+        rows = np.ascontiguousarray(y.T)  # an output's ticks contiguous, for every pass after
         predicted.setdefault("linear", {}).update(
-            {c: whole[:, i] for i, c in enumerate(card.model.outputs)}
+            {c: rows[i] for i, c in enumerate(card.model.outputs)}
         )
     for predictor in stepped:
         parts = [_stepped(predictor, seg.trim, {c: v[cut] for c, v in delta.items()})
@@ -272,24 +279,17 @@ def _assemble(
             spans.append((a + s, a + e))
         maneuvers += seg.maneuvers
     events: list[Event] = []
-    if segments:  # the divergences of every segment at once, then each one's surfaces
+    if segments:  # the divergences and the surfaces' events of every segment at once
         diverged = flight_divergences(
             session, t, {c: flight_delta[c] for c in session.flight_channels if c in delta},
             {s: {c: v for c, v in per.items() if c in channels} for s, per in predicted.items()},
             starts, [s for s, _ in spans], [seg.noise for seg in segments],
         )  # fmt: skip
-        index_of = np.searchsorted(starts, [i for i, _, _ in diverged], side="right") - 1
-        per_segment: list[list[tuple[int, int, Event]]] = [[] for _ in segments]
-        for k, (i, sub, event) in zip(index_of.tolist(), diverged, strict=True):
-            per_segment[k].append((i - starts[k], sub, event))
-    for k, (seg, cut) in enumerate(zip(segments, cuts, strict=True)):
-        at = {s: {c: v[cut] for c, v in per.items()} for s, per in predicted.items()}
-        events += segment_events(
-            session,
-            SegmentTicks(seg.ticks, {c: v[cut] for c, v in measured.items()}, at, seg.trim),
-            seg.surface_noise,
-            per_segment[k],
-        )
+        found = surface_events(
+            session.detection.limits, session.dt_s, t, measured, predicted, starts,
+            [seg.trim for seg in segments], [seg.surface_noise for seg in segments],
+        )  # fmt: skip
+        events = ordered(found, diverged, starts)
     run = BatchRun(
         metrics={},
         events=events,
