@@ -56,6 +56,11 @@ def samples(page: Any) -> dict[str, Any]:
     )
 
 
+def held(store: dict[str, Any], k: int) -> bool:
+    """Sample ``k`` of the page's store is a frame, not the break a hole leaves (all nulls)."""
+    return any(column[k] is not None for column in store["flight"])
+
+
 def test_two_pages_on_two_display_servers_show_the_same_frames_at_40_hz(
     room: dict[str, Any], open_page: Any, probe: Any
 ) -> None:
@@ -70,10 +75,12 @@ def test_two_pages_on_two_display_servers_show_the_same_frames_at_40_hz(
     # A page that falls behind skips frames rather than lag (the server's latest-only queue
     # per viewer; the page breaks its traces over the hole, a sample between): what both hold
     # must be equal, and each holds nearly all of what either does.
+    # (the break over a hole is a sample of nulls at the hole's middle, which may be the time of
+    # a frame the other page holds: not a sample the page holds)
     lo, hi = max(one["t"][0], two["t"][0]), min(one["t"][-1], two["t"][-1])
     assert hi - lo >= SHARED_MIN_S, (lo, hi)
-    at_one = {t: k for k, t in enumerate(one["t"]) if lo <= t <= hi}
-    at_two = {t: k for k, t in enumerate(two["t"]) if lo <= t <= hi}
+    at_one = {t: k for k, t in enumerate(one["t"]) if lo <= t <= hi and held(one, k)}
+    at_two = {t: k for k, t in enumerate(two["t"]) if lo <= t <= hi and held(two, k)}
     both = sorted(at_one.keys() & at_two.keys())
     either = at_one.keys() | at_two.keys()
     assert len(both) >= MIN_SHARED_FRACTION * len(either), (len(both), len(either))
