@@ -120,3 +120,20 @@ def test_the_restarted_peak_is_a_running_maximum_per_stretch() -> None:
         for a, b in zip(restarts, [*restarts[1:], x.size], strict=True)
     ])  # fmt: skip
     np.testing.assert_array_equal(k.restarted_peak(x, restarts), want)
+
+
+def test_spikes_and_noise_of_traces_near_overflow_are_the_live_rules() -> None:
+    """Samples near the largest double: residuals and their deviations from the median
+    overflow to inf in places, which the medians leave out (counted apart from the finite
+    samples they came from)."""
+    rng = np.random.default_rng(23)
+    for trial in range(40):
+        n = int(rng.integers(8, 600))
+        y = np.clip(rng.normal(size=n), -5, 5) * 10.0 ** rng.uniform(306, 307.2)
+        y[rng.random(n) < 0.3] *= -1e-300  # tiny beside the huge: a median among them
+        y[rng.random(n) < 0.05] = np.nan
+        with np.errstate(over="ignore", invalid="ignore"):  # the overflows are the case
+            spikes, live = find_spikes(y), noise_rms(y)
+        assert k.spikes_of(y).tolist() == spikes.tolist(), trial
+        ours = k.noise_of(y)
+        assert (math.isnan(live) and math.isnan(ours)) or ours == live, trial

@@ -57,3 +57,14 @@ def test_every_rank_of_a_trace_large_enough_to_bracket() -> None:
         got = [o.order_pair(x, j) for j in range(finite.size)]
         want = [(finite[j], finite[min(j + 1, finite.size - 1)]) for j in range(finite.size)]
         assert got == want
+
+
+def test_finite_count_is_numpys() -> None:
+    rng = np.random.default_rng(5)
+    for n in range(0, 40):
+        x = rng.normal(size=n) * 10.0 ** rng.uniform(-300, 308, n)
+        x[rng.random(n) < 0.2] = np.nan
+        x[rng.random(n) < 0.1] = np.inf
+        x[rng.random(n) < 0.1] = -np.inf
+        assert o.finite_count(x) == np.count_nonzero(np.isfinite(x))
+        assert o.median(x) == np.median(x[np.isfinite(x)]) if np.isfinite(x).any() else True

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from overplot.aircraft.compiled import compiled
-from overplot.compare.batch_order import median, order_pair
+from overplot.compare.batch_order import finite_count, median_of, order_pair_of
 from overplot.compare.noise import CLIP_SIGMA, MIN_SAMPLES, SECOND_DIFFERENCE_GAIN
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.spikes import (
@@ -45,7 +45,7 @@ def _percentile(x: FloatArray, n: int, q: float) -> float:
     virtual = (n - 1) * (q / 100.0)
     lo = math.floor(virtual)
     t = virtual - lo
-    a, b = order_pair(x, int(lo))
+    a, b = order_pair_of(x, int(lo), n)
     diff = b - a
     return float(b - diff * (1.0 - t) if t >= 0.5 else a + diff * t)
 
@@ -85,8 +85,13 @@ def _residual_into(y: FloatArray, r: FloatArray) -> None:
         r[k] = math.nan
     for k in range(max(2, n - 2), n):
         r[k] = math.nan
-    for k in range(2, n - 2):
-        r[k] = y[k] - (-y[k - 2] + 4.0 * y[k - 1] + 4.0 * y[k + 1] - y[k + 2]) / 6.0
+    if n < 5:
+        return
+    # the five shifted slices: a loop the compiler vectorizes (its divisions side by side,
+    # a quarter of the time of indexing y around k); the same operations, the same bits
+    a, b, c, d, e, out = y[: n - 4], y[1 : n - 3], y[2 : n - 2], y[3 : n - 1], y[4:], r[2 : n - 2]
+    for k in range(n - 4):
+        out[k] = c[k] - (-a[k] + 4.0 * b[k] + 4.0 * d[k] - e[k]) / 6.0
 
 
 @compiled
@@ -109,12 +114,16 @@ def _find_spikes(
     spread = math.nan  # measured only when a candidate needs it (most spans have none)
     for _ in range(MAX_PASSES):
         _residual_into(y, r)
-        centre = median(r)
-        if math.isnan(centre):  # nothing judged
+        judged = finite_count(r)
+        if judged == 0:  # nothing judged
             break
+        centre = median_of(r, judged)
+        judged = 0  # again: a deviation may overflow to inf, which the median leaves out
         for k in range(n):
-            w[k] = abs(r[k] - centre)  # NaN stays NaN: not counted by the median
-        least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median(w))  # the limit is at least this
+            v = abs(r[k] - centre)  # NaN stays NaN: not counted by the median
+            w[k] = v
+            judged += (v - v) == 0.0
+        least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_of(w, judged))  # the limit's least
         for k in range(n):
             w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
         count = 0
@@ -163,16 +172,21 @@ def _noise_into(x: FloatArray, d2: FloatArray, off: FloatArray) -> float:
         return math.nan
     m = x.size - 2
     d2, off = d2[:m], off[:m]
+    a, b, c = x[:m], x[1 : m + 1], x[2:]  # slices: a loop the compiler vectorizes
     finite = 0
     for k in range(m):
-        d2[k] = x[k + 2] - 2.0 * x[k + 1] + x[k]
-        finite += math.isfinite(d2[k])
+        d = c[k] - 2.0 * b[k] + a[k]
+        d2[k] = d
+        finite += (d - d) == 0.0  # finite_count's test
     if finite < MIN_SAMPLES - 2:
         return math.nan
-    centre = median(d2)
+    centre = median_of(d2, finite)
+    deviating = 0  # a deviation may overflow to inf, which the median leaves out
     for k in range(m):
-        off[k] = abs(d2[k] - centre)
-    scale = MAD_TO_SIGMA * median(off)
+        v = abs(d2[k] - centre)
+        off[k] = v
+        deviating += (v - v) == 0.0
+    scale = MAD_TO_SIGMA * median_of(off, deviating)
     total, count = 0.0, 0
     for k in range(m):
         if not math.isfinite(d2[k]):

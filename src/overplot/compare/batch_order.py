@@ -92,19 +92,34 @@ def _least_above(x: FloatArray, bound: float, own: float) -> float:
 
 
 @compiled
+def finite_count(x: FloatArray) -> int:
+    """How many samples of ``x`` are finite (``v - v`` is 0 for those alone: a comparison
+    without a branch or a call, which the compiler vectorizes)."""
+    n = 0
+    for v in x:
+        n += (v - v) == 0.0
+    return n
+
+
+@compiled
 def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
     """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
     clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
+    return order_pair_of(x, j, finite_count(x) if x.size >= SELECTED_BELOW else 0)
+
+
+@compiled
+def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
+    """``order_pair`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
     if x.size < SELECTED_BELOW:
         return _selected_pair(x, j, math.nan)
     src = x
-    n = int(np.count_nonzero(np.isfinite(x)))
     bound = math.nan  # the samples of ``x`` above ``src``'s are above this (NaN: none left out)
     while n >= SELECTED_BELOW:
         m = SAMPLES_PER_ROOT * int(math.sqrt(n))
         stride = max(1, src.size // m)
         strided = src[::stride]
-        sample = _finite(strided, int(np.count_nonzero(np.isfinite(strided))))
+        sample = _finite(strided, finite_count(strided))
         sample.sort()
         if sample.size < 2:
             break
@@ -132,12 +147,15 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
 @compiled
 def median(x: FloatArray) -> float:
     """``np.median`` of the finite samples of ``x`` (NaN for none), as ``rows.row_median``."""
-    n = 0
-    for v in x:
-        n += math.isfinite(v)
+    return median_of(x, finite_count(x))
+
+
+@compiled
+def median_of(x: FloatArray, n: int) -> float:
+    """``median`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
     if n == 0:
         return math.nan
     if n % 2 == 1:
-        return order_pair(x, n // 2)[0]
-    lo, hi = order_pair(x, n // 2 - 1)
+        return order_pair_of(x, n // 2, n)[0]
+    lo, hi = order_pair_of(x, n // 2 - 1, n)
     return (lo + hi) / 2.0
