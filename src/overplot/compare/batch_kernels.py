@@ -85,10 +85,7 @@ def _residual_into(y: FloatArray, r: FloatArray) -> None:
         r[k] = math.nan
     for k in range(max(2, n - 2), n):
         r[k] = math.nan
-    if n < 5:
-        return
-    # the five shifted slices: a loop the compiler vectorizes (its divisions side by side,
-    # a quarter of the time of indexing y around k); the same operations, the same bits
+    # shifted slices: a loop the compiler vectorizes (a quarter of the time), the same bits
     a, b, c, d, e, out = y[: n - 4], y[1 : n - 3], y[2 : n - 2], y[3 : n - 1], y[4:], r[2 : n - 2]
     for k in range(n - 4):
         out[k] = c[k] - (-a[k] + 4.0 * b[k] + 4.0 * d[k] - e[k]) / 6.0
