@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from overplot.compare import batch_kernels as k
+from overplot.compare import batch_noise as bn
 from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.metrics import best_lag_s
 from overplot.compare.noise import noise_rms
@@ -23,7 +24,7 @@ def test_a_spike_on_a_smooth_trace_is_found_where_it_was_put() -> None:
     y = np.sin(2 * np.pi * 0.3 * t)
     y[[100, 250]] += 2.5
     y[300] = np.nan
-    found = k.spikes_of(y)
+    found = bn.spikes_of(y)
     assert np.flatnonzero(found).tolist() == [100, 250]
     assert found.tolist() == find_spikes(y).tolist()
 
@@ -41,15 +42,15 @@ def test_spikes_of_random_traces_are_the_live_rules() -> None:
         hits = rng.integers(0, n, int(rng.integers(0, 8)))
         y[hits] += rng.choice([-1, 1], hits.size) * rng.uniform(0.01, 3, hits.size)
         y[rng.random(n) < 0.02] = np.nan
-        assert k.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
+        assert bn.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
 
 
 def test_the_noise_of_alternating_samples_is_closed_form() -> None:
     sigma = 0.3
     x = sigma * (-1.0) ** np.arange(200)  # second differences all +-4 sigma
-    assert math.isclose(k.noise_of(x), 4 * sigma / math.sqrt(6), rel_tol=1e-14)
-    assert math.isclose(k.noise_of(x), noise_rms(x), rel_tol=1e-14)
-    assert math.isnan(k.noise_of(x[:5]))
+    assert math.isclose(bn.noise_of(x), 4 * sigma / math.sqrt(6), rel_tol=1e-14)
+    assert math.isclose(bn.noise_of(x), noise_rms(x), rel_tol=1e-14)
+    assert math.isnan(bn.noise_of(x[:5]))
 
 
 def lag_of(flight: np.ndarray, predicted: np.ndarray) -> float:
@@ -134,6 +135,6 @@ def test_spikes_and_noise_of_traces_near_overflow_are_the_live_rules() -> None:
         y[rng.random(n) < 0.05] = np.nan
         with np.errstate(over="ignore", invalid="ignore"):  # the overflows are the case
             spikes, live = find_spikes(y), noise_rms(y)
-        assert k.spikes_of(y).tolist() == spikes.tolist(), trial
-        ours = k.noise_of(y)
+        assert bn.spikes_of(y).tolist() == spikes.tolist(), trial
+        ours = bn.noise_of(y)
         assert (math.isnan(live) and math.isnan(ours)) or ours == live, trial

@@ -68,3 +68,20 @@ def test_finite_count_is_numpys() -> None:
         x[rng.random(n) < 0.1] = -np.inf
         assert o.finite_count(x) == np.count_nonzero(np.isfinite(x))
         assert o.median(x) == np.median(x[np.isfinite(x)]) if np.isfinite(x).any() else True
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_median_floor_is_at_most_the_median(seed: int) -> None:
+    """``median_floor`` is a bound, never above ``np.median`` (ties, NaN, +-inf, sorted
+    either way, all equal), and near it on plain noise."""
+    rng = np.random.default_rng(80 + seed)
+    for x in traces(seed):
+        x = x.copy()
+        x[rng.random(x.size) < 0.02] = rng.choice([np.inf, -np.inf])
+        finite = x[np.isfinite(x)]
+        floor = o.median_floor(x, finite.size)
+        assert floor == -math.inf or floor <= np.median(finite)
+    for n in range(1, 9):  # too few samples: no floor
+        assert o.median_floor(rng.normal(size=n), n) == -math.inf
+    noise = np.abs(rng.normal(size=20_000))
+    assert 0.8 * np.median(noise) < o.median_floor(noise, noise.size) <= np.median(noise)

@@ -5,7 +5,7 @@ the longest and makes a dozen temporaries of the whole padded array per step; ov
 maneuvers and the hour itself that is some 3 M samples through sorts and FFTs. Here each span
 is read in place from the flight's arrays (first tick, end tick, which channel, which
 prediction) and reduced in a few loops over scratch buffers allocated once a call: the spikes
-(``telemetry.spikes``' rule, pass by pass), the residual's noise (``compare.noise``), Theil's
+and the residual's noise (``compare.batch_noise``: the live rules' kernels), Theil's
 U, the rms, the longest run outside the band and the lag (the same correlation scores, summed
 directly over the +-0.5 s lags instead of by FFT, the lags inner). Medians are order
 statistics by selection (``compare.batch_order``), not sorts: the same values. The summation
@@ -25,29 +25,8 @@ import math
 import numpy as np
 
 from overplot.aircraft.compiled import compiled
-from overplot.compare.batch_order import finite_count, median_of, order_pair_of
-from overplot.compare.noise import CLIP_SIGMA, MIN_SAMPLES, SECOND_DIFFERENCE_GAIN
+from overplot.compare.batch_noise import IntArray, find_spikes_into, noise_into
 from overplot.lti.statespace import FloatArray
-from overplot.telemetry.spikes import (
-    FLOOR_FRACTION,
-    MAD_TO_SIGMA,
-    MAX_PASSES,
-    RETURN_RATIO,
-    THRESHOLD_SIGMA,
-)
-
-IntArray = np.ndarray  # int64 index arrays (numba takes no generic aliases)
-
-
-@compiled
-def _percentile(x: FloatArray, n: int, q: float) -> float:
-    """``rows.row_percentile`` (numpy's linear method) of the ``n`` finite samples of ``x``."""
-    virtual = (n - 1) * (q / 100.0)
-    lo = math.floor(virtual)
-    t = virtual - lo
-    a, b = order_pair_of(x, int(lo), n)
-    diff = b - a
-    return float(b - diff * (1.0 - t) if t >= 0.5 else a + diff * t)
 
 
 @compiled
@@ -78,130 +57,6 @@ def any_finite(x: FloatArray, first: IntArray, end: IntArray, out: np.ndarray) -
 
 
 @compiled
-def _residual_into(y: FloatArray, r: FloatArray) -> None:
-    """``spikes.leave_one_out_residual`` of ``y`` into ``r[:y.size]``."""
-    n = y.size
-    for k in range(min(2, n)):
-        r[k] = math.nan
-    for k in range(max(2, n - 2), n):
-        r[k] = math.nan
-    # shifted slices: a loop the compiler vectorizes (a quarter of the time), the same bits
-    a, b, c, d, e, out = y[: n - 4], y[1 : n - 3], y[2 : n - 2], y[3 : n - 1], y[4:], r[2 : n - 2]
-    for k in range(n - 4):
-        out[k] = c[k] - (-a[k] + 4.0 * b[k] + 4.0 * d[k] - e[k]) / 6.0
-
-
-@compiled
-def _find_spikes(
-    trace: FloatArray, y: FloatArray, r: FloatArray, w: FloatArray, found: IntArray,
-    spikes: np.ndarray,
-) -> int:  # fmt: skip
-    """``spikes.find_spikes`` of ``trace`` (the module's defaults) into ``spikes[:n]``; the
-    number found. ``y``, ``r``, ``w``, ``found``: scratch of at least ``n`` samples (one set
-    for every span of a call: no trace copied or allocated per span and pass)."""
-    n = trace.size
-    y, r, w, spikes = y[:n], r[:n], w[:n], spikes[:n]
-    finite = 0
-    for k in range(n):
-        y[k] = trace[k]
-        spikes[k] = False
-        finite += math.isfinite(trace[k])
-    if finite < 8:
-        return 0
-    spread = math.nan  # measured only when a candidate needs it (most spans have none)
-    for _ in range(MAX_PASSES):
-        _residual_into(y, r)
-        judged = finite_count(r)
-        if judged == 0:  # nothing judged
-            break
-        centre = median_of(r, judged)
-        judged = 0  # again: a deviation may overflow to inf, which the median leaves out
-        for k in range(n):
-            v = abs(r[k] - centre)  # NaN stays NaN: not counted by the median
-            w[k] = v
-            judged += (v - v) == 0.0
-        least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_of(w, judged))  # the limit's least
-        for k in range(n):
-            w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
-        count = 0
-        for k in range(2, n - 2):
-            s = w[k]
-            if not s > least:
-                continue
-            if s < max(w[k - 2], w[k - 1], w[k + 1], w[k + 2]):
-                continue
-            c = y[k]
-            outward = max(abs(y[k - 1] - y[k - 2]), abs(y[k + 2] - y[k + 1]))
-            sign = 1.0 if r[k] > 0 else -1.0 if r[k] < 0 else 0.0
-            jump = min(sign * (c - y[k - 1]), sign * (c - y[k + 1]))
-            if jump > RETURN_RATIO * outward:
-                found[count] = k
-                count += 1
-        if count and math.isnan(spread):  # the trace as it came in: its percentiles
-            spread = _percentile(trace, finite, 99.5) - _percentile(trace, finite, 0.5)
-        limit = max(least, FLOOR_FRACTION * spread) if count else least
-        kept = 0
-        for i in range(count):  # above the limit: the same as the one test with it
-            if w[found[i]] > limit:
-                found[kept] = found[i]
-                kept += 1
-        if kept == 0:
-            break
-        for i in range(kept):  # after the pass: each judged on the trace as it came in
-            spikes[found[i]] = True
-            y[found[i]] -= r[found[i]]  # replaced by the prediction from the neighbours
-    return int(np.count_nonzero(spikes))
-
-
-@compiled
-def spikes_of(trace: FloatArray) -> np.ndarray:
-    """``spikes.find_spikes`` of one trace with the module's defaults."""
-    n = trace.size
-    spikes = np.zeros(n, dtype=np.bool_)
-    _find_spikes(trace, np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64), spikes)
-    return spikes
-
-
-@compiled
-def _noise_into(x: FloatArray, d2: FloatArray, off: FloatArray) -> float:
-    """``noise.noise_rms`` of ``x``; ``d2``, ``off``: scratch of at least ``x.size``."""
-    if x.size < 3:
-        return math.nan
-    m = x.size - 2
-    d2, off = d2[:m], off[:m]
-    a, b, c = x[:m], x[1 : m + 1], x[2:]  # slices: a loop the compiler vectorizes
-    finite = 0
-    for k in range(m):
-        d = c[k] - 2.0 * b[k] + a[k]
-        d2[k] = d
-        finite += (d - d) == 0.0  # finite_count's test
-    if finite < MIN_SAMPLES - 2:
-        return math.nan
-    centre = median_of(d2, finite)
-    deviating = 0  # a deviation may overflow to inf, which the median leaves out
-    for k in range(m):
-        v = abs(d2[k] - centre)
-        off[k] = v
-        deviating += (v - v) == 0.0
-    scale = MAD_TO_SIGMA * median_of(off, deviating)
-    total, count = 0.0, 0
-    for k in range(m):
-        if not math.isfinite(d2[k]):
-            continue
-        if (off[k] <= CLIP_SIGMA * scale) if scale > 0 else (d2[k] == centre):
-            total += d2[k] * d2[k]
-            count += 1
-    rms = math.sqrt(total / count) if count else math.nan
-    return rms / SECOND_DIFFERENCE_GAIN
-
-
-@compiled
-def noise_of(x: FloatArray) -> float:
-    """``noise.noise_rms`` of one trace."""
-    return _noise_into(x, np.empty(x.size), np.empty(x.size))
-
-
-@compiled
 def _longest(first: IntArray, end: IntArray) -> int:
     """The longest span's ticks (a call's scratch size)."""
     most = 0
@@ -227,7 +82,7 @@ def span_noise(
         m = measured[channel[r], a:b]
         p = predicted[source[r], a:b]
         row = cleaned[channel[r], a:b]
-        out[r, 0] = _find_spikes(m, y, res, w, found, spiked)
+        out[r, 0] = find_spikes_into(m, y, res, w, found, spiked)
         kept, diverged, peak = 0, 0, 0.0
         for k in range(n):
             v = math.nan if spiked[k] else m[k]
@@ -240,7 +95,7 @@ def span_noise(
                 res[k] = math.nan
                 diverged += math.isfinite(v)
         out[r, 1] = kept
-        out[r, 2] = _noise_into(res[:n], y, w)
+        out[r, 2] = noise_into(res[:n], y, w)
         out[r, 3] = peak
         out[r, 4] = diverged
 

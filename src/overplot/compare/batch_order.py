@@ -30,6 +30,8 @@ INSERTION_BELOW = 16  # a quickselect's last samples: sorted
 SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
 SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
 BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
+FLOOR_BELOW = 32  # too few samples for ``median_floor``'s sample: no floor (-inf)
+FLOOR_SIGMA = 2.0  # the floor's rank below the sample's middle, in its standard deviations
 
 
 @compiled
@@ -159,3 +161,27 @@ def median_of(x: FloatArray, n: int) -> float:
         return order_pair_of(x, n // 2, n)[0]
     lo, hi = order_pair_of(x, n // 2 - 1, n)
     return (lo + hi) / 2.0
+
+
+@compiled
+def median_floor(x: FloatArray, n: int) -> float:
+    """A value no greater than ``median(x)`` (``x`` with ``n`` finite samples), near it: the
+    strided sample's order statistic ``FLOOR_SIGMA`` below its middle, kept if no more than
+    half the samples are below it (a count, no selection: a few times cheaper); -inf when it
+    misses or there are too few samples. Where only a bound is judged against (the spikes'
+    least limit: a pass with no candidate above it ends), the exact median is not needed."""
+    if n < FLOOR_BELOW:
+        return -math.inf
+    stride = max(1, x.size // (2 * int(math.sqrt(n))))
+    strided = x[::stride]
+    sample = _finite(strided, finite_count(strided))
+    sample.sort()
+    rank = int(sample.size / 2.0 - FLOOR_SIGMA * math.sqrt(sample.size) / 2.0)
+    if rank < 0:
+        return -math.inf
+    floor = sample[rank]
+    below = 0
+    for v in x:
+        below += v < floor  # an infinite sample counts too: only ever a lower floor kept
+    # at most (n - 1) // 2 below: the lower middle sample, so the median, is at least it
+    return floor if below <= (n - 1) // 2 else -math.inf
