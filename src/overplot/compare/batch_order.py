@@ -84,6 +84,43 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
 
 
 @compiled
+def _short_pair(x: FloatArray, j: int) -> tuple[float, float]:
+    """``order_pair`` of a short trace by Hoare's quickselect in place on a copy of its
+    finite samples: at a few hundred samples its branches cost less than the branchless
+    copies of ``_selected_pair`` (a third less time). The partitions leave every sample
+    after ``j`` no smaller: the second is their least."""
+    a = np.empty(x.size)
+    n = 0
+    for v in x:
+        a[n] = v
+        n += math.isfinite(v)  # written always, kept if finite: no branch
+    lo, hi = 0, n - 1
+    while hi - lo > INSERTION_BELOW:
+        p, q, r = a[lo], a[(lo + hi) // 2], a[hi]
+        pivot = max(min(p, q), min(max(p, q), r))  # the median of three: a sample, a sentinel
+        i, k = lo, hi
+        while i <= k:
+            while a[i] < pivot:
+                i += 1
+            while a[k] > pivot:
+                k -= 1
+            if i <= k:
+                a[i], a[k] = a[k], a[i]
+                i += 1
+                k -= 1
+        if j <= k:  # a[lo..k] <= pivot <= a[k+1..hi], a[k+1..i-1] the pivot itself
+            hi = k
+        elif j >= i:
+            lo = i
+        else:
+            lo = hi = j
+    a[lo : hi + 1].sort()  # an insertion sort, at this size
+    if j + 1 >= n:
+        return a[j], a[j]
+    return a[j], a[j + 1] if j + 1 <= hi else a[j + 1 : n].min()
+
+
+@compiled
 def _least_above(x: FloatArray, bound: float, own: float) -> float:
     """The least sample of ``x`` above ``bound``; ``own`` when there is none."""
     least = math.inf
@@ -114,7 +151,7 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
 def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
     """``order_pair`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
     if x.size < SELECTED_BELOW:
-        return _selected_pair(x, j, math.nan)
+        return _short_pair(x, j)
     src = x
     bound = math.nan  # the samples of ``x`` above ``src``'s are above this (NaN: none left out)
     while n >= SELECTED_BELOW:
