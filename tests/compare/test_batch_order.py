@@ -71,17 +71,22 @@ def test_finite_count_is_numpys() -> None:
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_the_median_floor_is_at_most_the_median(seed: int) -> None:
-    """``median_floor`` is a bound, never above ``np.median`` (ties, NaN, +-inf, sorted
-    either way, all equal), and near it on plain noise."""
+def test_the_median_bracket_holds_the_median(seed: int) -> None:
+    """``median_bracket`` is a pair of bounds about ``np.median`` (ties, NaN, +-inf, sorted
+    either way, all equal, near overflow), and near it on plain noise."""
     rng = np.random.default_rng(80 + seed)
-    for x in traces(seed):
+    huge = [np.clip(t, -4, 4) * (1.7e308 / 4) for t in traces(seed + 9)]  # sums overflow
+    for x in [*traces(seed), *huge]:
         x = x.copy()
         x[rng.random(x.size) < 0.02] = rng.choice([np.inf, -np.inf])
         finite = x[np.isfinite(x)]
-        floor = o.median_floor(x, finite.size)
-        assert floor == -math.inf or floor <= np.median(finite)
-    for n in range(1, 9):  # too few samples: no floor
-        assert o.median_floor(rng.normal(size=n), n) == -math.inf
+        low, high = o.median_bracket(x, finite.size)
+        if finite.size:
+            with np.errstate(over="ignore"):
+                middle = np.median(finite)
+            assert low <= middle <= high
+    for n in range(1, 9):  # too few samples: no bracket
+        assert o.median_bracket(rng.normal(size=n), n) == (-math.inf, math.inf)
     noise = np.abs(rng.normal(size=20_000))
-    assert 0.8 * np.median(noise) < o.median_floor(noise, noise.size) <= np.median(noise)
+    low, high = o.median_bracket(noise, noise.size)
+    assert 0.7 * np.median(noise) < low <= np.median(noise) <= high < 1.4 * np.median(noise)

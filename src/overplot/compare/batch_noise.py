@@ -4,7 +4,7 @@ read in place, into scratch buffers a call allocates once; the same samples, the
 
 The medians are order statistics by selection (``compare.batch_order``), each trace's finite
 samples counted once. A spike pass's candidates are sought above a floor of its least limit
-(``median_floor``: a count, no selection); the limit's exact median is found only for a pass
+(``median_bracket``: a count, no selection); the limit's exact median is found only for a pass
 that has some, which most spans' single pass does not. The residual and the second
 differences are loops over shifted slices, which the compiler vectorizes.
 """
@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from overplot.aircraft.compiled import compiled
-from overplot.compare.batch_order import finite_count, median_floor, median_of, order_pair_of
+from overplot.compare.batch_order import finite_count, median_bracket, median_of, order_pair_of
 from overplot.compare.noise import CLIP_SIGMA, MIN_SAMPLES, SECOND_DIFFERENCE_GAIN
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.spikes import (
@@ -94,7 +94,7 @@ def find_spikes_into(
         judged = _deviations_into(r, centre, w)
         # the limit is at least ``least``, at least ``floor`` (below it): the candidates are
         # sought above the floor, the exact median found only for a pass that has some
-        floor = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_floor(w, judged))
+        floor = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_bracket(w, judged)[0])
         for k in range(n):
             w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
         count = 0
@@ -161,6 +161,20 @@ def noise_into(x: FloatArray, d2: FloatArray, off: FloatArray) -> float:
         v = abs(d2[k] - centre)
         off[k] = v
         deviating += (v - v) == 0.0
+    # the clip decided by a bracket of the MAD where no deviation falls inside it (most
+    # spans: the clip is far in the tail), by the MAD itself where one does
+    low, high = median_bracket(off, deviating)
+    if low > 0.0:
+        clip_lo, clip_hi = CLIP_SIGMA * (MAD_TO_SIGMA * low), CLIP_SIGMA * (MAD_TO_SIGMA * high)
+        total, count, unsure = 0.0, 0, 0
+        for k in range(m):
+            v = off[k]  # NaN where d2 is: neither below nor above
+            inside = v <= clip_lo
+            total += d2[k] * d2[k] if inside else 0.0
+            count += inside
+            unsure += (v > clip_lo) & (v <= clip_hi)
+        if unsure == 0:
+            return (math.sqrt(total / count) if count else math.nan) / SECOND_DIFFERENCE_GAIN
     scale = MAD_TO_SIGMA * median_of(off, deviating)
     total, count = 0.0, 0
     for k in range(m):

@@ -30,8 +30,9 @@ INSERTION_BELOW = 16  # a quickselect's last samples: sorted
 SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
 SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
 BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
-FLOOR_BELOW = 32  # too few samples for ``median_floor``'s sample: no floor (-inf)
-FLOOR_SIGMA = 2.0  # the floor's rank below the sample's middle, in its standard deviations
+FLOOR_BELOW = 32  # too few samples for ``median_bracket``'s sample: no bracket
+FLOOR_SIGMA = 2.0  # the bracket's ranks about the sample's middle, in its standard deviations
+HALF_LARGEST = 2.0**1022  # two samples below this in size add without overflow
 
 
 @compiled
@@ -201,24 +202,31 @@ def median_of(x: FloatArray, n: int) -> float:
 
 
 @compiled
-def median_floor(x: FloatArray, n: int) -> float:
-    """A value no greater than ``median(x)`` (``x`` with ``n`` finite samples), near it: the
-    strided sample's order statistic ``FLOOR_SIGMA`` below its middle, kept if no more than
-    half the samples are below it (a count, no selection: a few times cheaper); -inf when it
-    misses or there are too few samples. Where only a bound is judged against (the spikes'
-    least limit: a pass with no candidate above it ends), the exact median is not needed."""
+def median_bracket(x: FloatArray, n: int) -> tuple[float, float]:
+    """Two values about ``median(x)`` (``x`` with ``n`` finite samples), the one no greater,
+    the other no less, near it: the strided sample's order statistics ``FLOOR_SIGMA`` below
+    and above its middle, each kept if no more than half the samples lie beyond it (one
+    count, no selection: a few times cheaper); -inf, inf where one misses or there are too
+    few samples. Where a median is only judged against (a spike pass's least limit, the
+    noise's clip), a bracket decides every sample outside it without the median itself."""
     if n < FLOOR_BELOW:
-        return -math.inf
+        return -math.inf, math.inf
     stride = max(1, x.size // (2 * int(math.sqrt(n))))
     strided = x[::stride]
     sample = _finite(strided, finite_count(strided))
     sample.sort()
-    rank = int(sample.size / 2.0 - FLOOR_SIGMA * math.sqrt(sample.size) / 2.0)
-    if rank < 0:
-        return -math.inf
-    floor = sample[rank]
-    below = 0
-    for v in x:
-        below += v < floor  # an infinite sample counts too: only ever a lower floor kept
-    # at most (n - 1) // 2 below: the lower middle sample, so the median, is at least it
-    return floor if below <= (n - 1) // 2 else -math.inf
+    half = FLOOR_SIGMA * math.sqrt(sample.size) / 2.0
+    lo_rank, hi_rank = int(sample.size / 2.0 - half), int(sample.size / 2.0 + half)
+    if lo_rank < 0 or hi_rank >= sample.size:
+        return -math.inf, math.inf
+    floor, ceiling = sample[lo_rank], sample[hi_rank]
+    below, above = 0, 0
+    for v in x:  # an infinite sample counts too: only ever a looser bound kept
+        below += v < floor
+        above += v > ceiling
+    # the lower middle sample (the median if n is odd) is at least the floor when no more
+    # than (n - 1) // 2 lie below; the upper at most the ceiling when no more than
+    # n - 1 - n // 2 lie above; and their mean between them, where their sum cannot overflow
+    floor = floor if below <= (n - 1) // 2 and floor > -HALF_LARGEST else -math.inf
+    ceiling = ceiling if above <= n - 1 - n // 2 and ceiling < HALF_LARGEST else math.inf
+    return floor, ceiling
