@@ -85,8 +85,20 @@ def test_the_median_bracket_holds_the_median(seed: int) -> None:
             with np.errstate(over="ignore"):
                 middle = np.median(finite)
             assert low <= middle <= high
+            if np.isfinite(middle):  # the median among the bracket's samples: numpy's
+                assert o.median_within(x, finite.size, low, high) == middle
     for n in range(1, 9):  # too few samples: no bracket
         assert o.median_bracket(rng.normal(size=n), n) == (-math.inf, math.inf)
     noise = np.abs(rng.normal(size=20_000))
     low, high = o.median_bracket(noise, noise.size)
     assert 0.7 * np.median(noise) < low <= np.median(noise) <= high < 1.4 * np.median(noise)
+
+
+def test_infinite_samples_are_not_ranked() -> None:
+    """An overflowed sample (+-inf) is left out as NaN is, in the bracketed path too."""
+    rng = np.random.default_rng(9)
+    for n in (300, 30_000):
+        x = rng.normal(size=n)
+        x[rng.random(n) < 0.02] = -np.inf
+        x[rng.random(n) < 0.02] = np.inf
+        assert o.median(x) == np.median(x[np.isfinite(x)])

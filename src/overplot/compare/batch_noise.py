@@ -16,7 +16,13 @@ import math
 import numpy as np
 
 from overplot.aircraft.compiled import compiled
-from overplot.compare.batch_order import finite_count, median_bracket, median_of, order_pair_of
+from overplot.compare.batch_order import (
+    finite_count,
+    median_bracket,
+    median_of,
+    median_within,
+    order_pair_of,
+)
 from overplot.compare.noise import CLIP_SIGMA, MIN_SAMPLES, SECOND_DIFFERENCE_GAIN
 from overplot.lti.statespace import FloatArray
 from overplot.telemetry.spikes import (
@@ -94,7 +100,8 @@ def find_spikes_into(
         judged = _deviations_into(r, centre, w)
         # the limit is at least ``least``, at least ``floor`` (below it): the candidates are
         # sought above the floor, the exact median found only for a pass that has some
-        floor = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_bracket(w, judged)[0])
+        low, high = median_bracket(w, judged)
+        floor = THRESHOLD_SIGMA * (MAD_TO_SIGMA * low)
         for k in range(n):
             w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
         count = 0
@@ -116,7 +123,7 @@ def find_spikes_into(
         if math.isnan(spread):  # the trace as it came in: its percentiles
             spread = _percentile(trace, finite, 99.5) - _percentile(trace, finite, 0.5)
         judged = _deviations_into(r, centre, w)
-        least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_of(w, judged))
+        least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_within(w, judged, low, high))
         limit = max(least, FLOOR_FRACTION * spread)
         kept = 0
         for i in range(count):  # above the limit: the same as the one test with it
@@ -175,7 +182,7 @@ def noise_into(x: FloatArray, d2: FloatArray, off: FloatArray) -> float:
             unsure += (v > clip_lo) & (v <= clip_hi)
         if unsure == 0:
             return (math.sqrt(total / count) if count else math.nan) / SECOND_DIFFERENCE_GAIN
-    scale = MAD_TO_SIGMA * median_of(off, deviating)
+    scale = MAD_TO_SIGMA * median_within(off, deviating, low, high)
     total, count = 0.0, 0
     for k in range(m):
         if not math.isfinite(d2[k]):

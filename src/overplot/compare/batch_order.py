@@ -169,8 +169,8 @@ def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
         hi_v = sample[min(sample.size - 1, int(rank + half))]
         inside = np.empty(src.size + 1)
         below, count = 0, 0
-        for v in src:  # no branch at all (NaN is counted nowhere): six times the speed
-            below += v < lo_v
+        for v in src:  # no branch at all (NaN, -inf counted nowhere): six times the speed
+            below += (v < lo_v) & (v > -math.inf)
             inside[count] = v  # kept only if inside: overwritten otherwise
             count += (lo_v <= v) & (v <= hi_v)
         if not (below <= j < below + count) or count == n:
@@ -230,3 +230,21 @@ def median_bracket(x: FloatArray, n: int) -> tuple[float, float]:
     floor = floor if below <= (n - 1) // 2 and floor > -HALF_LARGEST else -math.inf
     ceiling = ceiling if above <= n - 1 - n // 2 and ceiling < HALF_LARGEST else math.inf
     return floor, ceiling
+
+
+@compiled
+def median_within(x: FloatArray, n: int, floor: float, ceiling: float) -> float:
+    """``median_of(x, n)`` given ``median_bracket``'s bounds of it: the rank among the samples
+    between them (one pass counts those below and gathers those inside), not among all."""
+    if not (math.isfinite(floor) and math.isfinite(ceiling)):
+        return median_of(x, n)
+    inside = np.empty(x.size + 1)
+    below, count = 0, 0
+    for v in x:  # no branch on the side (NaN is counted nowhere, -inf is not a sample)
+        below += (v < floor) & (v > -math.inf)
+        inside[count] = v  # kept only if inside: overwritten otherwise
+        count += (floor <= v) & (v <= ceiling)
+    # both middle samples are inside the bracket: their ranks there
+    j = (n - 1) // 2 - below
+    low, high = order_pair_of(inside[:count], j, count)
+    return low if n % 2 == 1 else (low + high) / 2.0
