@@ -10,11 +10,17 @@ two of its values; one pass counts the samples below the bracket and gathers tho
 with no branch on a sample's side (which a processor cannot predict), and the bracket's
 samples are narrowed again until they are few enough for a quickselect. A bracket that misses
 (a trace ordered against the stride) falls back to the quickselect: exact either way. The
-quickselect too copies each partition's sides out without branching on them.
+quickselect too copies each partition's sides out without branching on them; a short trace
+(the maneuvers') is selected by Hoare's partitions in place, whose branches cost less there.
+
+Where a median is only compared with (a spike pass's least limit, the noise's clip),
+``median_bracket`` bounds it by a strided sample and one count, which decides every sample
+outside the bracket; ``median_within`` finds it exactly among the bracket's samples when one
+falls inside. ``finite_count`` counts once per trace what the selections are given.
 
 Numba's on-disk cache of a kernel is not invalidated when a function it calls in another
-module changes: after editing this module, delete the ``batch_kernels`` entries of
-``__pycache__`` (``*.nbi``, ``*.nbc``) or touch ``batch_kernels.py``.
+module changes: after editing this module, delete the ``batch_kernels`` and ``batch_noise``
+entries of ``__pycache__`` (``*.nbi``, ``*.nbc``) or touch those two files.
 """
 
 from __future__ import annotations
