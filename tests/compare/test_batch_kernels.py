@@ -5,6 +5,7 @@ cases of known answer, and on spans with every kind of sample the live rules tre
 import math
 
 import numpy as np
+import pytest
 
 from overplot.compare import batch_kernels as k
 from overplot.compare import batch_noise as bn
@@ -138,3 +139,20 @@ def test_spikes_and_noise_of_traces_near_overflow_are_the_live_rules() -> None:
         assert bn.spikes_of(y).tolist() == spikes.tolist(), trial
         ours = bn.noise_of(y)
         assert (math.isnan(live) and math.isnan(ours)) or ours == live, trial
+
+
+def test_spikes_and_noise_of_long_traces_are_the_live_rules() -> None:
+    """Traces long enough for the bracketed selections and the MAD's bracket (an hour's
+    channel is 144,000 samples): quantized, heavy-tailed, spiked, with NaN runs."""
+    rng = np.random.default_rng(31)
+    for trial in range(6):
+        n = int(rng.integers(5_000, 40_000))
+        t = np.arange(n) * DT_S
+        y = np.sin(2 * np.pi * 0.2 * t) + 0.01 * rng.standard_t(3, size=n)
+        if trial % 2:
+            y = np.round(y * 200) / 200  # quantized: ties at the medians
+        hits = rng.integers(0, n, 40)
+        y[hits] += rng.choice([-1, 1], hits.size) * rng.uniform(0.05, 3, hits.size)
+        y[int(rng.integers(0, n - 100)) :][:100] = np.nan
+        assert bn.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
+        assert bn.noise_of(y) == pytest.approx(noise_rms(y), rel=1e-12), trial
