@@ -18,6 +18,9 @@ Where a median is only compared with (a spike pass's least limit, the noise's cl
 outside the bracket; ``median_within`` finds it exactly among the bracket's samples when one
 falls inside. ``finite_count`` counts once per trace what the selections are given.
 
+The loops index their arrays (``for i in range(x.size)``), not iterate them (``for v in x``):
+numba vectorizes the first, not the second (a count over an hour's channel 21 us against 135).
+
 Numba's on-disk cache of a kernel is not invalidated when a function it calls in another
 module changes: after editing this module, delete the ``batch_kernels`` and ``batch_noise``
 entries of ``__pycache__`` (``*.nbi``, ``*.nbc``) or touch those two files.
@@ -46,7 +49,8 @@ def _finite(x: FloatArray, n: int) -> FloatArray:
     """The ``n`` finite samples of ``x``, in order (a copy)."""
     out = np.empty(n)
     k = 0
-    for v in x:
+    for i in range(x.size):
+        v = x[i]
         if math.isfinite(v):
             out[k] = v
             k += 1
@@ -61,7 +65,8 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     space = np.empty(3 * (x.size + 1))  # one allocation: the samples and the two sides
     src, left, right = space[: x.size], space[x.size + 1 : 2 * x.size + 2], space[2 * x.size + 2 :]
     n = 0
-    for v in x:
+    for i in range(x.size):
+        v = x[i]
         src[n] = v
         n += math.isfinite(v)  # written always, kept if finite: no branch
     while n > INSERTION_BELOW:
@@ -98,7 +103,8 @@ def _short_pair(x: FloatArray, j: int) -> tuple[float, float]:
     after ``j`` no smaller: the second is their least."""
     a = np.empty(x.size)
     n = 0
-    for v in x:
+    for t in range(x.size):  # not ``i``: a name of its own keeps the partitions' loop fast
+        v = x[t]
         a[n] = v
         n += math.isfinite(v)  # written always, kept if finite: no branch
     lo, hi = 0, n - 1
@@ -131,7 +137,8 @@ def _short_pair(x: FloatArray, j: int) -> tuple[float, float]:
 def _least_above(x: FloatArray, bound: float, own: float) -> float:
     """The least sample of ``x`` above ``bound``; ``own`` when there is none."""
     least = math.inf
-    for v in x:
+    for i in range(x.size):
+        v = x[i]
         if v > bound:
             least = min(least, v)
     return least if least < math.inf else own
@@ -142,7 +149,8 @@ def finite_count(x: FloatArray) -> int:
     """How many samples of ``x`` are finite (``v - v`` is 0 for those alone: a comparison
     without a branch or a call, which the compiler vectorizes)."""
     n = 0
-    for v in x:
+    for i in range(x.size):
+        v = x[i]
         n += (v - v) == 0.0
     return n
 
@@ -175,7 +183,8 @@ def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
         hi_v = sample[min(sample.size - 1, int(rank + half))]
         inside = np.empty(src.size + 1)
         below, count = 0, 0
-        for v in src:  # no branch at all (NaN, -inf counted nowhere): six times the speed
+        for i in range(src.size):  # no branch (NaN, -inf counted nowhere): six times the speed
+            v = src[i]
             below += (v < lo_v) & (v > -math.inf)
             inside[count] = v  # kept only if inside: overwritten otherwise
             count += (lo_v <= v) & (v <= hi_v)
@@ -227,7 +236,8 @@ def median_bracket(x: FloatArray, n: int) -> tuple[float, float]:
         return -math.inf, math.inf
     floor, ceiling = sample[lo_rank], sample[hi_rank]
     below, above = 0, 0
-    for v in x:  # an infinite sample counts too: only ever a looser bound kept
+    for i in range(x.size):  # an infinite sample counts too: a looser bound only
+        v = x[i]
         below += v < floor
         above += v > ceiling
     # the lower middle sample (the median if n is odd) is at least the floor when no more
@@ -246,7 +256,8 @@ def median_within(x: FloatArray, n: int, floor: float, ceiling: float) -> float:
         return median_of(x, n)
     inside = np.empty(x.size + 1)
     below, count = 0, 0
-    for v in x:  # no branch on the side (NaN is counted nowhere, -inf is not a sample)
+    for i in range(x.size):  # no branch on the side (NaN, -inf counted nowhere)
+        v = x[i]
         below += (v < floor) & (v > -math.inf)
         inside[count] = v  # kept only if inside: overwritten otherwise
         count += (floor <= v) & (v <= ceiling)
