@@ -10,8 +10,8 @@ two of its values; one pass counts the samples below the bracket and gathers tho
 with no branch on a sample's side (which a processor cannot predict), and the bracket's
 samples are narrowed again until they are few enough for a quickselect. A bracket that misses
 (a trace ordered against the stride) falls back to the quickselect: exact either way. The
-quickselect too copies each partition's sides out without branching on them; a short trace
-(the maneuvers') is selected by Hoare's partitions in place, whose branches cost less there.
+quickselect too copies each partition's sides out without branching on them (Hoare's
+partitions in place, faster on random samples, were slower on the maneuvers' traces).
 
 Where a median is only compared with (a spike pass's least limit, the noise's clip),
 ``median_bracket`` bounds it by a strided sample and one count, which decides every sample
@@ -65,8 +65,7 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     space = np.empty(3 * (x.size + 1))  # one allocation: the samples and the two sides
     src, left, right = space[: x.size], space[x.size + 1 : 2 * x.size + 2], space[2 * x.size + 2 :]
     n = 0
-    for i in range(x.size):
-        v = x[i]
+    for v in x:
         src[n] = v
         n += math.isfinite(v)  # written always, kept if finite: no branch
     while n > INSERTION_BELOW:
@@ -93,44 +92,6 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     if j + 1 < n:
         return part[j], part[j + 1]
     return part[j], part[j] if math.isnan(above) else above
-
-
-@compiled
-def _short_pair(x: FloatArray, j: int) -> tuple[float, float]:
-    """``order_pair`` of a short trace by Hoare's quickselect in place on a copy of its
-    finite samples: at a few hundred samples its branches cost less than the branchless
-    copies of ``_selected_pair`` (a third less time). The partitions leave every sample
-    after ``j`` no smaller: the second is their least."""
-    a = np.empty(x.size)
-    n = 0
-    for t in range(x.size):  # not ``i``: a name of its own keeps the partitions' loop fast
-        v = x[t]
-        a[n] = v
-        n += math.isfinite(v)  # written always, kept if finite: no branch
-    lo, hi = 0, n - 1
-    while hi - lo > INSERTION_BELOW:
-        p, q, r = a[lo], a[(lo + hi) // 2], a[hi]
-        pivot = max(min(p, q), min(max(p, q), r))  # the median of three: a sample, a sentinel
-        i, k = lo, hi
-        while i <= k:
-            while a[i] < pivot:
-                i += 1
-            while a[k] > pivot:
-                k -= 1
-            if i <= k:
-                a[i], a[k] = a[k], a[i]
-                i += 1
-                k -= 1
-        if j <= k:  # a[lo..k] <= pivot <= a[k+1..hi], a[k+1..i-1] the pivot itself
-            hi = k
-        elif j >= i:
-            lo = i
-        else:
-            lo = hi = j
-    a[lo : hi + 1].sort()  # an insertion sort, at this size
-    if j + 1 >= n:
-        return a[j], a[j]
-    return a[j], a[j + 1] if j + 1 <= hi else a[j + 1 : n].min()
 
 
 @compiled
@@ -166,7 +127,7 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
 def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
     """``order_pair`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
     if x.size < SELECTED_BELOW:
-        return _short_pair(x, j)
+        return _selected_pair(x, j, math.nan)
     src = x
     bound = math.nan  # the samples of ``x`` above ``src``'s are above this (NaN: none left out)
     while n >= SELECTED_BELOW:
