@@ -4,9 +4,9 @@ read in place, into scratch buffers a call allocates once; the same samples, the
 
 The medians are order statistics by selection (``compare.batch_order``), each trace's finite
 samples counted once. A spike pass's candidates are sought above a floor of its least limit
-(``median_bracket``: a count, no selection); the limit's exact median is found only for a pass
-that has some (a third of the maneuvers). The residual and the second
-differences are loops over shifted slices, which the compiler vectorizes.
+(``median_bracket``: a count, no selection); the limit's exact median is found only for a
+pass that has some (a third of the maneuvers). The residual and the second differences are
+loops over shifted slices, which the compiler vectorizes.
 """
 
 from __future__ import annotations
