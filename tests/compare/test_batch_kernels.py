@@ -5,8 +5,10 @@ cases of known answer, and on spans with every kind of sample the live rules tre
 import math
 
 import numpy as np
+import pytest
 
 from overplot.compare import batch_kernels as k
+from overplot.compare import batch_noise as bn
 from overplot.compare.batch_scores import score_spans_compiled
 from overplot.compare.metrics import best_lag_s
 from overplot.compare.noise import noise_rms
@@ -23,7 +25,7 @@ def test_a_spike_on_a_smooth_trace_is_found_where_it_was_put() -> None:
     y = np.sin(2 * np.pi * 0.3 * t)
     y[[100, 250]] += 2.5
     y[300] = np.nan
-    found = k.spikes_of(y)
+    found = bn.spikes_of(y)
     assert np.flatnonzero(found).tolist() == [100, 250]
     assert found.tolist() == find_spikes(y).tolist()
 
@@ -41,15 +43,15 @@ def test_spikes_of_random_traces_are_the_live_rules() -> None:
         hits = rng.integers(0, n, int(rng.integers(0, 8)))
         y[hits] += rng.choice([-1, 1], hits.size) * rng.uniform(0.01, 3, hits.size)
         y[rng.random(n) < 0.02] = np.nan
-        assert k.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
+        assert bn.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
 
 
 def test_the_noise_of_alternating_samples_is_closed_form() -> None:
     sigma = 0.3
     x = sigma * (-1.0) ** np.arange(200)  # second differences all +-4 sigma
-    assert math.isclose(k.noise_of(x), 4 * sigma / math.sqrt(6), rel_tol=1e-14)
-    assert math.isclose(k.noise_of(x), noise_rms(x), rel_tol=1e-14)
-    assert math.isnan(k.noise_of(x[:5]))
+    assert math.isclose(bn.noise_of(x), 4 * sigma / math.sqrt(6), rel_tol=1e-14)
+    assert math.isclose(bn.noise_of(x), noise_rms(x), rel_tol=1e-14)
+    assert math.isnan(bn.noise_of(x[:5]))
 
 
 def lag_of(flight: np.ndarray, predicted: np.ndarray) -> float:
@@ -120,3 +122,37 @@ def test_the_restarted_peak_is_a_running_maximum_per_stretch() -> None:
         for a, b in zip(restarts, [*restarts[1:], x.size], strict=True)
     ])  # fmt: skip
     np.testing.assert_array_equal(k.restarted_peak(x, restarts), want)
+
+
+def test_spikes_and_noise_of_traces_near_overflow_are_the_live_rules() -> None:
+    """Samples near the largest double: residuals and their deviations from the median
+    overflow to inf in places, which the medians leave out (counted apart from the finite
+    samples they came from)."""
+    rng = np.random.default_rng(23)
+    for trial in range(40):
+        n = int(rng.integers(8, 600))
+        y = np.clip(rng.normal(size=n), -5, 5) * 10.0 ** rng.uniform(306, 307.2)
+        y[rng.random(n) < 0.3] *= -1e-300  # tiny beside the huge: a median among them
+        y[rng.random(n) < 0.05] = np.nan
+        with np.errstate(over="ignore", invalid="ignore"):  # the overflows are the case
+            spikes, live = find_spikes(y), noise_rms(y)
+        assert bn.spikes_of(y).tolist() == spikes.tolist(), trial
+        ours = bn.noise_of(y)
+        assert (math.isnan(live) and math.isnan(ours)) or ours == live, trial
+
+
+def test_spikes_and_noise_of_long_traces_are_the_live_rules() -> None:
+    """Traces long enough for the bracketed selections and the MAD's bracket (an hour's
+    channel is 144,000 samples): quantized, heavy-tailed, spiked, with NaN runs."""
+    rng = np.random.default_rng(31)
+    for trial in range(6):
+        n = int(rng.integers(5_000, 40_000))
+        t = np.arange(n) * DT_S
+        y = np.sin(2 * np.pi * 0.2 * t) + 0.01 * rng.standard_t(3, size=n)
+        if trial % 2:
+            y = np.round(y * 200) / 200  # quantized: ties at the medians
+        hits = rng.integers(0, n, 40)
+        y[hits] += rng.choice([-1, 1], hits.size) * rng.uniform(0.05, 3, hits.size)
+        y[int(rng.integers(0, n - 100)) :][:100] = np.nan
+        assert bn.spikes_of(y).tolist() == find_spikes(y).tolist(), trial
+        assert bn.noise_of(y) == pytest.approx(noise_rms(y), rel=1e-12), trial

@@ -57,3 +57,48 @@ def test_every_rank_of_a_trace_large_enough_to_bracket() -> None:
         got = [o.order_pair(x, j) for j in range(finite.size)]
         want = [(finite[j], finite[min(j + 1, finite.size - 1)]) for j in range(finite.size)]
         assert got == want
+
+
+def test_finite_count_is_numpys() -> None:
+    rng = np.random.default_rng(5)
+    for n in range(0, 40):
+        x = rng.normal(size=n) * 10.0 ** rng.uniform(-300, 308, n)
+        x[rng.random(n) < 0.2] = np.nan
+        x[rng.random(n) < 0.1] = np.inf
+        x[rng.random(n) < 0.1] = -np.inf
+        assert o.finite_count(x) == np.count_nonzero(np.isfinite(x))
+        assert o.median(x) == np.median(x[np.isfinite(x)]) if np.isfinite(x).any() else True
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_median_bracket_holds_the_median(seed: int) -> None:
+    """``median_bracket`` is a pair of bounds about ``np.median`` (ties, NaN, +-inf, sorted
+    either way, all equal, near overflow), and near it on plain noise."""
+    rng = np.random.default_rng(80 + seed)
+    huge = [np.clip(t, -4, 4) * (1.7e308 / 4) for t in traces(seed + 9)]  # sums overflow
+    for x in [*traces(seed), *huge]:
+        x = x.copy()
+        x[rng.random(x.size) < 0.02] = rng.choice([np.inf, -np.inf])
+        finite = x[np.isfinite(x)]
+        low, high = o.median_bracket(x, finite.size)
+        if finite.size:
+            with np.errstate(over="ignore"):
+                middle = np.median(finite)
+            assert low <= middle <= high
+            if np.isfinite(middle):  # the median among the bracket's samples: numpy's
+                assert o.median_within(x, finite.size, low, high) == middle
+    for n in range(1, 9):  # too few samples: no bracket
+        assert o.median_bracket(rng.normal(size=n), n) == (-math.inf, math.inf)
+    noise = np.abs(rng.normal(size=20_000))
+    low, high = o.median_bracket(noise, noise.size)
+    assert 0.7 * np.median(noise) < low <= np.median(noise) <= high < 1.4 * np.median(noise)
+
+
+def test_infinite_samples_are_not_ranked() -> None:
+    """An overflowed sample (+-inf) is left out as NaN is, in the bracketed path too."""
+    rng = np.random.default_rng(9)
+    for n in (300, 30_000):
+        x = rng.normal(size=n)
+        x[rng.random(n) < 0.02] = -np.inf
+        x[rng.random(n) < 0.02] = np.inf
+        assert o.median(x) == np.median(x[np.isfinite(x)])

@@ -10,11 +10,20 @@ two of its values; one pass counts the samples below the bracket and gathers tho
 with no branch on a sample's side (which a processor cannot predict), and the bracket's
 samples are narrowed again until they are few enough for a quickselect. A bracket that misses
 (a trace ordered against the stride) falls back to the quickselect: exact either way. The
-quickselect too copies each partition's sides out without branching on them.
+quickselect too copies each partition's sides out without branching on them (Hoare's
+partitions in place, faster on random samples, were slower on the maneuvers' traces).
+
+Where a median is only compared with (a spike pass's least limit, the noise's clip),
+``median_bracket`` bounds it by a strided sample and one count, which decides every sample
+outside the bracket; ``median_within`` finds it exactly among the bracket's samples when one
+falls inside. ``finite_count`` counts once per trace what the selections are given.
+
+The loops index their arrays (``for i in range(x.size)``), not iterate them (``for v in x``):
+numba vectorizes the first, not the second (a count over an hour's channel 21 us against 135).
 
 Numba's on-disk cache of a kernel is not invalidated when a function it calls in another
-module changes: after editing this module, delete the ``batch_kernels`` entries of
-``__pycache__`` (``*.nbi``, ``*.nbc``) or touch ``batch_kernels.py``.
+module changes: after editing this module, delete the ``batch_kernels`` and ``batch_noise``
+entries of ``__pycache__`` (``*.nbi``, ``*.nbc``) or touch those two files.
 """
 
 from __future__ import annotations
@@ -30,6 +39,9 @@ INSERTION_BELOW = 16  # a quickselect's last samples: sorted
 SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
 SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
 BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
+FLOOR_BELOW = 32  # too few samples for ``median_bracket``'s sample: no bracket
+FLOOR_SIGMA = 2.0  # the bracket's ranks about the sample's middle, in its standard deviations
+HALF_LARGEST = 2.0**1022  # two samples below this in size add without overflow
 
 
 @compiled
@@ -37,7 +49,8 @@ def _finite(x: FloatArray, n: int) -> FloatArray:
     """The ``n`` finite samples of ``x``, in order (a copy)."""
     out = np.empty(n)
     k = 0
-    for v in x:
+    for i in range(x.size):
+        v = x[i]
         if math.isfinite(v):
             out[k] = v
             k += 1
@@ -85,26 +98,43 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
 def _least_above(x: FloatArray, bound: float, own: float) -> float:
     """The least sample of ``x`` above ``bound``; ``own`` when there is none."""
     least = math.inf
-    for v in x:
+    for i in range(x.size):
+        v = x[i]
         if v > bound:
             least = min(least, v)
     return least if least < math.inf else own
 
 
 @compiled
+def finite_count(x: FloatArray) -> int:
+    """How many samples of ``x`` are finite (``v - v`` is 0 for those alone: a comparison
+    without a branch or a call, which the compiler vectorizes)."""
+    n = 0
+    for i in range(x.size):
+        v = x[i]
+        n += (v - v) == 0.0
+    return n
+
+
+@compiled
 def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
     """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
     clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
+    return order_pair_of(x, j, finite_count(x) if x.size >= SELECTED_BELOW else 0)
+
+
+@compiled
+def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
+    """``order_pair`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
     if x.size < SELECTED_BELOW:
         return _selected_pair(x, j, math.nan)
     src = x
-    n = int(np.count_nonzero(np.isfinite(x)))
     bound = math.nan  # the samples of ``x`` above ``src``'s are above this (NaN: none left out)
     while n >= SELECTED_BELOW:
         m = SAMPLES_PER_ROOT * int(math.sqrt(n))
         stride = max(1, src.size // m)
         strided = src[::stride]
-        sample = _finite(strided, int(np.count_nonzero(np.isfinite(strided))))
+        sample = _finite(strided, finite_count(strided))
         sample.sort()
         if sample.size < 2:
             break
@@ -114,8 +144,9 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
         hi_v = sample[min(sample.size - 1, int(rank + half))]
         inside = np.empty(src.size + 1)
         below, count = 0, 0
-        for v in src:  # no branch at all (NaN is counted nowhere): six times the speed
-            below += v < lo_v
+        for i in range(src.size):  # no branch (NaN, -inf counted nowhere): six times the speed
+            v = src[i]
+            below += (v < lo_v) & (v > -math.inf)
             inside[count] = v  # kept only if inside: overwritten otherwise
             count += (lo_v <= v) & (v <= hi_v)
         if not (below <= j < below + count) or count == n:
@@ -132,12 +163,66 @@ def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
 @compiled
 def median(x: FloatArray) -> float:
     """``np.median`` of the finite samples of ``x`` (NaN for none), as ``rows.row_median``."""
-    n = 0
-    for v in x:
-        n += math.isfinite(v)
+    return median_of(x, finite_count(x))
+
+
+@compiled
+def median_of(x: FloatArray, n: int) -> float:
+    """``median`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
     if n == 0:
         return math.nan
     if n % 2 == 1:
-        return order_pair(x, n // 2)[0]
-    lo, hi = order_pair(x, n // 2 - 1)
+        return order_pair_of(x, n // 2, n)[0]
+    lo, hi = order_pair_of(x, n // 2 - 1, n)
     return (lo + hi) / 2.0
+
+
+@compiled
+def median_bracket(x: FloatArray, n: int) -> tuple[float, float]:
+    """Two values about ``median(x)`` (``x`` with ``n`` finite samples), the one no greater,
+    the other no less, near it: the strided sample's order statistics ``FLOOR_SIGMA`` below
+    and above its middle, each kept if no more than half the samples lie beyond it (one
+    count, no selection: a few times cheaper); -inf, inf where one misses or there are too
+    few samples. Where a median is only judged against (a spike pass's least limit, the
+    noise's clip), a bracket decides every sample outside it without the median itself."""
+    if n < FLOOR_BELOW:
+        return -math.inf, math.inf
+    stride = max(1, x.size // (2 * int(math.sqrt(n))))
+    strided = x[::stride]
+    sample = _finite(strided, finite_count(strided))
+    sample.sort()
+    half = FLOOR_SIGMA * math.sqrt(sample.size) / 2.0
+    lo_rank, hi_rank = int(sample.size / 2.0 - half), int(sample.size / 2.0 + half)
+    if lo_rank < 0 or hi_rank >= sample.size:
+        return -math.inf, math.inf
+    floor, ceiling = sample[lo_rank], sample[hi_rank]
+    below, above = 0, 0
+    for i in range(x.size):  # an infinite sample counts too: a looser bound only
+        v = x[i]
+        below += v < floor
+        above += v > ceiling
+    # the lower middle sample (the median if n is odd) is at least the floor when no more
+    # than (n - 1) // 2 lie below; the upper at most the ceiling when no more than
+    # n - 1 - n // 2 lie above; and their mean between them, where their sum cannot overflow
+    floor = floor if below <= (n - 1) // 2 and floor > -HALF_LARGEST else -math.inf
+    ceiling = ceiling if above <= n - 1 - n // 2 and ceiling < HALF_LARGEST else math.inf
+    return floor, ceiling
+
+
+@compiled
+def median_within(x: FloatArray, n: int, floor: float, ceiling: float) -> float:
+    """``median_of(x, n)`` given ``median_bracket``'s bounds of it: the rank among the samples
+    between them (one pass counts those below and gathers those inside), not among all."""
+    if not (math.isfinite(floor) and math.isfinite(ceiling)):
+        return median_of(x, n)
+    inside = np.empty(x.size + 1)
+    below, count = 0, 0
+    for i in range(x.size):  # no branch on the side (NaN, -inf counted nowhere)
+        v = x[i]
+        below += (v < floor) & (v > -math.inf)
+        inside[count] = v  # kept only if inside: overwritten otherwise
+        count += (floor <= v) & (v <= ceiling)
+    # both middle samples are inside the bracket: their ranks there
+    j = (n - 1) // 2 - below
+    low, high = order_pair_of(inside[:count], j, count)
+    return low if n % 2 == 1 else (low + high) / 2.0
