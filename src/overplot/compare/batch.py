@@ -137,6 +137,7 @@ def batch_replay(
     k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
     trim_names = [n for n in flight.names if n in wanted]
     trim_at = [flight.names.index(n) for n in trim_names]
+    decide = _Decisions.of(session, flight, trim_names, trimmed, max_maneuver_s)
     windows: list[FloatArray] = []
     trims: list[dict[str, float]] = []
     decided: list[tuple[int, int, list[list[int]]]] = []  # first frame, ticks, maneuvers
@@ -144,10 +145,10 @@ def batch_replay(
         span = np.arange(max(0, k0 - history + 1), k0 + 1)
         span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
         window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
-        trim = dict(zip(trim_names, np.nanmean(window, axis=1).tolist(), strict=True))
-        size, next_init, found = _decide(session, flight, trimmed, k0, trim, max_maneuver_s)
+        mean = _window_mean(window)
+        size, next_init, found = decide(k0, mean)
         windows.append(window)
-        trims.append(trim)
+        trims.append(dict(zip(trim_names, mean.tolist(), strict=True)))
         decided.append((k0, size, found))
         k0 = next_init
     firsts = np.array([k for k, _, _ in decided], dtype=np.int64)
@@ -163,7 +164,7 @@ def batch_replay(
             maneuvers.append(Maneuver(count, float(ticks[at + s]), float(t_end), ended))
         spans = [(s, e) for s, e, _ in found]
         cut = slice(at, at + size)
-        segments.append(_Segment(float(t[k]), ticks[cut], trim, maneuvers, spans, values[cut]))
+        segments.append(_Segment(float(t[k]), ticks[cut], trim, maneuvers, spans))
         at += size
     surfaces = [s for s in session.rate_surfaces if s in trim_names]
     at_surface = [trim_names.index(s) for s in surfaces]
@@ -180,7 +181,7 @@ def batch_replay(
             segments[k].surface_noise = {
                 s: got.get(s, PositionNoise()) for s in session.rate_surfaces
             }
-    return _assemble(session, cards, stepped, flight, segments)
+    return _assemble(session, cards, stepped, flight, segments, values.T)
 
 
 @dataclass
@@ -192,33 +193,63 @@ class _Segment:
     trim: dict[str, float]
     maneuvers: list[Maneuver]
     spans: list[tuple[int, int]]  # each maneuver's first tick and its ending tick (excluded)
-    values: FloatArray  # every channel at the ticks (ticks, channels)
     noise: dict[str, float] = field(default_factory=dict)
     surface_noise: dict[str, Any] = field(default_factory=dict)
 
 
-def _decide(
-    session: ComparisonSession,
-    flight: FlightArrays,
-    trimmed: np.ndarray[Any, np.dtype[np.bool_]],
-    k0: int,
-    trim: Mapping[str, float],
-    max_s: float,
-) -> tuple[int, int, list[list[int]]]:
-    """The initialize at frame ``k0``, as the engine decides: its number of ticks, the frame
-    of the next initialize (-1: none) and its maneuvers (first tick, ending tick, reason)."""
-    if k0 == flight.t_s.size - 1:  # initialized on the last frame: no tick follows
-        return 0, -1, []
-    triggers = PILOT_CONTROLS if any(k in trim for k in PILOT_CONTROLS) else SURFACES
-    watched = [c for c in triggers if c in trim]  # the decision's channels
-    size, next_init, found = decide_segment(
-        flight.t_s, flight.values,
-        np.array([flight.names.index(c) for c in watched], dtype=np.int64),
-        np.array([trim[c] for c in watched]),
-        np.array([DEFAULT_THRESHOLDS.get(c, math.inf) for c in watched]),
-        trimmed, k0, session.dt_s, session.maneuvers.quiet_s, max_s,
-    )  # fmt: skip
-    return size, next_init, found.tolist()
+def _window_mean(window: FloatArray) -> FloatArray:
+    """``np.nanmean(window, axis=1)``, to the bit: with no NaN it is the rows' sum over
+    their length (the same pairwise sum), without nanmean's masks and copies."""
+    mean: FloatArray = window.sum(axis=1) / window.shape[1]
+    if np.isnan(mean).any():
+        mean = np.nanmean(window, axis=1)
+    return mean
+
+
+@dataclass(frozen=True)
+class _Decisions:
+    """The engine's decisions after each initialize (``decide_segment``), with what every
+    initialize shares found once: the channels that start a maneuver, their thresholds."""
+
+    flight: FlightArrays
+    trimmed: np.ndarray[Any, np.dtype[np.bool_]]
+    columns: np.ndarray[Any, np.dtype[np.int64]]  # the watched channels in the flight
+    in_trim: np.ndarray[Any, np.dtype[np.int64]]  # and in the trimmed channels
+    thresholds: FloatArray
+    dt_s: float
+    quiet_s: float
+    max_s: float
+
+    @classmethod
+    def of(
+        cls,
+        session: ComparisonSession,
+        flight: FlightArrays,
+        trim_names: Sequence[str],
+        trimmed: np.ndarray[Any, np.dtype[np.bool_]],
+        max_s: float,
+    ) -> _Decisions:
+        triggers = PILOT_CONTROLS if any(k in trim_names for k in PILOT_CONTROLS) else SURFACES
+        watched = [c for c in triggers if c in trim_names]  # the decision's channels
+        return cls(
+            flight, trimmed,
+            np.array([flight.names.index(c) for c in watched], dtype=np.int64),
+            np.array([list(trim_names).index(c) for c in watched], dtype=np.int64),
+            np.array([DEFAULT_THRESHOLDS.get(c, math.inf) for c in watched]),
+            session.dt_s, session.maneuvers.quiet_s, max_s,
+        )  # fmt: skip
+
+    def __call__(self, k0: int, trim: FloatArray) -> tuple[int, int, list[list[int]]]:
+        """The initialize at frame ``k0`` with the trim ``trim`` (of the trimmed channels),
+        as the engine decides: its number of ticks, the frame of the next initialize (-1:
+        none) and its maneuvers (first tick, ending tick, reason)."""
+        if k0 == self.flight.t_s.size - 1:  # initialized on the last frame: no tick follows
+            return 0, -1, []
+        size, next_init, found = decide_segment(
+            self.flight.t_s, self.flight.values, self.columns, trim[self.in_trim],
+            self.thresholds, self.trimmed, k0, self.dt_s, self.quiet_s, self.max_s,
+        )  # fmt: skip
+        return size, next_init, found.tolist()
 
 
 def _assemble(
@@ -227,24 +258,18 @@ def _assemble(
     stepped: Sequence[Predictor],
     flight: FlightArrays,
     segments: list[_Segment],
+    rows: FloatArray,
 ) -> BatchRun:
     """Predictions, events and metrics of every segment, put together as the live run's:
-    whole-flight arrays, each segment a slice of them."""
+    whole-flight arrays, each segment a slice of them (``rows``: every channel at the
+    segments' ticks end to end, a channel a row)."""
     channels = session.channels
     sizes = [seg.ticks.size for seg in segments]
     starts = np.cumsum([0, *sizes[:-1]]).tolist()
     cuts = [slice(a, a + n) for a, n in zip(starts, sizes, strict=True)]
     total = sum(sizes)
     t = _concatenate([seg.ticks for seg in segments])
-    # every channel in one copy, not one a channel: rows of (channels, ticks), contiguous
-    # (``out``: concatenated transposes are laid out as their parts, a channel strided)
-    rows = None
-    if segments:
-        rows = np.empty((len(flight.names), total))
-        np.concatenate([seg.values.T for seg in segments], axis=1, out=rows)
-    measured = dict(
-        zip(flight.names, rows if rows is not None else flight.values[:0].T, strict=True)
-    )
+    measured = dict(zip(flight.names, rows, strict=True))
     names = list(segments[0].trim) if segments else []  # every segment trims the same channels
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
     # measured minus trim: each segment's trim repeated over its ticks (the same subtraction;

@@ -1,7 +1,8 @@
 """The engine's decisions over a whole flight's arrays, by the live rules themselves: when
 the aircraft is trimmed (``TrimWatcher``'s rule, on ``replay.at_trim``) and what the session
-sees at each tick (``at_ticks``); where each maneuver starts and ends and the next initialize
-comes is ``batch_decisions.decide_segment``'s compiled walk."""
+sees at each tick (``at_ticks``, by ``ticks_rows``' compiled walk); where each maneuver
+starts and ends and the next initialize comes is ``batch_decisions.decide_segment``'s
+compiled walk."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from overplot.aircraft.compiled import compiled
+from overplot.compare.batch_decisions import tick_at
 from overplot.lti.statespace import FloatArray
 
 IntArray = np.ndarray[Any, np.dtype[np.int64]]
@@ -39,21 +42,53 @@ def segment_ticks(
     t: FloatArray, frames: FloatArray, firsts: IntArray, sizes: IntArray, dt: float
 ) -> tuple[FloatArray, FloatArray]:
     """The ticks of every initialize (frames ``firsts``, ``sizes`` ticks each) end to end,
-    and every channel at them as the session interpolates: tick k of an initialize at
-    ``t_init`` is ``np.round(t_init + k dt, 9)``, processed by the first frame after the
-    initialize whose time reaches it (within 1e-9), the channels interpolated between that
-    frame and the one before unless it is on the tick. A segment's values are the same,
+    and every channel at them as the session interpolates (ticks, channels; a view of
+    ``ticks_rows``' rows, a channel's ticks contiguous). A segment's values are the same,
     bit for bit, whichever ticks are computed with it."""
-    starts = np.cumsum(sizes) - sizes
-    first = np.repeat(firsts, sizes)
-    k = np.arange(first.size) - np.repeat(starts, sizes)
-    ticks: FloatArray = np.round(t[first] + k.astype(np.float64) * dt, 9)
-    j = np.maximum(np.searchsorted(t + 1e-9, ticks, side="left"), first + 1)
-    exact = np.abs(t[j] - ticks) < 1e-9
-    at = frames[j]  # whole rows gathered: an index pair a sample (np.ix_) is slower
-    off = np.flatnonzero(~exact)  # interpolated: only the ticks between frames
-    if off.size:
-        w = ((ticks[off] - t[j[off] - 1]) / (t[j[off]] - t[j[off] - 1]))[:, None]
-        before = frames[j[off] - 1]
-        at[off] = before + w * (at[off] - before)
-    return ticks, at
+    ticks, rows = ticks_rows(
+        t, np.ascontiguousarray(frames, dtype=np.float64),
+        np.asarray(firsts, dtype=np.int64), np.asarray(sizes, dtype=np.int64), dt,
+    )  # fmt: skip
+    if ticks.size and not np.isfinite(ticks[-1]):
+        raise ValueError("a tick after the last frame")
+    return ticks, rows.T
+
+
+@compiled
+def ticks_rows(
+    t: FloatArray, frames: FloatArray, firsts: IntArray, sizes: IntArray, dt: float
+) -> tuple[FloatArray, FloatArray]:
+    """``segment_ticks``' ticks and values as rows (channels, ticks), in one walk: tick k
+    of an initialize at ``t_init`` is ``np.round(t_init + k dt, 9)`` (``tick_at``),
+    processed by the first frame after the initialize whose time reaches it (within 1e-9),
+    the channels interpolated between that frame and the one before unless it is on the
+    tick. A tick no frame reaches is NaN (``segment_ticks`` refuses it)."""
+    n_frames, n_channels = frames.shape
+    total = 0
+    for i in range(sizes.size):
+        total += sizes[i]
+    ticks = np.empty(total)
+    rows = np.empty((n_channels, total))
+    g = 0
+    for i in range(sizes.size):
+        first = firsts[i]
+        j = first + 1
+        for k in range(sizes[i]):
+            tick = tick_at(t[first], k, dt)
+            while j < n_frames and t[j] + 1e-9 < tick:
+                j += 1
+            if j == n_frames:  # past the flight: the rest of the ticks unreached
+                ticks[g:] = np.nan
+                rows[:, g:] = np.nan
+                return ticks, rows
+            ticks[g] = tick
+            if abs(t[j] - tick) < 1e-9:
+                for c in range(n_channels):
+                    rows[c, g] = frames[j, c]
+            else:
+                w = (tick - t[j - 1]) / (t[j] - t[j - 1])
+                for c in range(n_channels):
+                    before = frames[j - 1, c]
+                    rows[c, g] = before + w * (frames[j, c] - before)
+            g += 1
+    return ticks, rows
