@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from overplot.channels import Schema
-from overplot.compare.batch import NotBatchableError, batch_replay
+from overplot.compare.batch import NotBatchableError, _window_mean, batch_replay
 from overplot.compare.replay import EngineRun, replay
 from overplot.lti.card import ModelCard
 from overplot.sim.pilot import demo_sequence, script
@@ -136,3 +136,17 @@ def test_the_nonlinear_prediction_is_the_live_predictors_on_the_same_ticks(
         (e.kind, e.channel, e.t_start, e.t_end) for e in batch.events
     ]
     _same(live.metrics, batch.metrics)
+
+
+@pytest.mark.parametrize("samples", [1, 3, 7, 8, 9, 15, 16, 17, 21, 40, 129, 300])
+def test_the_trims_mean_is_nanmeans_to_the_bit(samples: int) -> None:
+    rng = np.random.default_rng(samples)
+    window = rng.normal(0.0, 1.0, (12, samples)) * 10.0 ** rng.integers(-6, 6, (12, 1))
+    assert np.array_equal(_window_mean(window), np.nanmean(window, axis=1))
+    window[3, 0] = window[7, -1] = math.nan  # a NaN: nanmean's own mean of the rest
+    window[5, :] = math.nan
+    with np.errstate(all="ignore"), pytest.warns(RuntimeWarning):
+        want = np.nanmean(window, axis=1)
+    with np.errstate(all="ignore"), pytest.warns(RuntimeWarning):
+        got = _window_mean(window)
+    assert np.array_equal(got, want, equal_nan=True)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from overplot.channels import MANEUVER_QUIET_S
+from overplot.compare import batch_decisions
 from overplot.compare.batch_decisions import REASONS, decide_segment, tick_at
 from overplot.compare.batch_rules import at_ticks, segment_ticks
 from overplot.compare.maneuver import DEFAULT_THRESHOLDS, ManeuverTracker
@@ -90,6 +91,20 @@ def test_the_walk_decides_as_the_live_tracker(seed: int) -> None:
         assert got == live(t, values, trim, trimmed, first, max_s), first
 
 
+@pytest.mark.parametrize("seed", range(0, 40, 4))
+def test_a_walk_with_more_maneuvers_than_room_is_walked_again(
+    seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(batch_decisions, "SPANS_AT_ONCE", 1)  # room for one maneuver only
+    rng = np.random.default_rng(seed)
+    t, values = random_flight(rng, on_grid=seed % 3 == 0)
+    trimmed = np.zeros(t.size, dtype=bool)  # never trimmed: every maneuver in one segment
+    trim = dict.fromkeys(WATCHED, 0.0)
+    got = compiled(t, values, trim, trimmed, 0, 2.5)
+    assert len(got[2]) > 1
+    assert got == live(t, values, trim, trimmed, 0, 2.5)
+
+
 def test_a_flight_ending_inside_a_held_maneuver() -> None:
     t = np.round(np.arange(400) * DT_S, 9)
     values = np.zeros((t.size, len(NAMES)))
@@ -145,3 +160,10 @@ def test_every_segments_ticks_at_once_are_each_ones(on_grid: bool) -> None:
     ticks, at = segment_ticks(t, values, firsts, sizes, DT_S)
     want = [scalar_ticks(t, values, int(f), int(n)) for f, n in zip(firsts, sizes, strict=True)]
     assert np.array_equal(np.column_stack([ticks, at]), np.vstack(want))
+
+
+def test_ticks_no_frame_reaches_are_refused() -> None:
+    rng = np.random.default_rng(5)
+    t, values = random_flight(rng, on_grid=True)
+    with pytest.raises(ValueError, match="after the last frame"):
+        segment_ticks(t, values, np.array([0]), np.array([t.size + 3]), DT_S)

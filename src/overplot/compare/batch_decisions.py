@@ -24,6 +24,7 @@ from overplot.lti.statespace import FloatArray
 IntArray = np.ndarray  # int64 arrays (numba takes no generic aliases)
 REASONS = (QUIET, TOO_LONG, END_OF_DATA)  # the walk's ending codes 0, 1, 2
 TICK_DECIMALS = 9  # the session's ticks, rounded to the nanosecond (``at_ticks``)
+SPANS_AT_ONCE = 16  # the maneuvers a walk makes room for (more: walked again)
 
 
 @compiled
@@ -33,7 +34,6 @@ def tick_at(t_init: float, k: int, dt: float) -> float:
     return float(np.rint((t_init + float(k) * dt) * scale) / scale)
 
 
-@compiled
 def decide_segment(
     t: FloatArray,
     values: FloatArray,
@@ -50,10 +50,38 @@ def decide_segment(
     initialize (-1: none) and its maneuvers as rows (start tick, ending tick, reason code
     of ``REASONS``; an open one's ending tick is the segment's tick count). ``watched``: the
     columns of ``values`` that start a maneuver, with their ``trim`` and ``thresholds``."""
+    rows = SPANS_AT_ONCE
+    while True:  # a walk with more maneuvers than rows is walked again with room for them
+        spans = np.empty((rows, 3), dtype=np.int64)
+        size, next_init, count = decide_walk(
+            t, values, watched, trim, thresholds, trimmed, first, dt, quiet_s, max_s, spans
+        )
+        if count <= rows:
+            return size, next_init, spans[:count]
+        rows = count
+
+
+@compiled
+def decide_walk(
+    t: FloatArray,
+    values: FloatArray,
+    watched: IntArray,
+    trim: FloatArray,
+    thresholds: FloatArray,
+    trimmed: np.ndarray,
+    first: int,
+    dt: float,
+    quiet_s: float,
+    max_s: float,
+    spans: IntArray,
+) -> tuple[int, int, int]:
+    """``decide_segment``'s walk, its maneuvers written to ``spans`` while they fit and
+    counted (the count returned); a buffer grown in the loop would be reference-counted
+    at every tick, twice the walk's time."""
     n_frames = t.size
     t_init = t[first]
     last_t = t[n_frames - 1] + 1e-9
-    spans = np.empty((16, 3), dtype=np.int64)
+    room = spans.shape[0]
     count = 0
     active, held, ended = False, False, False
     start_t, last_input_t = 0.0, 0.0
@@ -67,7 +95,7 @@ def decide_segment(
                 j += 1
             moving = False
             exact = abs(t[j] - tick) < 1e-9
-            w = (tick - t[j - 1]) / (t[j] - t[j - 1])
+            w = 0.0 if exact else (tick - t[j - 1]) / (t[j] - t[j - 1])  # on a frame: none
             for c in range(watched.size):
                 at = values[j, watched[c]]
                 if not exact:
@@ -80,24 +108,23 @@ def decide_segment(
             else:
                 held = False
             if not active and moving and not held:
-                if count == spans.shape[0]:
-                    grown = np.empty((2 * count, 3), dtype=np.int64)
-                    grown[:count] = spans
-                    spans = grown
-                spans[count, 0] = k
+                if count < room:
+                    spans[count, 0] = k
                 count += 1
                 active, start_t = True, tick
             elif active:
                 if tick - start_t >= max_s - 1e-9:
-                    spans[count - 1, 1], spans[count - 1, 2] = k, 1
+                    if count <= room:
+                        spans[count - 1, 1], spans[count - 1, 2] = k, 1
                     held, active, ended = moving, False, True
                 elif tick - last_input_t >= quiet_s:
-                    spans[count - 1, 1], spans[count - 1, 2] = k, 0
+                    if count <= room:
+                        spans[count - 1, 1], spans[count - 1, 2] = k, 0
                     active, ended = False, True
             k += 1
             tick = tick_at(t_init, k, dt)
         if trimmed[f] and ended and not active:
-            return k, f, spans[:count].copy()
-    if active:
+            return k, f, count
+    if active and count <= room:
         spans[count - 1, 1], spans[count - 1, 2] = k, 2
-    return k, -1, spans[:count].copy()
+    return k, -1, count
