@@ -12,7 +12,7 @@ import pytest
 from overplot.channels import MANEUVER_QUIET_S
 from overplot.compare import batch_decisions
 from overplot.compare.batch_decisions import REASONS, decide_segment, tick_at
-from overplot.compare.batch_rules import at_ticks, segment_ticks
+from overplot.compare.batch_rules import at_ticks, minus_trims, segment_ticks
 from overplot.compare.maneuver import DEFAULT_THRESHOLDS, ManeuverTracker
 
 DT_S = 0.025
@@ -167,3 +167,16 @@ def test_ticks_no_frame_reaches_are_refused() -> None:
     t, values = random_flight(rng, on_grid=True)
     with pytest.raises(ValueError, match="after the last frame"):
         segment_ticks(t, values, np.array([0]), np.array([t.size + 3]), DT_S)
+
+
+def test_each_segments_trim_comes_off_its_own_ticks() -> None:
+    rng = np.random.default_rng(11)
+    rows = rng.normal(0.0, 3.0, (5, 400))
+    starts = np.array([0, 17, 17, 250, 399])  # an empty segment, one of a single tick
+    trims = rng.normal(0.0, 1.0, (starts.size, 3))
+    channels = np.array([4, 0, 2])
+    got = minus_trims(rows, channels, trims, starts)
+    ends = [*starts[1:], rows.shape[1]]
+    for s, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        for c, row in enumerate(channels):
+            assert np.array_equal(got[c, a:b], rows[row, a:b] - trims[s, c])

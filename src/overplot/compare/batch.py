@@ -26,7 +26,7 @@ import numpy as np
 from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_decisions import REASONS, decide_segment
 from overplot.compare.batch_events import flight_divergences
-from overplot.compare.batch_rules import segment_ticks, trimmed_frames
+from overplot.compare.batch_rules import minus_trims, segment_ticks, trimmed_frames
 from overplot.compare.batch_scores import score_span_sets
 from overplot.compare.batch_surfaces import ordered, surface_events
 from overplot.compare.detectors import Event
@@ -272,10 +272,10 @@ def _assemble(
     measured = dict(zip(flight.names, rows, strict=True))
     names = list(segments[0].trim) if segments else []  # every segment trims the same channels
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
-    # measured minus trim: each segment's trim repeated over its ticks (the same subtraction;
-    # a channel at a time: a repeat along the rows of the transposed trims is four times slower)
-    columns = np.ascontiguousarray(trims.T)
-    delta = {c: measured[c] - np.repeat(columns[i], sizes) for i, c in enumerate(names)}
+    # measured minus trim: each segment's trim off its ticks, in one compiled pass
+    at = np.array([flight.names.index(c) for c in names], dtype=np.int64)
+    offsets = minus_trims(rows, at, trims, np.asarray(starts, dtype=np.int64))
+    delta = dict(zip(names, offsets, strict=True))
     predicted: dict[str, dict[str, FloatArray]] = {}
     for card in cards.values():  # every segment of a card in one lifted run
         u = np.column_stack([delta[i] for i in card.model.inputs])

@@ -92,3 +92,20 @@ def ticks_rows(
                     rows[c, g] = before + w * (frames[j, c] - before)
             g += 1
     return ticks, rows
+
+
+@compiled
+def minus_trims(
+    rows: FloatArray, channels: IntArray, trims: FloatArray, starts: IntArray
+) -> FloatArray:
+    """``rows[channels]`` (channels, ticks) less each segment's trim (``trims``: a segment
+    a row, a channel a column) over the segment's ticks (first ticks ``starts``)."""
+    total = rows.shape[1]
+    out = np.empty((channels.size, total))
+    for s in range(starts.size):
+        end = starts[s + 1] if s + 1 < starts.size else total
+        for c in range(channels.size):
+            trim = trims[s, c]
+            for g in range(starts[s], end):
+                out[c, g] = rows[channels[c], g] - trim
+    return out
