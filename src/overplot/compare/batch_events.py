@@ -48,13 +48,14 @@ def span_runs(
     opened, first, last, closed = span_walk(
         ticks, np.asarray(active, dtype=np.bool_), reset, detector.hold_s, detector.bridge_s
     )
-    out = []
-    for i, f, g, c in zip(
-        opened.tolist(), first.tolist(), last.tolist(), closed.tolist(), strict=True
-    ):
-        t0, t1 = float(ticks[f]), float(ticks[g])
-        out.append((i, g, c, Event(detector.kind, detector.channel, t0, t1, detector.detail)))
-    return out
+    kind, channel, detail = detector.kind, detector.channel, detector.detail
+    return [
+        (i, g, c, Event(kind, channel, t0, t1, detail))
+        for i, g, c, t0, t1 in zip(
+            opened.tolist(), last.tolist(), closed.tolist(),
+            ticks[first].tolist(), ticks[last].tolist(), strict=True,
+        )
+    ]  # fmt: skip
 
 
 @compiled
@@ -68,7 +69,7 @@ def span_walk(
     opened = np.empty(size, dtype=np.int64)
     first = np.empty(size, dtype=np.int64)
     last = np.empty(size, dtype=np.int64)
-    closed = np.full(size, -1, dtype=np.int64)
+    closed = np.empty(size, dtype=np.int64)
     count, start, end = 0, -1, -1  # the run's first true tick, the last one (-1: none)
     is_open = False
     for i in range(size):
@@ -82,7 +83,7 @@ def span_walk(
                 start = i
             end = i
             if not is_open and t - ticks[start] >= hold_s - 1e-9:
-                opened[count], first[count] = i, start
+                opened[count], first[count], closed[count] = i, start, -1
                 count += 1
                 is_open = True
         elif end >= 0 and t - ticks[end] > bridge_s:
