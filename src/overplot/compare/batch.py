@@ -270,9 +270,12 @@ def _assemble(
     total = sum(sizes)
     t = _concatenate([seg.ticks for seg in segments])
     measured = dict(zip(flight.names, rows, strict=True))
-    names = list(segments[0].trim) if segments else []  # every segment trims the same channels
+    # measured minus trim, of the channels read so: the models' and predictors' inputs and
+    # the flight's (every segment trims the same channels), each segment's trim off its ticks
+    read = {*session.flight_channels, *(i for c in cards.values() for i in c.model.inputs)}
+    read |= {i for p in stepped for i in p.inputs}
+    names = [c for c in segments[0].trim if c in read] if segments else []
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
-    # measured minus trim: each segment's trim off its ticks, in one compiled pass
     at = np.array([flight.names.index(c) for c in names], dtype=np.int64)
     offsets = minus_trims(rows, at, trims, np.asarray(starts, dtype=np.int64))
     delta = dict(zip(names, offsets, strict=True))
