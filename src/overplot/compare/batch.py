@@ -142,9 +142,9 @@ def batch_replay(
     trims: list[dict[str, float]] = []
     decided: list[tuple[int, int, list[list[int]]]] = []  # first frame, ticks, maneuvers
     while k0 >= 0:
-        span = np.arange(max(0, k0 - history + 1), k0 + 1)
-        span = span[t[span] >= t[k0] - INIT_WINDOW_S - 1e-9]
-        window = np.ascontiguousarray(flight.values[span][:, trim_at].T)  # rows: channels
+        # the frames held (``history``) within the half second: t is increasing, a slice
+        lo = max(k0 - history + 1, int(np.searchsorted(t, t[k0] - INIT_WINDOW_S - 1e-9)), 0)
+        window = np.ascontiguousarray(flight.values[lo : k0 + 1, trim_at].T)  # rows: channels
         mean = _window_mean(window)
         size, next_init, found = decide(k0, mean)
         windows.append(window)
