@@ -209,7 +209,7 @@ def _demands(
     if i1 <= i0:
         return []
     span = slice(a + i0, a + i1)
-    times = ticks[i0:i1].tolist()
+    times = ticks[i0:i1]
     name = surface.removesuffix("_deg") + "_rate_dps" if rate else surface
     out = []
     for source, values in predicted.items():
@@ -219,7 +219,7 @@ def _demands(
         if not rate:
             asked = trims[k].get(surface, 0.0) + asked
         keep = np.isfinite(asked)
-        pairs = zip(np.asarray(times)[keep].tolist(), asked[keep].tolist(), strict=True)
+        pairs = zip(times[keep].tolist(), asked[keep].tolist(), strict=True)
         watch = demand_watch(kind, surface, source, lim, dt_s)
         if (demand := watch.judge(event, pairs, delivered)) is not None:
             out.append(demand)
