@@ -71,20 +71,21 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     while n > INSERTION_BELOW:
         a, b, c = src[0], src[n // 2], src[n - 1]
         pivot = max(min(a, b), min(max(a, b), c))  # the median of three
-        below, over, least = 0, 0, math.inf
-        for i in range(n):
+        below, over = 0, 0
+        for i in range(n):  # no running minimum: a chain through every sample, seldom used
             v = src[i]
             left[below] = v
             below += v < pivot
             right[over] = v
             over += v > pivot
-            least = min(least, v if v > pivot else math.inf)
         if j < below:  # among the smaller: the pivot is the least above them
             src, left, above, n = left, src, pivot, below
         elif j < n - over:  # the pivot itself
             if j + 1 < n - over:
                 return pivot, pivot
-            return pivot, least if over else pivot if math.isnan(above) else above
+            if over:  # the least above the pivot: among its right side
+                return pivot, _least_above(right[:over], pivot, pivot)
+            return pivot, pivot if math.isnan(above) else above
         else:
             src, right, j, n = right, src, j - (n - over), over
     part = src[:n]
