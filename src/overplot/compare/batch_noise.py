@@ -17,7 +17,6 @@ import numpy as np
 
 from overplot.aircraft.compiled import compiled
 from overplot.compare.batch_order import (
-    finite_count,
     median_bracket,
     median_of,
     median_within,
@@ -48,8 +47,9 @@ def _percentile(x: FloatArray, n: int, q: float) -> float:
 
 
 @compiled
-def _residual_into(y: FloatArray, r: FloatArray) -> None:
-    """``spikes.leave_one_out_residual`` of ``y`` into ``r[:y.size]``."""
+def _residual_into(y: FloatArray, r: FloatArray) -> int:
+    """``spikes.leave_one_out_residual`` of ``y`` into ``r[:y.size]``; how many are finite
+    (``finite_count``'s test, in the same pass)."""
     n = y.size
     for k in range(min(2, n)):
         r[k] = math.nan
@@ -57,8 +57,18 @@ def _residual_into(y: FloatArray, r: FloatArray) -> None:
         r[k] = math.nan
     # shifted slices: a loop the compiler vectorizes (a quarter of the time), the same bits
     a, b, c, d, e, out = y[: n - 4], y[1 : n - 3], y[2 : n - 2], y[3 : n - 1], y[4:], r[2 : n - 2]
+    finite = 0
     for k in range(n - 4):
-        out[k] = c[k] - (-a[k] + 4.0 * b[k] + 4.0 * d[k] - e[k]) / 6.0
+        v = c[k] - (-a[k] + 4.0 * b[k] + 4.0 * d[k] - e[k]) / 6.0
+        out[k] = v
+        finite += (v - v) == 0.0
+    return finite
+
+
+@compiled
+def _size(v: float) -> float:
+    """A residual's size as the candidates are judged: 0 where it is not finite."""
+    return abs(v) if math.isfinite(v) else 0.0
 
 
 @compiled
@@ -92,8 +102,7 @@ def find_spikes_into(
         return 0
     spread = math.nan  # measured only when a candidate needs it (most spans have none)
     for _ in range(MAX_PASSES):
-        _residual_into(y, r)
-        judged = finite_count(r)
+        judged = _residual_into(y, r)
         if judged == 0:  # nothing judged
             break
         centre = median_of(r, judged)
@@ -102,14 +111,12 @@ def find_spikes_into(
         # sought above the floor, the exact median found only for a pass that has some
         low, high = median_bracket(w, judged)
         floor = THRESHOLD_SIGMA * (MAD_TO_SIGMA * low)
-        for k in range(n):
-            w[k] = abs(r[k]) if math.isfinite(r[k]) else 0.0  # the residual's size
-        count = 0
+        count = 0  # the sizes found where they are judged: ``w`` keeps the deviations
         for k in range(2, n - 2):
-            s = w[k]
+            s = _size(r[k])
             if not s > floor:
                 continue
-            if s < max(w[k - 2], w[k - 1], w[k + 1], w[k + 2]):
+            if s < max(_size(r[k - 2]), _size(r[k - 1]), _size(r[k + 1]), _size(r[k + 2])):
                 continue
             c = y[k]
             outward = max(abs(y[k - 1] - y[k - 2]), abs(y[k + 2] - y[k + 1]))
@@ -122,7 +129,6 @@ def find_spikes_into(
             break
         if math.isnan(spread):  # the trace as it came in: its percentiles
             spread = _percentile(trace, finite, 99.5) - _percentile(trace, finite, 0.5)
-        judged = _deviations_into(r, centre, w)
         least = THRESHOLD_SIGMA * (MAD_TO_SIGMA * median_within(w, judged, low, high))
         limit = max(least, FLOOR_FRACTION * spread)
         kept = 0
