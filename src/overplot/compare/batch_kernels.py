@@ -113,16 +113,17 @@ def _lag_dots(m: FloatArray, p: FloatArray, top: int, dots: FloatArray) -> None:
     lo = min(top, n)
     hi = max(lo, n - top)
     i = lo
-    while i + 1 < hi:  # two samples a step: half the loads and stores of the sums
-        pi, pj = p[i], p[i + 1]
-        seg = m[i - top : i + top + 2]  # a slice: indices the compiler sees in bounds
+    while i + 3 < hi:  # four samples a step: a quarter of the loads and stores of the sums
+        pi, pj, pk, pl = p[i], p[i + 1], p[i + 2], p[i + 3]
+        seg = m[i - top : i + top + 4]  # a slice: indices the compiler sees in bounds
         for k in range(width):
-            d[k] += seg[k] * pi + seg[k + 1] * pj
-        i += 2
-    if i < hi:
+            d[k] += (seg[k] * pi + seg[k + 1] * pj) + (seg[k + 2] * pk + seg[k + 3] * pl)
+        i += 4
+    while i < hi:
         seg = m[i - top : i + top + 1]
         for k in range(width):
             d[k] += seg[k] * p[i]
+        i += 1
     for i in range(n):  # the edges: some lags fall outside
         if lo <= i < hi:
             continue
