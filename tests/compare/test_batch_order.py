@@ -102,3 +102,16 @@ def test_infinite_samples_are_not_ranked() -> None:
         x[rng.random(n) < 0.02] = -np.inf
         x[rng.random(n) < 0.02] = np.inf
         assert o.median(x) == np.median(x[np.isfinite(x)])
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_every_rank_near_an_end_is_numpys(seed: int) -> None:
+    # the ranks the tail pass takes (within TAIL_BELOW of either end) and the first past them
+    for x in traces(seed):
+        x[:: max(1, x.size // 5)] = np.inf  # an infinite sample is no sample
+        finite = np.sort(x[np.isfinite(x)])
+        n = finite.size
+        edge = range(min(n, o.TAIL_BELOW + 1))
+        for j in sorted({*edge, *(n - 1 - k for k in edge)}):
+            want = (finite[j], finite[min(j + 1, n - 1)])
+            assert o.order_pair(x, j) == want, (x.size, j)  # 0.0 and -0.0 in either order

@@ -42,6 +42,7 @@ BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard d
 FLOOR_BELOW = 32  # too few samples for ``median_bracket``'s sample: no bracket
 FLOOR_SIGMA = 2.0  # the bracket's ranks about the sample's middle, in its standard deviations
 HALF_LARGEST = 2.0**1022  # two samples below this in size add without overflow
+TAIL_BELOW = 8  # a rank this near either end: one pass keeping the tail's samples in order
 
 
 @compiled
@@ -107,6 +108,35 @@ def _least_above(x: FloatArray, bound: float, own: float) -> float:
 
 
 @compiled
+def _tail_pair(x: FloatArray, j: int, n: int) -> tuple[float, float]:
+    """``order_pair_of`` a rank near an end (a 0.5 or 99.5 percentile of a maneuver): one
+    pass keeping the ``t + 2`` samples nearest that end in order, ``t`` the rank from it;
+    a sample past the kept ones (most) costs one comparison, which the processor predicts."""
+    low = j <= n - 1 - j
+    t = j if low else n - 1 - j
+    keep = np.empty(t + 2)  # ascending from the end: the smallest, or the largest negated
+    kept = 0
+    for i in range(x.size):
+        v = x[i]
+        if not math.isfinite(v):
+            continue
+        v = v if low else -v
+        if kept == t + 2:
+            if v >= keep[t + 1]:
+                continue
+            kept -= 1
+        k = kept
+        while k > 0 and keep[k - 1] > v:
+            keep[k] = keep[k - 1]
+            k -= 1
+        keep[k] = v
+        kept += 1
+    if low:
+        return keep[t], keep[t + 1] if t + 1 < n else keep[t]
+    return -keep[t], -keep[t - 1] if t > 0 else -keep[t]
+
+
+@compiled
 def finite_count(x: FloatArray) -> int:
     """How many samples of ``x`` are finite (``v - v`` is 0 for those alone: a comparison
     without a branch or a call, which the compiler vectorizes)."""
@@ -121,12 +151,14 @@ def finite_count(x: FloatArray) -> int:
 def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
     """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
     clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
-    return order_pair_of(x, j, finite_count(x) if x.size >= SELECTED_BELOW else 0)
+    return order_pair_of(x, j, finite_count(x))
 
 
 @compiled
 def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
     """``order_pair`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
+    if min(j, n - 1 - j) < TAIL_BELOW:
+        return _tail_pair(x, j, n)
     if x.size < SELECTED_BELOW:
         return _selected_pair(x, j, math.nan)
     src = x
