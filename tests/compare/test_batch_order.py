@@ -115,3 +115,13 @@ def test_every_rank_near_an_end_is_numpys(seed: int) -> None:
         for j in sorted({*edge, *(n - 1 - k for k in edge)}):
             want = (finite[j], finite[min(j + 1, n - 1)])
             assert o.order_pair(x, j) == want, (x.size, j)  # 0.0 and -0.0 in either order
+
+
+def test_the_samples_sort_is_numpys() -> None:
+    # by insertion below SORTED_BY_INSERTION, numba's sort from it: both sides of the switch
+    rng = np.random.default_rng(11)
+    for n in range(o.SORTED_BY_INSERTION + 8):
+        for x in (rng.normal(size=n), np.round(rng.normal(size=n)), np.arange(n)[::-1] * 1.0):
+            got = x.copy()
+            o._sort(got)
+            np.testing.assert_array_equal(got, np.sort(x))

@@ -36,6 +36,7 @@ from overplot.aircraft.compiled import compiled
 from overplot.lti.statespace import FloatArray
 
 INSERTION_BELOW = 16  # a quickselect's last samples: sorted
+SORTED_BY_INSERTION = 64  # fewer samples: an insertion sort (numba's sort costs 0.5 us at 36)
 SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
 SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
 BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
@@ -56,6 +57,22 @@ def _finite(x: FloatArray, n: int) -> FloatArray:
             out[k] = v
             k += 1
     return out
+
+
+@compiled
+def _sort(x: FloatArray) -> None:
+    """``x.sort()`` of finite samples; by insertion below ``SORTED_BY_INSERTION`` (a few
+    times cheaper than numba's sort there, whose set-up is most of its time)."""
+    if x.size >= SORTED_BY_INSERTION:
+        x.sort()
+        return
+    for i in range(1, x.size):
+        v = x[i]
+        k = i
+        while k > 0 and x[k - 1] > v:
+            x[k] = x[k - 1]
+            k -= 1
+        x[k] = v
 
 
 @compiled
@@ -90,7 +107,7 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
         else:
             src, right, j, n = right, src, j - (n - over), over
     part = src[:n]
-    part.sort()  # an insertion sort, at this size
+    _sort(part)
     if j + 1 < n:
         return part[j], part[j + 1]
     return part[j], part[j] if math.isnan(above) else above
@@ -223,7 +240,7 @@ def median_bracket(x: FloatArray, n: int) -> tuple[float, float]:
     stride = max(1, x.size // (2 * int(math.sqrt(n))))
     strided = x[::stride]
     sample = _finite(strided, finite_count(strided))
-    sample.sort()
+    _sort(sample)
     half = FLOOR_SIGMA * math.sqrt(sample.size) / 2.0
     lo_rank, hi_rank = int(sample.size / 2.0 - half), int(sample.size / 2.0 + half)
     if lo_rank < 0 or hi_rank >= sample.size:
