@@ -13,6 +13,10 @@ samples are narrowed again until they are few enough for a quickselect. A bracke
 quickselect too copies each partition's sides out without branching on them (Hoare's
 partitions in place, faster on random samples, were slower on the maneuvers' traces).
 
+A rank near either end (``TAIL_BELOW``: a maneuver's 0.5 and 99.5 percentiles) is found by
+one pass keeping that tail's samples in order; a sample of fewer than ``SORTED_BY_INSERTION``
+is sorted by insertion (numba's own sort spends some 0.5 us setting up, whatever the size).
+
 Where a median is only compared with (a spike pass's least limit, the noise's clip),
 ``median_bracket`` bounds it by a strided sample and one count, which decides every sample
 outside the bracket; ``median_within`` finds it exactly among the bracket's samples when one
