@@ -115,6 +115,8 @@ def test_every_rank_near_an_end_is_numpys(seed: int) -> None:
         for j in sorted({*edge, *(n - 1 - k for k in edge)}):
             want = (finite[j], finite[min(j + 1, n - 1)])
             assert o.order_pair(x, j) == want, (x.size, j)  # 0.0 and -0.0 in either order
+        if n:  # a long trace's median among its bracket's samples, the infinite ones outside
+            assert o.median(x) == np.median(finite), x.size
 
 
 def test_the_samples_sort_is_numpys() -> None:
