@@ -13,6 +13,10 @@ samples are narrowed again until they are few enough for a quickselect. A bracke
 quickselect too copies each partition's sides out without branching on them (Hoare's
 partitions in place, faster on random samples, were slower on the maneuvers' traces).
 
+A rank near either end (``TAIL_BELOW``: a maneuver's 0.5 and 99.5 percentiles) is found by
+one pass keeping that tail's samples in order; a sample of fewer than ``SORTED_BY_INSERTION``
+is sorted by insertion (numba's own sort spends some 0.5 us setting up, whatever the size).
+
 Where a median is only compared with (a spike pass's least limit, the noise's clip),
 ``median_bracket`` bounds it by a strided sample and one count, which decides every sample
 outside the bracket; ``median_within`` finds it exactly among the bracket's samples when one
@@ -36,12 +40,14 @@ from overplot.aircraft.compiled import compiled
 from overplot.lti.statespace import FloatArray
 
 INSERTION_BELOW = 16  # a quickselect's last samples: sorted
+SORTED_BY_INSERTION = 64  # fewer samples: an insertion sort (numba's sort costs 0.5 us at 36)
 SELECTED_BELOW = 4096  # too few to pay for the sample and the buffers: a quickselect
 SAMPLES_PER_ROOT = 4  # the strided sample: this many times the square root of the samples
 BRACKET_SIGMA = 3.0  # the bracket's half width, in the sample rank's standard deviations
 FLOOR_BELOW = 32  # too few samples for ``median_bracket``'s sample: no bracket
 FLOOR_SIGMA = 2.0  # the bracket's ranks about the sample's middle, in its standard deviations
 HALF_LARGEST = 2.0**1022  # two samples below this in size add without overflow
+TAIL_BELOW = 8  # a rank this near either end: one pass keeping the tail's samples in order
 
 
 @compiled
@@ -58,6 +64,22 @@ def _finite(x: FloatArray, n: int) -> FloatArray:
 
 
 @compiled
+def _sort(x: FloatArray) -> None:
+    """``x.sort()`` of finite samples; by insertion below ``SORTED_BY_INSERTION`` (a few
+    times cheaper than numba's sort there, whose set-up is most of its time)."""
+    if x.size >= SORTED_BY_INSERTION:
+        x.sort()
+        return
+    for i in range(1, x.size):
+        v = x[i]
+        k = i
+        while k > 0 and x[k - 1] > v:
+            x[k] = x[k - 1]
+            k -= 1
+        x[k] = v
+
+
+@compiled
 def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     """``order_pair`` by a quickselect of the finite samples of ``x`` that copies each
     partition's two sides out without a branch on the side (a sample is written to both and
@@ -71,24 +93,25 @@ def _selected_pair(x: FloatArray, j: int, above: float) -> tuple[float, float]:
     while n > INSERTION_BELOW:
         a, b, c = src[0], src[n // 2], src[n - 1]
         pivot = max(min(a, b), min(max(a, b), c))  # the median of three
-        below, over, least = 0, 0, math.inf
-        for i in range(n):
+        below, over = 0, 0
+        for i in range(n):  # no running minimum: a chain through every sample, seldom used
             v = src[i]
             left[below] = v
             below += v < pivot
             right[over] = v
             over += v > pivot
-            least = min(least, v if v > pivot else math.inf)
         if j < below:  # among the smaller: the pivot is the least above them
             src, left, above, n = left, src, pivot, below
         elif j < n - over:  # the pivot itself
             if j + 1 < n - over:
                 return pivot, pivot
-            return pivot, least if over else pivot if math.isnan(above) else above
+            if over:  # the least above the pivot: among its right side
+                return pivot, _least_above(right[:over], pivot, pivot)
+            return pivot, pivot if math.isnan(above) else above
         else:
             src, right, j, n = right, src, j - (n - over), over
     part = src[:n]
-    part.sort()  # an insertion sort, at this size
+    _sort(part)
     if j + 1 < n:
         return part[j], part[j + 1]
     return part[j], part[j] if math.isnan(above) else above
@@ -106,6 +129,35 @@ def _least_above(x: FloatArray, bound: float, own: float) -> float:
 
 
 @compiled
+def _tail_pair(x: FloatArray, j: int, n: int) -> tuple[float, float]:
+    """``order_pair_of`` a rank near an end (a 0.5 or 99.5 percentile of a maneuver): one
+    pass keeping the ``t + 2`` samples nearest that end in order, ``t`` the rank from it;
+    a sample past the kept ones (most) costs one comparison, which the processor predicts."""
+    low = j <= n - 1 - j
+    t = j if low else n - 1 - j
+    keep = np.empty(t + 2)  # ascending from the end: the smallest, or the largest negated
+    kept = 0
+    for i in range(x.size):
+        v = x[i]
+        if not math.isfinite(v):
+            continue
+        v = v if low else -v
+        if kept == t + 2:
+            if v >= keep[t + 1]:
+                continue
+            kept -= 1
+        k = kept
+        while k > 0 and keep[k - 1] > v:
+            keep[k] = keep[k - 1]
+            k -= 1
+        keep[k] = v
+        kept += 1
+    if low:
+        return keep[t], keep[t + 1] if t + 1 < n else keep[t]
+    return -keep[t], -keep[t - 1] if t > 0 else -keep[t]
+
+
+@compiled
 def finite_count(x: FloatArray) -> int:
     """How many samples of ``x`` are finite (``v - v`` is 0 for those alone: a comparison
     without a branch or a call, which the compiler vectorizes)."""
@@ -120,12 +172,14 @@ def finite_count(x: FloatArray) -> int:
 def order_pair(x: FloatArray, j: int) -> tuple[float, float]:
     """The ``j``-th and ``j + 1``-th smallest of the finite samples of ``x`` (the second
     clipped to the largest); ``x`` is left as it is. ``j`` below the number of samples."""
-    return order_pair_of(x, j, finite_count(x) if x.size >= SELECTED_BELOW else 0)
+    return order_pair_of(x, j, finite_count(x))
 
 
 @compiled
 def order_pair_of(x: FloatArray, j: int, n: int) -> tuple[float, float]:
     """``order_pair`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
+    if min(j, n - 1 - j) < TAIL_BELOW:
+        return _tail_pair(x, j, n)
     if x.size < SELECTED_BELOW:
         return _selected_pair(x, j, math.nan)
     src = x
@@ -168,7 +222,13 @@ def median(x: FloatArray) -> float:
 
 @compiled
 def median_of(x: FloatArray, n: int) -> float:
-    """``median`` of ``x`` with ``n`` finite samples (counted by the caller once)."""
+    """``median`` of ``x`` with ``n`` finite samples (counted by the caller once); on a long
+    trace among ``median_bracket``'s samples (a count and a gather cheaper than the rounds of
+    a full selection: an hour's channel 320 -> 235 us)."""
+    if n >= SELECTED_BELOW:
+        floor, ceiling = median_bracket(x, n)
+        if math.isfinite(floor) and math.isfinite(ceiling):
+            return _within(x, n, floor, ceiling)
     if n == 0:
         return math.nan
     if n % 2 == 1:
@@ -190,7 +250,7 @@ def median_bracket(x: FloatArray, n: int) -> tuple[float, float]:
     stride = max(1, x.size // (2 * int(math.sqrt(n))))
     strided = x[::stride]
     sample = _finite(strided, finite_count(strided))
-    sample.sort()
+    _sort(sample)
     half = FLOOR_SIGMA * math.sqrt(sample.size) / 2.0
     lo_rank, hi_rank = int(sample.size / 2.0 - half), int(sample.size / 2.0 + half)
     if lo_rank < 0 or hi_rank >= sample.size:
@@ -215,6 +275,12 @@ def median_within(x: FloatArray, n: int, floor: float, ceiling: float) -> float:
     between them (one pass counts those below and gathers those inside), not among all."""
     if not (math.isfinite(floor) and math.isfinite(ceiling)):
         return median_of(x, n)
+    return _within(x, n, floor, ceiling)
+
+
+@compiled
+def _within(x: FloatArray, n: int, floor: float, ceiling: float) -> float:
+    """``median_within`` of finite bounds."""
     inside = np.empty(x.size + 1)
     below, count = 0, 0
     for i in range(x.size):  # no branch on the side (NaN, -inf counted nowhere)
