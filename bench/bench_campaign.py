@@ -39,6 +39,7 @@ from table import best_of, header, row
 
 HOUR_S = 3600.0
 LIVE_S = 300.0  # the live path's sample of the hour
+BATCH_REPEATS = 5  # the batch rows: best of 5 runs (wall and CPU)
 TESTPOINT = "DEMO-TP1-600FPS-H10K"
 ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -89,8 +90,9 @@ def main() -> None:
         f"{' and '.join(f'{c.model.order}-state' for c in cards.values())} cards; load "
         f"{os.getloadavg()[0]:.1f}; BLAS on one thread; {time.strftime('%Y-%m-%d')}",
     )
-    batch_s = best_of(2, lambda: batch_replay(flight, cards))
-    batch_cpu_s = cpu_best_of(2, lambda: batch_replay(flight, cards))
+    # at 0.2 s a run, best of 2 was +-15 % on a busy machine
+    batch_s = best_of(BATCH_REPEATS, lambda: batch_replay(flight, cards))
+    batch_cpu_s = cpu_best_of(BATCH_REPEATS, lambda: batch_replay(flight, cards))
     start, cpu = time.perf_counter(), time.process_time()
     replay(sample, cards, nonlinear=False)
     live_s = (time.perf_counter() - start) * span_s / LIVE_S
