@@ -27,7 +27,7 @@ from overplot.channels import PILOT_CONTROLS, SURFACES
 from overplot.compare.batch_decisions import REASONS, decide_segment
 from overplot.compare.batch_events import flight_divergences
 from overplot.compare.batch_rules import minus_trims, segment_ticks, trimmed_frames
-from overplot.compare.batch_scores import score_span_sets
+from overplot.compare.batch_scores import Stacked, score_stacked_sets
 from overplot.compare.batch_surfaces import ordered, surface_events
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import (
@@ -274,30 +274,51 @@ def _assemble(
     # the flight's (every segment trims the same channels), each segment's trim off its ticks
     read = {*session.flight_channels, *(i for c in cards.values() for i in c.model.inputs)}
     read |= {i for p in stepped for i in p.inputs}
-    names = [c for c in segments[0].trim if c in read] if segments else []
+    trimmed = [c for c in segments[0].trim if c in read] if segments else []
+    # the scored channels first, in order: their rows are the kernels' measured matrix
+    names = [*(c for c in channels if c in trimmed), *(c for c in trimmed if c not in channels)]
     trims = np.array([[seg.trim[c] for c in names] for seg in segments]).reshape(-1, len(names))
     at = np.array([flight.names.index(c) for c in names], dtype=np.int64)
     offsets = minus_trims(rows, at, trims, np.asarray(starts, dtype=np.int64))
     delta = dict(zip(names, offsets, strict=True))
+    # every prediction written once into its row: the scored (source, channel) pairs first
+    # (the kernels' guess matrix), then the outputs only the detectors read
+    pairs = [(s, c) for s in session.sources for c in channels]
+    row_of = {pair: r for r, pair in enumerate(pairs)}
+    for pair in [*(("linear", c) for card in cards.values() for c in card.model.outputs),
+                 *((p.source, c) for p in stepped for c in p.outputs)]:  # fmt: skip
+        row_of.setdefault(pair, len(row_of))
+    written = np.empty((len(row_of), total))
     predicted: dict[str, dict[str, FloatArray]] = {}
     for card in cards.values():  # every segment of a card in one lifted run
         u = np.column_stack([delta[i] for i in card.model.inputs])
         y = simulate_cut(card.model, u, starts, deadbands=card.deadbands)
-        rows = np.ascontiguousarray(y.T)  # an output's ticks contiguous, for every pass after
+        into = [row_of["linear", c] for c in card.model.outputs]
+        written[into] = y.T  # one transposing copy: an output's ticks contiguous
         predicted.setdefault("linear", {}).update(
-            {c: rows[i] for i, c in enumerate(card.model.outputs)}
+            {c: written[r] for c, r in zip(card.model.outputs, into, strict=True)}
         )
     for predictor in stepped:
         parts = [_stepped(predictor, seg.trim, {c: v[cut] for c, v in delta.items()})
                  for seg, cut in zip(segments, cuts, strict=True)]  # fmt: skip
-        predicted[predictor.source] = {
-            c: _concatenate([p[c] for p in parts]) for c in predictor.outputs
-        }
+        predicted[predictor.source] = {}
+        for c in predictor.outputs:
+            out = written[row_of[predictor.source, c]]
+            predicted[predictor.source][c] = out
+            if parts:
+                np.concatenate([p[c] for p in parts], out=out)
+    for (source, c), r in row_of.items():  # a pair no predictor has: NaN, as live
+        if c not in predicted.get(source, {}):
+            written[r] = math.nan
     nan = np.full(total, math.nan)
     flight_delta = {c: delta.get(c, nan) for c in session.flight_channels}
-    flight_pred = {
-        s: {c: predicted.get(s, {}).get(c, nan) for c in channels} for s in session.sources
-    }
+    flight_pred = {s: {c: written[row_of[s, c]] for c in channels} for s in session.sources}
+    stacked = Stacked(
+        session.sources, pairs, list(channels),
+        offsets[: len(channels)] if names[: len(channels)] == list(channels) else
+        np.vstack([flight_delta[c] for c in channels]),
+        written[: len(pairs)],
+    )  # fmt: skip
     number = np.zeros(total, dtype=np.int64)
     maneuvers: list[Maneuver] = []
     spans: list[tuple[int, int]] = []
@@ -331,7 +352,7 @@ def _assemble(
         spans=spans,
         dt_s=session.dt_s,
     )
-    run.metrics = batch_metrics(session, run)
+    run.metrics = batch_metrics(session, run, stacked)
     return run
 
 
@@ -352,15 +373,18 @@ def _concatenate(parts: list[FloatArray]) -> FloatArray:
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
-def batch_metrics(session: ComparisonSession, run: BatchRun) -> dict[str, Any]:
+def batch_metrics(
+    session: ComparisonSession, run: BatchRun, stacked: Stacked | None = None
+) -> dict[str, Any]:
     """The metrics document of a batch run (``scoring.document``, the live one's format):
-    every maneuver's metrics in one compiled pass over the arrays (``batch_kernels``)."""
+    every maneuver's metrics in one compiled pass over the arrays (``batch_kernels``);
+    ``stacked``: the run's arrays as the kernels take them (stacked here when not given)."""
     tolerances = {c: t for card in session.cards.values() for c, t in card.tolerances.items()}
-    nan = np.full(run.t_s.size, math.nan)
-    flight = {c: run.flight.get(c, nan) for c in session.channels}
-    dt = session.dt_s
-    (whole,), each = score_span_sets(
-        flight, run.predicted, [[(0, run.t_s.size)], run.spans], tolerances=tolerances, dt_s=dt
+    if stacked is None:
+        nan = np.full(run.t_s.size, math.nan)
+        stacked = Stacked.of({c: run.flight.get(c, nan) for c in session.channels}, run.predicted)
+    (whole,), each = score_stacked_sets(
+        stacked, [[(0, run.t_s.size)], run.spans], tolerances=tolerances, dt_s=session.dt_s
     )
     return document(
         testpoint=session.testpoint,

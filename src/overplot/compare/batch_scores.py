@@ -53,38 +53,63 @@ def score_span_sets(
 ) -> list[list[dict[str, dict[str, Agreement]]]]:
     """``score_spans_compiled`` of each set of spans (the spans of a set do not overlap: the
     whole flight, then its maneuvers), the flight's arrays stacked for the kernels once."""
-    pairs = [(s, c) for s, per in predicted.items() for c in per]
-    if not pairs:
-        return [[{s: {} for s in predicted} for _ in spans] for spans in sets]
-    names = list(dict.fromkeys(c for _, c in pairs))
-    measured = np.vstack([np.asarray(flight[c], dtype=np.float64) for c in names])
-    guess = np.vstack([np.asarray(predicted[s][c], dtype=np.float64) for s, c in pairs])
-    cleaned = np.empty_like(measured)  # read only where span_noise wrote it
-    context = _Stacked(pairs, names, measured, guess, cleaned)
-    return [_score_set(context, spans, predicted, tolerances, dt_s, hold_s) for spans in sets]
+    stacked = Stacked.of(flight, predicted)
+    return score_stacked_sets(stacked, sets, tolerances=tolerances, dt_s=dt_s, hold_s=hold_s)
 
 
 @dataclass(frozen=True)
-class _Stacked:
-    """A flight's arrays as the kernels take them: a row a channel, a row a prediction."""
+class Stacked:
+    """A flight's arrays as the kernels take them: a row a channel, a row a prediction
+    (C-contiguous float64 matrices; the batch path writes them once, ``Stacked.of`` stacks
+    dicts of arrays)."""
 
+    sources: tuple[str, ...]  # every source scored (one may predict nothing)
     pairs: list[tuple[str, str]]  # (source, channel) of each prediction row
     names: list[str]  # the channel of each flight row
     measured: FloatArray
     guess: FloatArray
-    cleaned: FloatArray  # the flight without its spikes (span_noise's, per set)
+
+    @classmethod
+    def of(
+        cls,
+        flight: Mapping[str, FloatArray],
+        predicted: Mapping[str, Mapping[str, FloatArray]],
+    ) -> Stacked:
+        """``predicted``'s (source, channel) pairs in order, the flight's channels they
+        name in order of first use, each stacked into a matrix."""
+        pairs = [(s, c) for s, per in predicted.items() for c in per]
+        names = list(dict.fromkeys(c for _, c in pairs))
+        if not pairs:
+            return cls(tuple(predicted), [], [], np.zeros((0, 0)), np.zeros((0, 0)))
+        measured = np.vstack([np.asarray(flight[c], dtype=np.float64) for c in names])
+        guess = np.vstack([np.asarray(predicted[s][c], dtype=np.float64) for s, c in pairs])
+        return cls(tuple(predicted), pairs, names, measured, guess)
+
+
+def score_stacked_sets(
+    stacked: Stacked,
+    sets: Sequence[Sequence[tuple[int, int]]],
+    *,
+    tolerances: Mapping[str, Tolerance],
+    dt_s: float,
+    hold_s: float = DIVERGENCE_HOLD_S,
+) -> list[list[dict[str, dict[str, Agreement]]]]:
+    """``score_span_sets`` of arrays already stacked (``Stacked``)."""
+    if not stacked.pairs:
+        return [[{s: {} for s in stacked.sources} for _ in spans] for spans in sets]
+    cleaned = np.empty_like(stacked.measured)  # read only where span_noise wrote it
+    return [_score_set(stacked, cleaned, spans, tolerances, dt_s, hold_s) for spans in sets]
 
 
 def _score_set(
-    stacked: _Stacked, spans: Sequence[tuple[int, int]],
-    predicted: Mapping[str, Mapping[str, FloatArray]], tolerances: Mapping[str, Tolerance],
-    dt_s: float, hold_s: float,
+    stacked: Stacked, cleaned: FloatArray, spans: Sequence[tuple[int, int]],
+    tolerances: Mapping[str, Tolerance], dt_s: float, hold_s: float,
 ) -> list[dict[str, dict[str, Agreement]]]:  # fmt: skip
-    out: list[dict[str, dict[str, Agreement]]] = [{s: {} for s in predicted} for _ in spans]
+    """One set's rows; ``cleaned``: the flight without its spikes (span_noise's, per set)."""
+    out: list[dict[str, dict[str, Agreement]]] = [{s: {} for s in stacked.sources} for _ in spans]
     if not spans:
         return out
     pairs, names, measured, guess = stacked.pairs, stacked.names, stacked.measured, stacked.guess
-    cleaned = stacked.cleaned
     bounds = np.asarray(spans, dtype=np.int64).reshape(-1, 2)
     has = np.zeros((guess.shape[0], bounds.shape[0]), dtype=np.bool_)
     any_finite(guess, bounds[:, 0].copy(), bounds[:, 1].copy(), has)  # any prediction
