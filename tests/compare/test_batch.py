@@ -9,10 +9,17 @@ from typing import Any
 import numpy as np
 import pytest
 
-from overplot.channels import Schema
+from overplot.channels import PILOT_CONTROLS, Schema
 from overplot.compare.batch import NotBatchableError, _window_mean, batch_metrics, batch_replay
 from overplot.compare.nonlinear import nonlinear_predictors
-from overplot.compare.replay import EngineRun, replay
+from overplot.compare.replay import (
+    QUIET_RATE_DPS,
+    QUIET_STICK_IN,
+    RATES,
+    EngineRun,
+    at_trim,
+    replay,
+)
 from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
 from overplot.sim.pilot import demo_sequence, script
@@ -165,3 +172,21 @@ def test_the_trims_mean_is_nanmeans_to_the_bit(samples: int) -> None:
     with np.errstate(all="ignore"), pytest.warns(RuntimeWarning):
         got = _window_mean(window)
     assert np.array_equal(got, want, equal_nan=True)
+
+
+def test_at_trim_over_a_flights_columns_is_the_frames_rule() -> None:
+    """The compiled pass over a flight's strided columns judges every frame as the live
+    watcher's call on that frame's numbers: at and just inside the limits, NaN, a lacking
+    channel (quiet)."""
+    limits = [QUIET_RATE_DPS] * len(RATES) + [QUIET_STICK_IN] * len(PILOT_CONTROLS)
+    names = [*RATES, *PILOT_CONTROLS]
+    rng = np.random.default_rng(7)
+    picks = [0.0, math.nan, math.inf]
+    values = np.empty((400, len(names) + 1))  # one more column: the flight's strided
+    for j, limit in enumerate(limits):
+        edge = [limit, -limit, np.nextafter(limit, 0.0), -np.nextafter(limit, 0.0)]
+        values[:, j] = rng.choice(edge + picks + list(rng.uniform(-2, 2, 3) * limit), 400)
+    for lacking in ([], ["p_dps"], list(PILOT_CONTROLS)):
+        columns = {n: values[:, j] for j, n in enumerate(names) if n not in lacking}
+        frames = [{n: float(v[r]) for n, v in columns.items()} for r in range(400)]
+        assert at_trim(columns).tolist() == [bool(at_trim(f)) for f in frames]

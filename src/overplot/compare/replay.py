@@ -12,6 +12,9 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
+from overplot.aircraft.compiled import compiled
 from overplot.channels import PILOT_CONTROLS
 from overplot.compare.detectors import Event
 from overplot.compare.maneuver import MAX_MANEUVER_S, Maneuver, ManeuverState
@@ -19,6 +22,7 @@ from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.scoring import metrics_document, score
 from overplot.compare.session import ComparisonSession, PairedFrame
 from overplot.lti.card import ModelCard
+from overplot.lti.statespace import FloatArray
 from overplot.record import (
     PREROLL_S,
     Entry,
@@ -39,6 +43,8 @@ from overplot.telemetry.replay import Clock, paced
 RATES = ("q_dps", "p_dps", "r_dps")
 QUIET_RATE_DPS = 1.0
 QUIET_STICK_IN = 0.1
+# at_trim's channels, each with its limit
+_QUIET = (*((n, QUIET_RATE_DPS) for n in RATES), *((n, QUIET_STICK_IN) for n in PILOT_CONTROLS))
 
 
 def make_session(
@@ -75,13 +81,41 @@ def wants_initialize(session: ComparisonSession) -> bool:
 def at_trim(values: Mapping[str, Any]) -> Any:
     """Whether the aircraft sits at trim in ``values`` (a frame's numbers, or arrays of a
     flight's: the live watcher and the batch path judge alike): body rates under
-    ``QUIET_RATE_DPS`` and the pilot's controls under ``QUIET_STICK_IN``."""
+    ``QUIET_RATE_DPS`` and the pilot's controls under ``QUIET_STICK_IN`` (a channel the
+    frame lacks is quiet)."""
+    judged = [(values[name], limit) for name, limit in _QUIET if name in values]
+    if judged and _columns_alike([v for v, _ in judged]):
+        # a flight's columns (strided, of its frames' matrix) in one pass over the frames
+        columns = tuple(np.asarray(v, dtype=np.float64) for v, _ in judged)
+        return _quiet_rows(columns, np.array([limit for _, limit in judged]))
     quiet: Any = True
-    for name in RATES:
-        quiet = quiet & (abs(values.get(name, 0.0)) < QUIET_RATE_DPS)
-    for name in PILOT_CONTROLS:
-        quiet = quiet & (abs(values.get(name, 0.0)) < QUIET_STICK_IN)
+    for value, limit in judged:
+        quiet = quiet & (abs(value) < limit)
     return quiet
+
+
+def _columns_alike(values: list[Any]) -> bool:
+    """Whether ``values`` are arrays of one length (a flight's columns), not numbers."""
+    if not isinstance(values[0], np.ndarray):
+        return False
+    return all(isinstance(v, np.ndarray) and v.shape == values[0].shape for v in values) and (
+        values[0].ndim == 1
+    )
+
+
+@compiled
+def _quiet_rows(columns: tuple[FloatArray, ...], limits: FloatArray) -> Any:
+    """Each frame's ``abs(columns[j]) < limits[j]`` for every j (NaN is not quiet)."""
+    n = columns[0].size
+    out = np.empty(n, dtype=np.bool_)
+    for r in range(n):
+        quiet = True
+        for j in range(len(columns)):
+            if not abs(columns[j][r]) < limits[j]:
+                quiet = False
+                break
+        out[r] = quiet
+    return out
 
 
 class TrimWatcher:
