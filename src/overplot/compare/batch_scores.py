@@ -115,14 +115,15 @@ def _score_set(
     any_finite(guess, bounds[:, 0].copy(), bounds[:, 1].copy(), has)  # any prediction
     span_at, pair_at = np.nonzero(has.T)  # span-major, then the pairs in order
     source = pair_at.astype(np.int64)
-    channel = np.array([names.index(pairs[j][1]) for j in pair_at], dtype=np.int64)
+    channel = np.array([names.index(c) for _, c in pairs], dtype=np.int64)[pair_at]
     first, end = bounds[span_at, 0].copy(), bounds[span_at, 1].copy()
     stats = np.zeros((source.size, 5))
     span_noise(measured, guess, channel, source, first, end, cleaned, stats)
-    tols = [tolerances.get(pairs[j][1]) for j in pair_at]
+    of_pair = [tolerances.get(c) for _, c in pairs]
+    tols = [of_pair[j] for j in pair_at.tolist()]
     band = np.array([
-        widened(max(t.abs, t.rel * float(peak)) if t is not None else math.inf, float(noise))
-        for t, noise, peak in zip(tols, stats[:, 2], stats[:, 3], strict=True)
+        widened(max(t.abs, t.rel * peak) if t is not None else math.inf, noise)
+        for t, noise, peak in zip(tols, stats[:, 2].tolist(), stats[:, 3].tolist(), strict=True)
     ])  # fmt: skip
     kept = stats[:, 1] > 0
     figures = np.zeros((source.size, 8))
@@ -134,9 +135,10 @@ def _score_set(
     )
     figures[go] = part
     judged = iter(_agreements(stats[go], figures[go], band[go], dt_s, hold_s))
-    for r in range(source.size):
-        s, c = pairs[pair_at[r]]
-        if kept[r]:
+    rows = zip(pair_at.tolist(), span_at.tolist(), kept.tolist(), strict=True)
+    for r, (pair, span, has_samples) in enumerate(rows):  # Python numbers: no scalar boxing
+        s, c = pairs[pair]
+        if has_samples:
             scored = next(judged)
         else:  # nothing to compare: the live rule's own row
             a, b = int(first[r]), int(end[r])
@@ -144,7 +146,7 @@ def _score_set(
                 measured[channel[r], a:b][None, :], guess[source[r], a:b][None, :],
                 dt_s=dt_s, tolerances=[tols[r]], hold_s=hold_s,
             )  # fmt: skip
-        out[int(span_at[r])][s][c] = scored
+        out[span][s][c] = scored
     return out
 
 
