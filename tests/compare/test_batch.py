@@ -2,15 +2,25 @@
 reference) on the demo's flights: the same ticks and maneuvers, predictions within 1e-9, the
 same events (kind, channel, t_start, t_end), the same metrics and verdicts."""
 
+import json
 import math
 from typing import Any
 
 import numpy as np
 import pytest
 
-from overplot.channels import Schema
-from overplot.compare.batch import NotBatchableError, _window_mean, batch_replay
-from overplot.compare.replay import EngineRun, replay
+from overplot.channels import PILOT_CONTROLS, Schema
+from overplot.compare.batch import NotBatchableError, _window_mean, batch_metrics, batch_replay
+from overplot.compare.nonlinear import nonlinear_predictors
+from overplot.compare.replay import (
+    QUIET_RATE_DPS,
+    QUIET_STICK_IN,
+    RATES,
+    EngineRun,
+    at_trim,
+    replay,
+)
+from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
 from overplot.sim.pilot import demo_sequence, script
 from overplot.sim.run import fly
@@ -138,6 +148,18 @@ def test_the_nonlinear_prediction_is_the_live_predictors_on_the_same_ticks(
     _same(live.metrics, batch.metrics)
 
 
+@pytest.mark.parametrize("nonlinear", [False, True])
+def test_the_metrics_of_the_matrices_written_once_are_those_of_the_runs_arrays(
+    demo_cards: dict[str, ModelCard], nonlinear: bool
+) -> None:
+    """The kernels' matrices _assemble writes (rows of minus_trims' output, predictions into
+    one guess matrix) score as the run's dicts stacked anew (``Stacked.of``)."""
+    run = batch_replay(frames_of("x29-fig7", 4), demo_cards, nonlinear=nonlinear)
+    stepped = nonlinear_predictors(demo_cards) if nonlinear else []
+    restacked = batch_metrics(ComparisonSession(demo_cards, predictors=stepped), run)
+    assert json.dumps(run.metrics) == json.dumps(restacked)  # to the bit, NaN as NaN
+
+
 @pytest.mark.parametrize("samples", [1, 3, 7, 8, 9, 15, 16, 17, 21, 40, 129, 300])
 def test_the_trims_mean_is_nanmeans_to_the_bit(samples: int) -> None:
     rng = np.random.default_rng(samples)
@@ -150,3 +172,21 @@ def test_the_trims_mean_is_nanmeans_to_the_bit(samples: int) -> None:
     with np.errstate(all="ignore"), pytest.warns(RuntimeWarning):
         got = _window_mean(window)
     assert np.array_equal(got, want, equal_nan=True)
+
+
+def test_at_trim_over_a_flights_columns_is_the_frames_rule() -> None:
+    """The compiled pass over a flight's strided columns judges every frame as the live
+    watcher's call on that frame's numbers: at and just inside the limits, NaN, a lacking
+    channel (quiet)."""
+    limits = [QUIET_RATE_DPS] * len(RATES) + [QUIET_STICK_IN] * len(PILOT_CONTROLS)
+    names = [*RATES, *PILOT_CONTROLS]
+    rng = np.random.default_rng(7)
+    picks = [0.0, math.nan, math.inf]
+    values = np.empty((400, len(names) + 1))  # one more column: the flight's strided
+    for j, limit in enumerate(limits):
+        edge = [limit, -limit, np.nextafter(limit, 0.0), -np.nextafter(limit, 0.0)]
+        values[:, j] = rng.choice(edge + picks + list(rng.uniform(-2, 2, 3) * limit), 400)
+    for lacking in ([], ["p_dps"], list(PILOT_CONTROLS)):
+        columns = {n: values[:, j] for j, n in enumerate(names) if n not in lacking}
+        frames = [{n: float(v[r]) for n, v in columns.items()} for r in range(400)]
+        assert at_trim(columns).tolist() == [bool(at_trim(f)) for f in frames]
