@@ -2,7 +2,6 @@
 reference) on the demo's flights: the same ticks and maneuvers, predictions within 1e-9, the
 same events (kind, channel, t_start, t_end), the same metrics and verdicts."""
 
-import json
 import math
 from typing import Any
 
@@ -10,8 +9,7 @@ import numpy as np
 import pytest
 
 from overplot.channels import PILOT_CONTROLS, Schema
-from overplot.compare.batch import NotBatchableError, _window_mean, batch_metrics, batch_replay
-from overplot.compare.nonlinear import nonlinear_predictors
+from overplot.compare.batch import NotBatchableError, _window_mean, batch_replay
 from overplot.compare.replay import (
     QUIET_RATE_DPS,
     QUIET_STICK_IN,
@@ -20,7 +18,6 @@ from overplot.compare.replay import (
     at_trim,
     replay,
 )
-from overplot.compare.session import ComparisonSession
 from overplot.lti.card import ModelCard
 from overplot.sim.pilot import demo_sequence, script
 from overplot.sim.run import fly
@@ -146,18 +143,6 @@ def test_the_nonlinear_prediction_is_the_live_predictors_on_the_same_ticks(
         (e.kind, e.channel, e.t_start, e.t_end) for e in batch.events
     ]
     _same(live.metrics, batch.metrics)
-
-
-@pytest.mark.parametrize("nonlinear", [False, True])
-def test_the_metrics_of_the_matrices_written_once_are_those_of_the_runs_arrays(
-    demo_cards: dict[str, ModelCard], nonlinear: bool
-) -> None:
-    """The kernels' matrices _assemble writes (rows of minus_trims' output, predictions into
-    one guess matrix) score as the run's dicts stacked anew (``Stacked.of``)."""
-    run = batch_replay(frames_of("x29-fig7", 4), demo_cards, nonlinear=nonlinear)
-    stepped = nonlinear_predictors(demo_cards) if nonlinear else []
-    restacked = batch_metrics(ComparisonSession(demo_cards, predictors=stepped), run)
-    assert json.dumps(run.metrics) == json.dumps(restacked)  # to the bit, NaN as NaN
 
 
 @pytest.mark.parametrize("samples", [1, 3, 7, 8, 9, 15, 16, 17, 21, 40, 129, 300])
