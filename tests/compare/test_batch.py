@@ -16,6 +16,7 @@ from overplot.compare.replay import (
     RATES,
     EngineRun,
     at_trim,
+    at_trim_rows,
     replay,
 )
 from overplot.lti.card import ModelCard
@@ -174,4 +175,4 @@ def test_at_trim_over_a_flights_columns_is_the_frames_rule() -> None:
     for lacking in ([], ["p_dps"], list(PILOT_CONTROLS)):
         columns = {n: values[:, j] for j, n in enumerate(names) if n not in lacking}
         frames = [{n: float(v[r]) for n, v in columns.items()} for r in range(400)]
-        assert at_trim(columns).tolist() == [bool(at_trim(f)) for f in frames]
+        assert at_trim_rows(columns).tolist() == [at_trim(f) for f in frames]

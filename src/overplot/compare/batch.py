@@ -2,7 +2,7 @@
 the reference: the same predictions to rounding, events, maneuvers, metrics and verdicts).
 
 What the live engine decides frame by frame is found per initialize with the same rules
-(``replay.at_trim`` for the trim over the flight's arrays; a maneuver's start and end and the
+(``replay.at_trim_rows`` for the trim over the flight's arrays; a maneuver's start and end and the
 next initialize by one compiled walk of the ticks, ``batch_decisions``); each segment's
 linear predictions are one lifted batch simulation (``lti.simulate_cut``); the detectors
 (``compare.batch_events``, ``batch_surfaces``) are the live ones' rules over every segment at
@@ -39,7 +39,7 @@ from overplot.compare.maneuver import (
 from overplot.compare.noise import noise_rms_rows
 from overplot.compare.nonlinear import nonlinear_predictors
 from overplot.compare.predictors import Predictor
-from overplot.compare.replay import TrimWatcher, at_trim
+from overplot.compare.replay import TrimWatcher, at_trim_rows
 from overplot.compare.saturation import PositionNoise
 from overplot.compare.scoring import document
 from overplot.compare.session import ComparisonSession
@@ -132,7 +132,7 @@ def batch_replay(
         wanted |= set(predictor.inputs)
     columns = flight.columns()
     t = flight.t_s
-    trimmed = trimmed_frames(t, at_trim(columns), TrimWatcher().quiet_s)
+    trimmed = trimmed_frames(t, at_trim_rows(columns), TrimWatcher().quiet_s)
     history = session.history.maxlen or 2
     k0 = int(np.argmax(trimmed)) if trimmed.any() else -1
     trim_names = [n for n in flight.names if n in wanted]

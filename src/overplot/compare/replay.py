@@ -78,29 +78,21 @@ def wants_initialize(session: ComparisonSession) -> bool:
     )
 
 
-def at_trim(values: Mapping[str, Any]) -> Any:
-    """Whether the aircraft sits at trim in ``values`` (a frame's numbers, or arrays of a
-    flight's: the live watcher and the batch path judge alike): body rates under
-    ``QUIET_RATE_DPS`` and the pilot's controls under ``QUIET_STICK_IN`` (a channel the
-    frame lacks is quiet)."""
-    judged = [(values[name], limit) for name, limit in _QUIET if name in values]
-    if judged and _columns_alike([v for v, _ in judged]):
-        # a flight's columns (strided, of its frames' matrix) in one pass over the frames
-        columns = tuple(np.asarray(v, dtype=np.float64) for v, _ in judged)
-        return _quiet_rows(columns, np.array([limit for _, limit in judged]))
-    quiet: Any = True
-    for value, limit in judged:
-        quiet = quiet & (abs(value) < limit)
-    return quiet
+def at_trim(values: Mapping[str, float]) -> bool:
+    """Whether the aircraft sits at trim in a frame's ``values`` (the live watcher's rule,
+    ``at_trim_rows`` the batch path's over a flight): body rates under ``QUIET_RATE_DPS`` and
+    the pilot's controls under ``QUIET_STICK_IN`` (a channel the frame lacks is quiet)."""
+    return all(abs(values[name]) < limit for name, limit in _QUIET if name in values)
 
 
-def _columns_alike(values: list[Any]) -> bool:
-    """Whether ``values`` are arrays of one length (a flight's columns), not numbers."""
-    if not isinstance(values[0], np.ndarray):
-        return False
-    return all(isinstance(v, np.ndarray) and v.shape == values[0].shape for v in values) and (
-        values[0].ndim == 1
-    )
+def at_trim_rows(columns: Mapping[str, FloatArray]) -> Any:
+    """``at_trim`` of every frame of a flight's ``columns`` (strided, of its frames' matrix),
+    in one pass over the frames; True where the flight has none of the channels."""
+    judged = [(columns[name], limit) for name, limit in _QUIET if name in columns]
+    if not judged:
+        return True
+    rows = tuple(np.asarray(v, dtype=np.float64) for v, _ in judged)
+    return _quiet_rows(rows, np.array([limit for _, limit in judged]))
 
 
 @compiled
